@@ -1,0 +1,1 @@
+# GPU backend (issue 4). Kernels live here; public headers stay CUDA-free.

@@ -1,0 +1,89 @@
+// Obstacles of a scene: exact geometry, surface meshes and their sample points (static, world frame).
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "manipcd/core/types.h"
+#include "manipcd/geometry/polyhedron.h"
+
+namespace manipcd {
+
+/// A surface made of planar convex polygons (boxes keep their quads, hulls their merged facets,
+/// loaded meshes are triangles). Faces list vertex indices counter-clockwise seen from outside.
+struct PolygonMesh {
+  std::vector<Vec3> vertices;
+  std::vector<std::vector<int>> faces;
+
+  double area() const;
+  PolygonMesh transformed(const Iso3& X_WF) const;
+};
+
+/// How a surface is turned into points.
+struct SamplingOptions {
+  enum class Method {
+    /// The paper's face subdivision: every edge is cut into n segments; a quad face becomes an
+    /// (n+1)x(n+1) grid, a triangle its barycentric lattice, other polygons a fan of triangles.
+    /// Points shared by faces are kept once, so a box with n = 10 gives 602 points.
+    kSubdivision,
+    /// `count` points drawn uniformly by area (seeded); ρ is then an estimate, not a bound.
+    kUniformArea,
+  };
+  Method method = Method::kSubdivision;
+  int subdivisions = 10;  ///< n for kSubdivision
+  /// When > 0 (metres), overrides `subdivisions`: n = ceil(longest edge / spacing).
+  double spacing = 0.0;
+  std::size_t count = 0;  ///< for kUniformArea
+  std::uint64_t seed = 1;
+};
+
+struct SurfaceSamples {
+  PointsSoA points;
+  /// ρ: the largest distance from any surface point to its nearest sample (metres). For
+  /// subdivision it is an upper bound computed cell by cell from the cells' own corners.
+  double covering_radius = 0.0;
+  bool covering_radius_is_bound = false;
+};
+
+/// Samples a surface. Throws Error naming `what` for an empty or zero-area surface or bad options.
+SurfaceSamples sampleSurface(const PolygonMesh& mesh, const SamplingOptions& options,
+                             const std::string& what);
+
+/// One static obstacle, everything in the world frame W.
+struct Obstacle {
+  std::string name;
+  /// The exact solid when `convex`; otherwise the convex hull of the mesh (method 1 is then
+  /// conservative for this obstacle).
+  Polyhedron polyhedron_W;
+  bool convex = true;
+  PolygonMesh surface_W;
+  SurfaceSamples samples;  ///< the paper's mesh points M^(j)
+  Vec3 aabb_min_W = Vec3::Zero(), aabb_max_W = Vec3::Zero();
+};
+
+/// A scene file: obstacles plus the robot and trajectory it was made for.
+struct Scene {
+  std::string name;
+  std::filesystem::path source;  ///< the YAML file
+  std::filesystem::path robot_urdf;
+  std::optional<std::filesystem::path> robot_srdf;
+  std::optional<std::filesystem::path> trajectory;  ///< default trajectory CSV
+  /// Overrides the robot's self-collision set when present (pairs of link names).
+  std::optional<std::vector<std::pair<std::string, std::string>>> self_collision_pairs;
+  std::vector<Obstacle> obstacles;
+
+  std::size_t numPoints() const;
+};
+
+/// Loads a scene YAML (format in docs/scene-format.md). Relative paths are resolved against the
+/// file's directory. Throws Error naming the file (and line when known) on any problem.
+Scene loadScene(const std::filesystem::path& yaml);
+
+/// Loads a mesh file through assimp (STL, OBJ, PLY, DAE, ...) scaled by `scale`, as triangles.
+PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale = Vec3::Ones());
+
+}  // namespace manipcd

@@ -1,0 +1,1 @@
+target_sources(manipcd PRIVATE obb.cpp polyhedron.cpp lp_intersection.cpp)

@@ -1,0 +1,1 @@
+target_sources(manipcd PRIVATE robot_model.cpp kinematics.cpp)

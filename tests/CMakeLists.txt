@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Random generators and fixtures shared by every test (as coal's test/utility).
+add_library(manipcd_test_util STATIC util/random_geometry.cpp)
+target_include_directories(manipcd_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(manipcd_test_util PUBLIC manipcd GTest::gtest)
+target_compile_definitions(manipcd_test_util PUBLIC
+  MANIPCD_TEST_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+  MANIPCD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# manipcd_add_test(<name> <sources...>): one gtest executable, each TEST registered with CTest
+# (skips reported as skipped).
+function(manipcd_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE manipcd_test_util manipcd_warnings GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(geometry)
+add_subdirectory(robot)
+add_subdirectory(scene)
+add_subdirectory(collision)
+add_subdirectory(sim)

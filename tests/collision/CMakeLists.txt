@@ -1,0 +1,1 @@
+manipcd_add_test(test_collision test_checker.cpp)

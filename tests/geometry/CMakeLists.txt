@@ -1,0 +1,1 @@
+manipcd_add_test(test_geometry test_obb.cpp test_polyhedron.cpp test_lp_intersection.cpp)

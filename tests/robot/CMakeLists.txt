@@ -1,0 +1,1 @@
+manipcd_add_test(test_robot test_robot_model.cpp test_kinematics.cpp)

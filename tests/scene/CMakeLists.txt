@@ -1,0 +1,1 @@
+manipcd_add_test(test_scene test_sampling.cpp test_scene_loader.cpp)
