@@ -35,12 +35,6 @@ target_link_libraries(manipcd
   PUBLIC Eigen3::Eigen
   PRIVATE manipcd_warnings urdfdom::urdfdom_model Qhull::qhull_r yaml-cpp assimp::assimp
           nlohmann_json::nlohmann_json)
-# The assets directory of the source tree, so tools run from the build tree find the built-in
-# scenes; an installed tool looks next to its prefix first (see sim/asset_paths.cpp).
-target_compile_definitions(manipcd PRIVATE
-  MANIPCD_SOURCE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets"
-  MANIPCD_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/share/manipcd/assets")
-
 add_subdirectory(src)
 add_subdirectory(cuda)
 add_subdirectory(sim)

@@ -1,7 +1,7 @@
 # The command-line tool and the replay/scenario code around it.
-add_library(manipcd_sim STATIC asset_paths.cpp trajectory.cpp)
-target_include_directories(manipcd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(manipcd_sim PUBLIC manipcd PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)
+add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp)
+target_include_directories(manipcd_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(manipcd_sim PUBLIC manipcd PRIVATE manipcd_warnings)
 target_compile_definitions(manipcd_sim PRIVATE
   MANIPCD_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MANIPCD_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/share/manipcd/assets")

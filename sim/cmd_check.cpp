@@ -1,1 +1,203 @@
-// placeholder
+// `manipcd check`: per-step verdicts for a trajectory or a list of configurations.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
+#include "sim/commands.h"
+#include "sim/output_file.h"
+#include "sim/scenario.h"
+#include "sim/trajectory.h"
+
+namespace manipcd::sim {
+
+namespace {
+
+struct CheckOptions {
+  std::string scene;
+  std::string trajectory;
+  std::string configs;
+  std::string method = "points";
+  double margin = 0.0;
+  bool no_self = false;
+  bool contacts = false;
+  bool all_contacts = false;
+  std::string json;
+  bool clamp = false;
+  int repeat = 1;
+  bool quiet = false;
+};
+
+std::string pairLabel(const RobotModel& robot, const Scene& scene, const PairHit& p) {
+  const std::string link = robot.links()[p.link].name;
+  if (p.obstacle >= 0) return link + "~" + scene.obstacles[p.obstacle].name;
+  return link + "~" + robot.links()[p.other_link].name + " (self)";
+}
+
+nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+void runCheck(const CheckOptions& o) {
+  if (!o.trajectory.empty() && !o.configs.empty())
+    fail("manipcd check", "give --trajectory or --configs, not both");
+  if (o.repeat < 1) fail("--repeat", "must be >= 1");
+  if (!o.json.empty()) {
+    const std::filesystem::path p(o.json);
+    const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
+    if (!std::filesystem::is_directory(dir)) fail(o.json, "output directory does not exist");
+  }
+  Request req;
+  req.method = parseMethod(o.method);
+  req.margin = o.margin;
+  req.self_collision = !o.no_self;
+  req.contacts = o.all_contacts ? ContactMode::kAll
+                 : (o.contacts || !o.json.empty()) ? ContactMode::kPerPair
+                                                   : ContactMode::kNone;
+
+  Scenario world = loadScenario(o.scene);
+  std::string traj_file = !o.configs.empty() ? o.configs : o.trajectory;
+  if (traj_file.empty()) {
+    if (!world.scene.trajectory)
+      fail(world.scene.source.string(), "scene names no trajectory; pass --trajectory");
+    traj_file = world.scene.trajectory->string();
+  }
+  const Trajectory traj = loadTrajectoryCsv(traj_file, world.robot, o.clamp);
+  const Checker checker(world.robot, world.scene);
+  const RobotModel& robot = checker.robot();
+  const Scene& scene = checker.scene();
+
+  if (!o.quiet)
+    std::printf("scene %s (%zu obstacles, %zu points), %zu configurations from %s, method %s\n",
+                scene.name.c_str(), scene.obstacles.size(), scene.numPoints(), traj.q.size(),
+                traj_file.c_str(), methodName(req.method));
+
+  nlohmann::json steps = nlohmann::json::array();
+  std::vector<double> times_us;
+  times_us.reserve(traj.q.size());
+  std::size_t colliding = 0;
+  long first_contact = -1;
+  for (std::size_t s = 0; s < traj.q.size(); ++s) {
+    Result r;
+    std::vector<double> rep_us;
+    for (int k = 0; k < o.repeat; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      r = checker.check(traj.q[s], req);
+      const auto t1 = std::chrono::steady_clock::now();
+      rep_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    times_us.push_back(percentile(rep_us, 0.5));
+    if (r.colliding) {
+      ++colliding;
+      if (first_contact < 0) first_contact = static_cast<long>(s);
+    }
+    if (!o.quiet) {
+      std::string what;
+      for (const PairHit& p : r.pairs) what += (what.empty() ? "" : ", ") + pairLabel(robot, scene, p);
+      std::printf("step %4zu  %-9s %s\n", s, r.colliding ? "COLLIDING" : "free", what.c_str());
+      if (o.contacts || o.all_contacts) {
+        for (const Contact& c : r.contacts)
+          std::printf("           contact %s p=(%.4f, %.4f, %.4f) depth=%.5f n=(%.3f, %.3f, %.3f)\n",
+                      pairLabel(robot, scene, {c.link, c.obstacle, c.other_link}).c_str(),
+                      c.p_W.x(), c.p_W.y(), c.p_W.z(), c.depth, c.normal_W.x(), c.normal_W.y(),
+                      c.normal_W.z());
+      }
+    }
+    if (!o.json.empty()) {
+      nlohmann::json pairs = nlohmann::json::array();
+      for (const PairHit& p : r.pairs) {
+        nlohmann::json jp = {{"link", robot.links()[p.link].name}};
+        if (p.obstacle >= 0) jp["obstacle"] = scene.obstacles[p.obstacle].name;
+        else jp["other_link"] = robot.links()[p.other_link].name;
+        pairs.push_back(jp);
+      }
+      nlohmann::json contacts = nlohmann::json::array();
+      for (const Contact& c : r.contacts) {
+        nlohmann::json jc = {{"link", robot.links()[c.link].name},
+                             {"point", vec(c.p_W)},
+                             {"normal", vec(c.normal_W)},
+                             {"depth", c.depth}};
+        if (c.obstacle >= 0) {
+          jc["obstacle"] = scene.obstacles[c.obstacle].name;
+          jc["sample"] = c.point;
+        } else {
+          jc["other_link"] = robot.links()[c.other_link].name;
+        }
+        contacts.push_back(jc);
+      }
+      steps.push_back({{"step", s},
+                       {"q", traj.q[s]},
+                       {"colliding", r.colliding},
+                       {"pairs", pairs},
+                       {"contacts", contacts},
+                       {"time_us", times_us.back()}});
+    }
+  }
+
+  double total_us = 0.0;
+  for (double t : times_us) total_us += t;
+  const double mean = total_us / static_cast<double>(times_us.size());
+  const double median = percentile(times_us, 0.5), p99 = percentile(times_us, 0.99),
+               worst = percentile(times_us, 1.0);
+  std::printf("summary: %zu steps, %zu colliding, first contact at step %ld\n", traj.q.size(),
+              colliding, first_contact);
+  std::printf("timing (%s, per configuration, %d repeat%s): mean %.2f us, median %.2f us, "
+              "p99 %.2f us, max %.2f us, total %.3f ms\n",
+              methodName(req.method), o.repeat, o.repeat == 1 ? "" : "s, median of repeats", mean,
+              median, p99, worst, total_us / 1000.0);
+
+  if (!o.json.empty()) {
+    const nlohmann::json doc = {
+        {"scene", scene.name},
+        {"scene_file", scene.source.string()},
+        {"trajectory", traj_file},
+        {"method", methodName(req.method)},
+        {"margin", req.margin},
+        {"self_collision", req.self_collision},
+        {"steps", steps},
+        {"summary",
+         {{"steps", traj.q.size()},
+          {"colliding_steps", colliding},
+          {"first_contact_step", first_contact},
+          {"time_us", {{"mean", mean}, {"median", median}, {"p99", p99}, {"max", worst}}}}}};
+    writeFileAtomic(o.json, doc.dump(1) + "\n");
+    if (!o.quiet) std::printf("wrote %s\n", o.json.c_str());
+  }
+}
+
+}  // namespace
+
+void addCheckCommand(CLI::App& app) {
+  auto o = std::make_shared<CheckOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Per-step collision verdicts for a trajectory (default: scene1 and its trajectory)");
+  cmd->add_option("--scene", o->scene, "Scene YAML or built-in name (scene1, scene2, scene3)");
+  cmd->add_option("--trajectory", o->trajectory, "Trajectory CSV (default: the scene's own)");
+  cmd->add_option("--configs", o->configs, "Configurations CSV (same format as a trajectory)");
+  cmd->add_option("--method", o->method, "lp (method 1), points (method 2, IV-B), link-points (IV-A)")
+      ->capture_default_str();
+  cmd->add_option("--margin", o->margin, "Safety margin in metres added around every link")
+      ->capture_default_str();
+  cmd->add_flag("--no-self", o->no_self, "Skip self-collision over the pair set I");
+  cmd->add_flag("--contacts", o->contacts, "Print the deepest contact of each colliding pair");
+  cmd->add_flag("--all-contacts", o->all_contacts, "Print every contact");
+  cmd->add_option("--json", o->json, "Write per-step verdicts, contacts and timing as JSON");
+  cmd->add_flag("--clamp", o->clamp, "Clamp joints outside their limits instead of failing");
+  cmd->add_option("--repeat", o->repeat, "Time each configuration this many times (median)")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "Print only the summary");
+  cmd->callback([o] { runCheck(*o); });
+}
+
+}  // namespace manipcd::sim

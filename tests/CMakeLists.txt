@@ -2,9 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Random generators and fixtures shared by every test (as coal's test/utility).
-add_library(manipcd_test_util STATIC util/random_geometry.cpp)
+add_library(manipcd_test_util STATIC util/random_geometry.cpp util/scenario.cpp)
 target_include_directories(manipcd_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(manipcd_test_util PUBLIC manipcd GTest::gtest)
+target_link_libraries(manipcd_test_util PUBLIC manipcd manipcd_sim GTest::gtest)
 target_compile_definitions(manipcd_test_util PUBLIC
   MANIPCD_TEST_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MANIPCD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

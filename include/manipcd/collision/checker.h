@@ -25,9 +25,9 @@ const char* methodName(Method m);
 Method parseMethod(const std::string& name);
 
 enum class ContactMode {
-  kNone,      ///< verdict only, stop at the first hit
-  kFirstHit,  ///< one contact per colliding pair, stop at the first colliding pair
-  kAll,       ///< every contact of every pair
+  kNone,     ///< verdict only: stops at the first colliding pair, no contacts
+  kPerPair,  ///< every pair examined; for each colliding pair its deepest contact
+  kAll,      ///< every contact of every pair (up to Request::max_contacts)
 };
 
 struct Request {
@@ -39,9 +39,15 @@ struct Request {
   std::size_t max_contacts = 1u << 20;  ///< cap for kAll
 };
 
-/// One contact, in Bullet's convention: the point lies on the obstacle (for kPoints: the sample
-/// point), the normal (unit, world) points from the obstacle into the link, and depth < 0 means
-/// penetration (-depth is the smallest slack of the point w.r.t. the link's faces).
+/// One contact, in Bullet's convention (manifold body A = link, body B = obstacle): the point lies
+/// on the obstacle, the unit normal points from the obstacle toward the link, depth < 0 means
+/// penetration, and the point on the link is p_W + normal_W * depth.
+///  - kPoints: p_W is the sample inside the link, -depth its smallest slack to the link's faces,
+///    normal_W = -(outward normal of that face).
+///  - kLinkPoints: the link surface point lies inside the obstacle; p_W is its projection on the
+///    nearest obstacle face, normal_W that face's outward normal.
+///  - kLp and self-collision: p_W is the LP witness, depth = t* (minus the radius of the largest
+///    ball inside both solids), normal_W is zero (the LP gives no direction).
 struct Contact {
   int link = -1;      ///< link index in RobotModel::links
   int obstacle = -1;  ///< obstacle index; -1 for a self-collision contact
@@ -60,7 +66,8 @@ struct PairHit {
 
 struct Result {
   bool colliding = false;
-  std::vector<PairHit> pairs;  ///< colliding pairs found (all with contacts=kAll, else the first)
+  /// Colliding pairs: only the first one with ContactMode::kNone, all of them otherwise.
+  std::vector<PairHit> pairs;
   std::vector<Contact> contacts;
   std::uint64_t tests = 0;  ///< point or LP tests performed (for benchmarks)
 };

@@ -1,0 +1,28 @@
+// Finding the built-in assets and loading a scene with the robot it names.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "manipcd/robot/robot_model.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd::sim {
+
+/// The assets directory: $MANIPCD_ASSETS_DIR, else <exe>/../share/manipcd/assets (installed),
+/// else the source tree's assets/ (build tree). Throws Error when none exists.
+std::filesystem::path assetsDir();
+
+/// A scene argument is a YAML path, or a built-in name: "scene1", "1", ... Default: scene1.
+std::filesystem::path resolveScene(const std::string& arg);
+
+struct Scenario {
+  Scene scene;
+  RobotModel robot;
+};
+
+/// Loads the scene and its robot, applying the scene's self-collision override.
+Scenario loadScenario(const std::string& scene_arg);
+
+}  // namespace manipcd::sim
