@@ -35,7 +35,8 @@ struct SamplingOptions {
   };
   Method method = Method::kSubdivision;
   int subdivisions = 10;  ///< n for kSubdivision
-  /// When > 0 (metres), overrides `subdivisions`: n = ceil(longest edge / spacing).
+  /// When > 0 (metres), overrides `subdivisions`: n = ceil(longest edge / spacing), where fan
+  /// diagonals of polygons with more than 4 corners count as edges.
   double spacing = 0.0;
   std::size_t count = 0;  ///< for kUniformArea
   std::uint64_t seed = 1;
@@ -80,7 +81,8 @@ struct Scene {
 };
 
 /// Loads a scene YAML (format in docs/scene-format.md). Relative paths are resolved against the
-/// file's directory. Throws Error naming the file (and line when known) on any problem.
+/// file's directory; robot, SRDF and trajectory paths are stored, not opened. Throws Error naming
+/// the file (and line when known) on any problem, unknown keys included.
 Scene loadScene(const std::filesystem::path& yaml);
 
 /// Loads a mesh file through assimp (STL, OBJ, PLY, DAE, ...) scaled by `scale`, as triangles.
