@@ -245,7 +245,7 @@ def analyse_pairs(boxes, budget=60000):
         for b in MOVING[ia + 1:]:
             between = JOINTS[index[a]:index[b]]  # joints j_{a+1} .. j_b
             if len(between) == 1:
-                result[(a, b)] = ("Adjacent", 0, 0.0)
+                result[(a, b)] = ("Adjacent", 0, 0.0, None)
                 continue
             n = max(3, int(round(budget ** (1.0 / len(between)))))
             lo_b, hi_b = boxes[b]
@@ -263,15 +263,20 @@ def analyse_pairs(boxes, budget=60000):
             for g in grids:
                 combos = [c + [v] for c in combos for v in g]
             random.Random(0).shuffle(combos)
-            hits = 0
-            for values in combos:
-                q = {j[0]: v for j, v in zip(between, values)}
-                poses = forward_kinematics(q)
-                if obbs_overlap(obb_in_world(poses[a], *boxes[a]),
-                                obb_in_world(poses[b], *boxes[b], grow=margin)):
-                    hits += 1
-                    break
-            result[(a, b)] = ("Never" if hits == 0 else "Possible", len(combos), margin)
+            def first_overlap(grow):
+                for values in combos:
+                    q = {j[0]: v for j, v in zip(between, values)}
+                    poses = forward_kinematics(q)
+                    if obbs_overlap(obb_in_world(poses[a], *boxes[a]),
+                                    obb_in_world(poses[b], *boxes[b], grow=grow)):
+                        return q
+                return None
+
+            if first_overlap(margin) is None:
+                result[(a, b)] = ("Never", len(combos), margin, None)
+            else:
+                # Kept in I either way; a witness (boxes touching, no margin) shows it is real.
+                result[(a, b)] = ("Possible", len(combos), margin, first_overlap(0.0))
     return result
 
 
@@ -351,7 +356,7 @@ def write_srdf(path, pairs):
         out.append('    <joint name="%s" value="0"/>' % j[0])
     out.append("  </group_state>")
     out.append('  <end_effector name="flange" parent_link="tool0" group="manipulator"/>')
-    for (a, b), (reason, _, _) in pairs.items():
+    for (a, b), (reason, _, _, _) in pairs.items():
         if reason != "Possible":
             out.append('  <disable_collisions link1="%s" link2="%s" reason="%s"/>' % (a, b, reason))
     out.append("</robot>")
@@ -378,10 +383,14 @@ def main():
 
     pairs = analyse_pairs(boxes)
     print("pairs of moving links:")
-    for (a, b), (reason, samples, margin) in pairs.items():
-        print("  %-6s %-6s %-9s grid %6d  margin %.4f m" % (a, b, reason, samples, margin))
+    for (a, b), (reason, samples, margin, witness) in pairs.items():
+        line = "  %-6s %-6s %-9s grid %6d  margin %.4f m" % (a, b, reason, samples, margin)
+        if witness:
+            line += "  touching at " + ", ".join(
+                "%s=%.0f deg" % (k, math.degrees(v)) for k, v in witness.items())
+        print(line)
     zero = forward_kinematics({})
-    for (a, b), (reason, _, _) in pairs.items():
+    for (a, b), (reason, _, _, _) in pairs.items():
         if reason == "Possible" and obbs_overlap(obb_in_world(zero[a], *boxes[a]),
                                                  obb_in_world(zero[b], *boxes[b])):
             print("warning: %s and %s overlap at the zero pose" % (a, b))

@@ -1,1 +1,118 @@
-// placeholder: to be written
+// loadMeshFile: any format assimp reads, flattened into one triangle mesh.
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "manipcd/core/error.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd {
+namespace {
+
+// Exact-position key: assimp's JoinIdenticalVertices also compares normals etc., and it works per
+// sub-mesh, so we join again on position alone across the whole file.
+struct PositionKey {
+  double x, y, z;
+  bool operator==(const PositionKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PositionHash {
+  std::size_t operator()(const PositionKey& k) const {
+    auto bits = [](double v) {
+      if (v == 0.0) v = 0.0;  // -0 and +0 are the same vertex
+      std::uint64_t u;
+      std::memcpy(&u, &v, sizeof u);
+      return u;
+    };
+    std::size_t h = bits(k.x);
+    h = h * 0x9E3779B97F4A7C15ull ^ bits(k.y);
+    h = h * 0x9E3779B97F4A7C15ull ^ bits(k.z);
+    return h;
+  }
+};
+
+class MeshBuilder {
+ public:
+  explicit MeshBuilder(const Vec3& scale) : scale_(scale) {}
+
+  void addNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent) {
+    const aiMatrix4x4 X = parent * node.mTransformation;
+    for (unsigned m = 0; m < node.mNumMeshes; ++m) addMesh(*scene.mMeshes[node.mMeshes[m]], X);
+    for (unsigned c = 0; c < node.mNumChildren; ++c) addNode(scene, *node.mChildren[c], X);
+  }
+
+  PolygonMesh take() { return std::move(mesh_); }
+
+ private:
+  void addMesh(const aiMesh& in, const aiMatrix4x4& X) {
+    std::vector<int> index(in.mNumVertices);
+    for (unsigned v = 0; v < in.mNumVertices; ++v) {
+      const aiVector3D p = X * in.mVertices[v];
+      const Vec3 p_F = Vec3(p.x, p.y, p.z).cwiseProduct(scale_);
+      auto [it, inserted] = ids_.try_emplace(PositionKey{p_F.x(), p_F.y(), p_F.z()},
+                                             static_cast<int>(mesh_.vertices.size()));
+      if (inserted) mesh_.vertices.push_back(p_F);
+      index[v] = it->second;
+    }
+    // A mirroring scale (odd number of negative factors) would turn faces inside out.
+    const bool flip = scale_.prod() < 0.0;
+    for (unsigned f = 0; f < in.mNumFaces; ++f) {
+      const aiFace& face = in.mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines left over by triangulation
+      int a = index[face.mIndices[0]], b = index[face.mIndices[1]], c = index[face.mIndices[2]];
+      if (a == b || b == c || a == c) continue;  // collapsed by joining
+      if (flip) std::swap(b, c);
+      mesh_.faces.push_back({a, b, c});
+    }
+  }
+
+  Vec3 scale_;
+  PolygonMesh mesh_;
+  std::unordered_map<PositionKey, int, PositionHash> ids_;
+};
+
+}  // namespace
+
+PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
+  const std::string what = file.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) fail(what, "mesh file not found");
+  if (!std::filesystem::is_regular_file(file, ec)) fail(what, "mesh path is not a regular file");
+  if (!scale.allFinite() || (scale.array() == 0.0).any()) {
+    fail(what, "mesh scale must be finite and non-zero in every axis");
+  }
+
+  Assimp::Importer importer;
+  // Drop normals, colours and texture coordinates first so JoinIdenticalVertices merges on
+  // position (STL stores a normal per face corner, which would keep every corner separate).
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS |
+                                                          aiComponent_TANGENTS_AND_BITANGENTS |
+                                                          aiComponent_COLORS |
+                                                          aiComponent_TEXCOORDS);
+  const aiScene* scene =
+      importer.ReadFile(what, aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                  aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    std::string reason = importer.GetErrorString();
+    fail(what, "cannot read mesh" + (reason.empty() ? std::string() : ": " + reason));
+  }
+
+  MeshBuilder builder(scale);
+  builder.addNode(*scene, *scene->mRootNode, aiMatrix4x4());
+  PolygonMesh mesh = builder.take();
+  if (mesh.faces.empty()) fail(what, "mesh has no triangles");
+  for (const Vec3& p : mesh.vertices) {
+    if (!p.allFinite()) fail(what, "mesh has a non-finite vertex");
+  }
+  return mesh;
+}
+
+}  // namespace manipcd

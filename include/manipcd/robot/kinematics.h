@@ -21,6 +21,9 @@ std::vector<Iso3> modelMatrices(const RobotModel& robot, std::span<const double>
 
 /// Paper eq. 8 evaluated literally as the product T01 R1 T12 R2 ... Rk ... T12^-1 T01^-1 of joint
 /// rotations about their zero-pose world axes (an independent formulation, used by tests).
+/// T_{i-1,i} is the zero-pose transform between consecutive movable joint frames along the chain
+/// to link k (fixed joints folded in, T_{0,1} starting at the world), R_i(q_i) the rotation about
+/// (or, for prismatic joints, the translation along) joint i's axis. The root link's M is I.
 std::vector<Iso3> modelMatricesProductForm(const RobotModel& robot, std::span<const double> q,
                                            const Iso3& X_WB = Iso3::Identity());
 

@@ -12,6 +12,8 @@
 
 namespace manipcd {
 
+/// URDF "continuous" joints load as kRevolute with limits (-inf, +inf); floating and planar joints
+/// are rejected.
 enum class JointType { kFixed, kRevolute, kPrismatic };
 
 /// One joint of the kinematic tree. Angles in radians, lengths in metres.
@@ -37,21 +39,35 @@ struct Link {
   std::string name;
   int parent_joint = -1;  ///< -1 for the root
   std::vector<LinkMesh> visuals;
-  /// The link's polyhedron (an OBB in the link frame L), from <collision><box> or fitted to the
-  /// collision/visual meshes. Links without geometry have none and are never tested.
+  /// The link's polyhedron (an OBB in the link frame L), from the link's <collision> elements:
+  /// a single <box> is taken as it is (with its <origin>); cylinders and spheres stand for their
+  /// bounding boxes; a mesh, or several elements, get one OBB fitted (fitEnclosingObb) around
+  /// all mesh vertices and box corners. A URDF without any <collision> element is taken as
+  /// visual-only and its links get OBBs fitted to their visuals the same way; otherwise a link
+  /// without <collision> (e.g. the RV-2F-Q's base) has no OBB and is never tested.
   std::optional<Obb> obb_L;
-  /// When the OBB was fitted to a mesh: its volume over the mesh hull volume; 0 otherwise.
+  /// When the OBB was fitted: its volume over the volume of the convex hull of the fitted points
+  /// (>= 1); 0 when it is a single <collision><box>.
   double obb_fit_volume_ratio = 0.0;
 };
 
-/// A loaded robot. Links are ordered so that every parent precedes its children.
+/// A loaded robot. Links are ordered depth-first from the root, so that every parent precedes
+/// its children; siblings follow the order of their joints in the URDF file. Joints are ordered
+/// like their child links, and so are the configuration entries (dofJoints()).
 class RobotModel {
  public:
-  /// Loads a URDF (urdfdom). Mesh file names may be relative to the URDF or package://NAME/...
-  /// (resolved against `package_root` when given, else the URDF's parent directories). If
-  /// `srdf` is given, its <disable_collisions> pairs are removed from the self-collision set;
-  /// otherwise the set is all pairs of geometry-carrying links that are not adjacent (share a
-  /// joint, skipping fixed joints). Throws Error naming the file on any problem.
+  /// Loads a URDF (urdfdom). Mesh file names may be relative to the URDF, absolute, file://...
+  /// or package://NAME/...: resolved against `package_root` when given (as package_root/NAME/...,
+  /// or package_root/... when package_root itself is named NAME), else against the nearest
+  /// directory named NAME at or above the URDF's directory (or named NAME next to one of them).
+  /// Every referenced mesh must exist; stored paths are absolute.
+  /// Self-collision set I: with `srdf`, all pairs of collision links except those its
+  /// <disable_collisions link1= link2=> elements name (MoveIt's convention: the SRDF lists the
+  /// adjacent pairs too; pairs naming a link without geometry are accepted and have no effect);
+  /// without, all pairs of collision links that are not adjacent, i.e. more than one movable
+  /// joint apart (fixed joints weld links together). Throws Error naming the file (with the row
+  /// for XML syntax errors and bad SRDF elements) on a missing or malformed file, an invalid
+  /// URDF, an unsupported joint type, a missing or unreadable mesh, or an unknown SRDF link.
   static RobotModel loadUrdf(const std::filesystem::path& urdf,
                              const std::optional<std::filesystem::path>& srdf = std::nullopt,
                              const std::optional<std::filesystem::path>& package_root = std::nullopt);
@@ -69,11 +85,16 @@ class RobotModel {
   const std::vector<int>& collisionLinks() const { return collision_links_; }
   /// The self-collision set I as pairs of link indices (first < second).
   const std::vector<std::pair<int, int>>& selfCollisionPairs() const { return self_pairs_; }
-  /// Replaces I (e.g. from a scene file). Throws Error if a pair names a link without geometry.
+  /// Replaces I (e.g. from a scene file); pairs are put in (smaller, larger) order, sorted and
+  /// deduplicated. Throws Error, leaving I unchanged, if a pair names a link out of range, a link
+  /// twice or a link without geometry.
   void setSelfCollisionPairs(std::vector<std::pair<int, int>> pairs);
 
-  /// Throws Error naming `source` (and row) when q has the wrong size, a non-finite entry or an
-  /// entry outside the joint limits; with `clamp` it clamps out-of-limit values instead.
+  /// Throws Error naming `source` (and row, when > 0) when q has the wrong size, a non-finite
+  /// entry or an entry outside the joint limits, e.g.
+  /// "traj.csv:14: joint j3 = 3.2 rad is outside [0, 2.79253]". With `clamp` it clamps
+  /// out-of-limit values onto the limit instead (non-finite values still throw). Values within
+  /// 1e-9 of a limit (text round-off) are always snapped onto it.
   void checkConfiguration(std::vector<double>& q, const std::string& source, int row,
                           bool clamp) const;
 
