@@ -53,4 +53,48 @@ std::vector<Vec3> Random::convexCloud(const Vec3& centre, double r, int n) {
   return pts;
 }
 
+Vec3 Random::unitVector() {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Vec3 d(g(rng_), g(rng_), g(rng_));
+  while (d.norm() < 1e-9) d = Vec3(g(rng_), g(rng_), g(rng_));
+  return d.normalized();
+}
+
+Vec3 Random::pointInObb(const Obb& box, double grow) {
+  const Vec3 ext = box.half_extents + Vec3::Constant(grow);
+  const Vec3 p_B(uniform(-ext.x(), ext.x()), uniform(-ext.y(), ext.y()),
+                 uniform(-ext.z(), ext.z()));
+  return box.X_FB * p_B;
+}
+
+std::vector<Vec3> Random::boxCloud(const Obb& box, int n_face, int n_inside) {
+  const auto corners = box.corners();
+  std::vector<Vec3> pts(corners.begin(), corners.end());
+  const Vec3& h = box.half_extents;
+  for (int i = 0; i < n_face; ++i) {
+    Vec3 p_B(uniform(-h.x(), h.x()), uniform(-h.y(), h.y()), uniform(-h.z(), h.z()));
+    const int axis = uniformInt(0, 2);
+    p_B(axis) = uniformInt(0, 1) ? h(axis) : -h(axis);
+    pts.push_back(box.X_FB * p_B);
+  }
+  for (int i = 0; i < n_inside; ++i) pts.push_back(pointInObb(box, -0.01 * h.minCoeff()));
+  return pts;
+}
+
+std::vector<Vec3> Random::gaussianCloud(const Vec3& centre, const Vec3& sigma, int n) {
+  const Mat3 R = rotation().toRotationMatrix();
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 p_local(sigma.x() * g(rng_), sigma.y() * g(rng_), sigma.z() * g(rng_));
+    pts.push_back(centre + R * p_local);
+  }
+  return pts;
+}
+
+Polyhedron Random::convexPolytope(const Vec3& centre, double r, int n) {
+  const auto cloud = convexCloud(centre, r, n);
+  return Polyhedron::fromConvexHull(cloud, "random polytope");
+}
+
 }  // namespace manipcd::test

@@ -30,12 +30,18 @@ struct Polyhedron {
   /// The 6 planes of a box (in the box's frame F).
   static Polyhedron fromObb(const Obb& box);
 
-  /// Convex hull of a vertex set (Qhull). Coplanar facets are merged so a box gives 6 planes.
-  /// Throws Error naming `what` if there are fewer than 4 points or the set is flat.
+  /// Convex hull of a vertex set (Qhull, default options: coplanar facets merged, so a box's
+  /// corners give exactly 6 planes). Offsets are refitted so that every input point satisfies
+  /// contains(p, 0); `vertices` holds the hull's extreme points. Throws Error naming `what` if
+  /// there are fewer than 4 points, a point is not finite, or the set is flat (hull volume below
+  /// 1e-12 diameter^3).
   static Polyhedron fromConvexHull(std::span<const Vec3> points, const std::string& what);
 
-  /// Throws Error naming `what` when the system is empty, unbounded, has non-finite or zero-norm
-  /// rows, or encloses (almost) no volume (Chebyshev radius below `min_radius` metres).
+  /// Throws Error naming `what` when A and b disagree in size, there are fewer than 4 planes, a
+  /// row is non-finite, zero or not unit (|norm - 1| > 1e-9), the system is empty ("empty"),
+  /// encloses (almost) no volume (Chebyshev radius below `min_radius` metres: "degenerate"), or is
+  /// unbounded ("unbounded"). Emptiness and radius come from the method-1 LP on A alone; bounded
+  /// means the support function is finite along +-x, +-y, +-z (six more small LPs).
   void validate(const std::string& what, double min_radius = 1e-9) const;
 };
 
