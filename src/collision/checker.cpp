@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "collision/point_box_kernel.h"
+#include "collision/points_in_box_cpu.h"
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/geometry/obb.h"

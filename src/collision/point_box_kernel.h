@@ -56,21 +56,4 @@ MANIPCD_HD inline T smallestSlack(const BoxW<T>& b, T px, T py, T pz, int* face)
   return best;
 }
 
-/// Index of the first of n points (structure of arrays) inside the box, or n. Points go in blocks
-/// with a branch-free inner loop so the compiler vectorises it; the early exit is per block.
-inline std::size_t firstPointInBox(const BoxW<double>& b, const double* x, const double* y,
-                                   const double* z, std::size_t n) {
-  constexpr std::size_t kBlock = 64;
-  for (std::size_t start = 0; start < n; start += kBlock) {
-    const std::size_t end = start + kBlock < n ? start + kBlock : n;
-    unsigned hits = 0;
-    for (std::size_t i = start; i < end; ++i) hits |= pointInBox(b, x[i], y[i], z[i]) ? 1u : 0u;
-    if (hits) {
-      for (std::size_t i = start; i < end; ++i)
-        if (pointInBox(b, x[i], y[i], z[i])) return i;
-    }
-  }
-  return n;
-}
-
 }  // namespace manipcd::raw
