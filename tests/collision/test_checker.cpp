@@ -6,9 +6,11 @@
 #include <tuple>
 
 #include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/robot/kinematics.h"
 #include "util/random_geometry.h"
+#include "sim/trajectory.h"
 #include "util/scenario.h"
 
 namespace manipcd {
@@ -94,7 +96,9 @@ TEST_P(CheckerOnScene, PointsMatchBruteForceAndImplyLp) {
     const Result verdict = checker.check(q, req);
     ASSERT_EQ(verdict.colliding, per_pair.colliding) << "configuration " << n;
     ASSERT_LE(verdict.pairs.size(), 1u);
-    if (verdict.colliding) EXPECT_TRUE(expect.count(*pairsOf(verdict).begin()));
+    if (verdict.colliding) {
+      EXPECT_TRUE(expect.count(*pairsOf(verdict).begin()));
+    }
 
     // A sample inside a link is a point common to both solids: method 1 must see the pair.
     req.method = Method::kLp;
@@ -217,6 +221,39 @@ TEST_P(CheckerOnScene, QueriesAreThreadSafe) {
     });
   for (auto& th : threads) th.join();
   for (int t = 0; t < 4; t += 2) EXPECT_EQ(par[t], serial);
+}
+
+// The default trajectories against method 1 (exact for these polyhedral obstacles). Sampling can
+// only miss contacts, never invent them; a miss must be a shallow one, where the largest ball
+// inside both solids is smaller than the covering radius.
+TEST_P(CheckerOnScene, DefaultTrajectoryVerdictsAgreeWithMethodOne) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
+  const Checker checker(w.robot, w.scene);
+  ASSERT_TRUE(w.scene.trajectory.has_value());
+  const sim::Trajectory t = sim::loadTrajectoryCsv(*w.scene.trajectory, w.robot, false);
+  ASSERT_EQ(t.q.size(), 100u);
+  double rho = 0.0;
+  for (const Obstacle& o : w.scene.obstacles) rho = std::max(rho, o.samples.covering_radius);
+  int colliding = 0, misses = 0;
+  for (std::size_t s = 0; s < t.q.size(); ++s) {
+    Request req;
+    req.contacts = ContactMode::kPerPair;
+    const Result points = checker.check(t.q[s], req);
+    req.method = Method::kLp;
+    const Result lp = checker.check(t.q[s], req);
+    const PairSet lp_pairs = pairsOf(lp);
+    for (const auto& p : pairsOf(points)) EXPECT_TRUE(lp_pairs.count(p)) << "step " << s;
+    if (points.colliding != lp.colliding) {
+      ++misses;
+      for (const Contact& c : lp.contacts) EXPECT_GT(c.depth, -rho) << "step " << s;
+    }
+    colliding += lp.colliding;
+  }
+  std::cout << GetParam() << ": " << colliding << " colliding steps (method 1), " << misses
+            << " missed by the sampled method\n";
+  EXPECT_GT(colliding, 5);
+  EXPECT_LT(colliding, 95);
+  EXPECT_LE(misses, 3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, CheckerOnScene, ::testing::Values("scene1", "scene2", "scene3"));

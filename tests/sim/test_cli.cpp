@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -35,12 +35,12 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-Run manipcd(const std::string& args) {
+CliRun manipcd(const std::string& args) {
   const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
   const std::string cmd = std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" +
                           err.string();
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -54,7 +54,7 @@ fs::path write(const std::string& name, const std::string& text) {
 }
 
 // A failure: exit code 2 and exactly one line on stderr that names `needle`.
-void expectUserError(const Run& r, const std::string& needle) {
+void expectUserError(const CliRun& r, const std::string& needle) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
   ASSERT_FALSE(r.err.empty());
@@ -73,7 +73,7 @@ TEST(Cli, InfoPrintsThePapersPointCounts) {
   const std::pair<const char*, const char*> cases[] = {
       {"scene1", "total points 1204"}, {"scene2", "total points 18060"}, {"3", "total points 5240"}};
   for (const auto& [scene, expect] : cases) {
-    const Run r = manipcd(std::string("info --scene ") + scene);
+    const CliRun r = manipcd(std::string("info --scene ") + scene);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find(expect), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("6 joints"), std::string::npos) << r.out;
@@ -81,7 +81,7 @@ TEST(Cli, InfoPrintsThePapersPointCounts) {
 }
 
 TEST(Cli, CheckDefaultRunsSceneOneTrajectory) {
-  const Run r = manipcd("check");
+  const CliRun r = manipcd("check");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("summary: 100 steps"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("step   99"), std::string::npos);
@@ -94,7 +94,7 @@ TEST(Cli, JsonAgreesWithTheLibrary) {
   for (const char* scene : {"scene1", "scene2", "scene3"}) {
     const fs::path json = scratch() / (std::string(scene) + ".json");
     fs::remove(json);
-    const Run r = manipcd(std::string("check --quiet --scene ") + scene + " --json " + json.string());
+    const CliRun r = manipcd(std::string("check --quiet --scene ") + scene + " --json " + json.string());
     ASSERT_EQ(r.code, 0) << r.err;
     const nlohmann::json doc = nlohmann::json::parse(slurp(json));
     const test::LoadedScenario& w = test::loadBuiltinScenario(scene);
@@ -118,7 +118,7 @@ TEST(Cli, BadInputsGiveOneLineErrorsAndNoOutputFile) {
                   "/nonexistent/scene.yaml");
   expectUserError(manipcd("check --scene nosuchscene"), "nosuchscene");
   const fs::path bad = write("limits.csv", "j1,j2,j3,j4,j5,j6\n0,0,0.2,0,0,0\n0,0,-1,0,0,0\n");
-  Run r = manipcd("check --trajectory " + bad.string() + " --json " + json.string());
+  CliRun r = manipcd("check --trajectory " + bad.string() + " --json " + json.string());
   expectUserError(r, bad.string() + ":3");
   EXPECT_NE(r.err.find("j3"), std::string::npos);
   EXPECT_FALSE(fs::exists(json));
