@@ -1,6 +1,7 @@
 #include "manipcd/collision/checker.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <mutex>
 
@@ -64,6 +65,21 @@ Contact pointContact(const raw::BoxW<double>& b, const PointsSoA& pts, std::size
   return c;
 }
 
+// Squared Euclidean distance from p to the box (0 inside).
+double distanceSqToBox(const raw::BoxW<double>& b, double px, double py, double pz) {
+  double u[3];
+  raw::toBoxFrame(b, px, py, pz, u);
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = std::fabs(u[k]) - b.h[k];
+    if (e > 0) d2 += e * e;
+  }
+  return d2;
+}
+
+// Round-off slack of the certified tests (metres).
+constexpr double kCertifiedSlack = 1e-12;
+
 }  // namespace
 
 struct Checker::Impl {
@@ -77,6 +93,7 @@ struct Checker::Impl {
 
   void buildLinkPoints() const;
   void checkPoints(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
+  void checkCertified(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   void checkSelf(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
@@ -84,12 +101,19 @@ struct Checker::Impl {
 
 void Checker::Impl::buildLinkPoints() const {
   link_points_L.assign(links.size(), {});
-  SamplingOptions opts;
-  opts.subdivisions = 4;
+  // Meshes exported from CAD have long thin triangles, so subdividing every triangle n times
+  // gives very uneven points; seeded area sampling at about one point per square centimetre is
+  // even and deterministic.
+  constexpr double kLinkPointSpacing = 0.01;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Link& link = robot.links()[links[i]];
     for (const LinkMesh& vis : link.visuals) {
       const PolygonMesh mesh = loadMeshFile(vis.file, vis.scale).transformed(vis.X_LM);
+      SamplingOptions opts;
+      opts.method = SamplingOptions::Method::kUniformArea;
+      opts.count = static_cast<std::size_t>(
+          std::ceil(mesh.area() / (kLinkPointSpacing * kLinkPointSpacing)));
+      opts.seed = 1 + i;
       const SurfaceSamples s = sampleSurface(mesh, opts, vis.file.string());
       for (std::size_t k = 0; k < s.points.size(); ++k) link_points_L[i].push_back(s.points[k]);
     }
@@ -139,22 +163,92 @@ void Checker::Impl::checkPoints(const std::vector<Obb>& box_W, const Request& re
   }
 }
 
+void Checker::Impl::checkCertified(const std::vector<Obb>& box_W, const Request& req,
+                                   Result& out) const {
+  for (std::size_t li = 0; li < links.size(); ++li) {
+    const raw::BoxW<double> b = toRawBox(box_W[li], req.margin);
+    const Vec3 centre_W = box_W[li].X_FB.translation();
+    for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
+      const Obstacle& obs = scene.obstacles[oi];
+      const PointsSoA& pts = obs.samples.points;
+      const std::size_t n = pts.size();
+      const int link = links[li], obstacle = static_cast<int>(oi);
+      const double reach = obs.samples.covering_radius + kCertifiedSlack;
+      const double reach2 = reach * reach;
+      // (b) first: one plane test, and it settles a link wholly inside the obstacle.
+      const double centre_slack = obs.polyhedron_W.maxSlack(centre_W);
+      const bool contained = centre_slack <= kCertifiedSlack;
+      ++out.tests;
+      if (req.contacts == ContactMode::kNone) {
+        bool hit = contained;
+        for (std::size_t i = 0; i < n && !hit; ++i) {
+          ++out.tests;
+          hit = distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) <= reach2;
+        }
+        if (hit) {
+          out.colliding = true;
+          out.pairs.push_back({link, obstacle, -1});
+          return;
+        }
+        continue;
+      }
+      out.tests += n;
+      bool pair_hit = false;
+      Contact deepest;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) > reach2) continue;
+        const Contact c = pointContact(b, pts, i, link, obstacle);
+        if (!pair_hit || c.depth < deepest.depth) deepest = c;
+        pair_hit = true;
+        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
+          out.contacts.push_back(c);
+      }
+      if (!pair_hit && contained) {
+        deepest.link = link;
+        deepest.obstacle = obstacle;
+        deepest.p_W = centre_W;
+        deepest.depth = centre_slack;
+        pair_hit = true;
+        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
+          out.contacts.push_back(deepest);
+      }
+      if (pair_hit) {
+        out.colliding = true;
+        out.pairs.push_back({link, obstacle, -1});
+        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
+      }
+    }
+  }
+}
+
 void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req,
                                     Result& out) const {
   std::call_once(link_points_once, [this] { buildLinkPoints(); });
+  std::vector<Vec3> p_W;
   for (std::size_t li = 0; li < links.size(); ++li) {
+    // Paper eq. 7: move the link's points once per link, then test them against every obstacle.
     const Iso3& X = X_WL[links[li]];
     const PointsSoA& pts_L = link_points_L[li];
+    p_W.resize(pts_L.size());
+    for (std::size_t i = 0; i < pts_L.size(); ++i) p_W[i] = X * pts_L[i];
     for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
       const Polyhedron& P = scene.obstacles[oi].polyhedron_W;
+      const Eigen::Index planes = P.A.rows();
       bool pair_hit = false;
       Contact deepest;
-      for (std::size_t i = 0; i < pts_L.size(); ++i) {
+      for (std::size_t i = 0; i < p_W.size(); ++i) {
         ++out.tests;
-        const Vec3 p_W = X * pts_L[i];
         // The margin grows the link, which is the same as growing the obstacle for its points.
+        double slack = -std::numeric_limits<double>::infinity();
         Eigen::Index face = 0;
-        const double slack = (P.A * p_W - P.b).maxCoeff(&face) - req.margin;
+        for (Eigen::Index k = 0; k < planes && slack <= req.margin; ++k) {
+          const double s = P.A.row(k).dot(p_W[i]) - P.b[k];
+          if (s > slack) {
+            slack = s;
+            face = k;
+          }
+        }
+        slack -= req.margin;
         if (slack > 0) continue;
         if (req.contacts == ContactMode::kNone) {
           out.colliding = true;
@@ -167,7 +261,7 @@ void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request
         c.point = static_cast<std::int64_t>(i);
         c.normal_W = P.A.row(face).transpose();
         c.depth = slack;
-        c.p_W = p_W - c.normal_W * slack;
+        c.p_W = p_W[i] - c.normal_W * slack;
         if (!pair_hit || c.depth < deepest.depth) deepest = c;
         pair_hit = true;
         if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
@@ -258,6 +352,15 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
                                std::to_string(m.robot.numDof()) + " joints");
   if (!(request.margin >= 0.0) || !std::isfinite(request.margin))
     fail("Checker::check", "margin must be a finite value >= 0");
+  if (request.certified) {
+    if (request.method != Method::kPoints)
+      fail("Checker::check", std::string("certified mode needs method points, not ") +
+                                 methodName(request.method));
+    for (const Obstacle& o : m.scene.obstacles)
+      if (!o.samples.covering_radius_is_bound || !std::isfinite(o.samples.covering_radius))
+        fail("Checker::check", "certified mode: obstacle '" + o.name +
+                                   "' has no covering-radius bound (sample it by subdivision)");
+  }
   const std::vector<Iso3> X_WL = forwardKinematics(m.robot, q);
   std::vector<Obb> box_W(m.links.size());
   for (std::size_t i = 0; i < m.links.size(); ++i)
@@ -265,7 +368,10 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
 
   Result out;
   switch (request.method) {
-    case Method::kPoints: m.checkPoints(box_W, request, out); break;
+    case Method::kPoints:
+      if (request.certified) m.checkCertified(box_W, request, out);
+      else m.checkPoints(box_W, request, out);
+      break;
     case Method::kLinkPoints: m.checkLinkPoints(X_WL, request, out); break;
     case Method::kLp: m.checkLp(box_W, request, out); break;
   }
