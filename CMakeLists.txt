@@ -18,6 +18,7 @@ option(MANIPCD_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ManipcdDependencies)
 include(ManipcdCuda)
+include(ManipcdSanitizers)
 
 # Every target of ours gets the same warnings.
 add_library(manipcd_warnings INTERFACE)
@@ -37,11 +38,15 @@ target_link_libraries(manipcd
           nlohmann_json::nlohmann_json)
 add_subdirectory(src)
 add_subdirectory(cuda)
+add_subdirectory(render)
 add_subdirectory(sim)
 
 if(MANIPCD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MANIPCD_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 include(ManipcdInstall)

@@ -26,3 +26,43 @@ foreach(lib BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
   find_library(MANIPCD_${lib}_PATH ${lib} HINTS ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} REQUIRED)
   target_link_libraries(manipcd_bullet INTERFACE ${MANIPCD_${lib}_PATH})
 endforeach()
+
+# Off-screen rendering (render/): libpng always; OSMesa optional, so that the library and the CLI
+# build without it (`manipcd run` then gives verdicts only, and GL tests skip).
+find_package(PNG REQUIRED)
+set(MANIPCD_WITH_OSMESA AUTO CACHE STRING
+    "Off-screen rendering through OSMesa: AUTO (when pkg-config finds osmesa), ON, OFF")
+set_property(CACHE MANIPCD_WITH_OSMESA PROPERTY STRINGS AUTO ON OFF)
+set(MANIPCD_HAVE_OSMESA OFF)
+if(NOT MANIPCD_WITH_OSMESA STREQUAL "OFF")
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(OSMesa QUIET IMPORTED_TARGET osmesa)
+  endif()
+  if(OSMesa_FOUND)
+    set(MANIPCD_HAVE_OSMESA ON)
+    message(STATUS "OSMesa ${OSMesa_VERSION}: off-screen rendering on")
+  elseif(MANIPCD_WITH_OSMESA STREQUAL "ON")
+    message(FATAL_ERROR "MANIPCD_WITH_OSMESA=ON but pkg-config finds no osmesa "
+                        "(Debian: apt install libosmesa6-dev)")
+  else()
+    message(STATUS "OSMesa not found: building without off-screen rendering")
+  endif()
+endif()
+
+# FCL 0.7 (optional, Debian libfcl-dev): only `manipcd bench` uses it, as a baseline; without it
+# the bench reports its rows as "FCL not built".
+set(MANIPCD_WITH_FCL AUTO CACHE STRING "FCL baselines in manipcd bench: AUTO, ON, OFF")
+set_property(CACHE MANIPCD_WITH_FCL PROPERTY STRINGS AUTO ON OFF)
+set(MANIPCD_HAVE_FCL OFF)
+if(NOT MANIPCD_WITH_FCL STREQUAL "OFF")
+  find_package(fcl 0.7 QUIET)
+  if(fcl_FOUND AND TARGET fcl)
+    set(MANIPCD_HAVE_FCL ON)
+    message(STATUS "FCL ${fcl_VERSION}: bench baselines on")
+  elseif(MANIPCD_WITH_FCL STREQUAL "ON")
+    message(FATAL_ERROR "MANIPCD_WITH_FCL=ON but FCL 0.7 is not found (Debian: apt install libfcl-dev)")
+  else()
+    message(STATUS "FCL not found: manipcd bench without FCL baselines")
+  endif()
+endif()

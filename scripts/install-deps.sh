@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libbullet-dev liburdfdom-dev libassimp-dev libyaml-cpp-dev libqhull-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev
   libosmesa6-dev libpng-dev
+  libfcl-dev
 )
 
 missing=()

@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build --target manipcd_cli -j"$(nproc)"
-exec build/sim/manipcd check "$@"
+exec build/sim/manipcd run "$@"

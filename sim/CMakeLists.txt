@@ -1,13 +1,33 @@
 # The command-line tool and the replay/scenario code around it.
-add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp)
+add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp)
 target_include_directories(manipcd_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(manipcd_sim PUBLIC manipcd PRIVATE manipcd_warnings)
+target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render PRIVATE manipcd_warnings
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(manipcd_sim PRIVATE
   MANIPCD_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MANIPCD_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/share/manipcd/assets")
 
-add_executable(manipcd_cli main.cpp cmd_check.cpp cmd_info.cpp)
+add_executable(manipcd_cli main.cpp cmd_check.cpp cmd_info.cpp cmd_run.cpp)
 set_target_properties(manipcd_cli PROPERTIES OUTPUT_NAME manipcd)
 target_link_libraries(manipcd_cli PRIVATE manipcd_sim manipcd_warnings CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
+
+# Validation against Bullet's GJK (manipcd validate); apart from manipcd_sim so that only what
+# needs Bullet links it.
+add_library(manipcd_validation STATIC validation.cpp)
+target_include_directories(manipcd_validation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(manipcd_validation PUBLIC manipcd_bullet_ext PRIVATE manipcd_warnings
+                      Threads::Threads)
+target_sources(manipcd_cli PRIVATE cmd_validate.cpp)
+target_link_libraries(manipcd_cli PRIVATE manipcd_validation manipcd_plot)
+# manipcd bench: our methods beside Bullet's pipeline and (optional) FCL 0.7.
+target_sources(manipcd_cli PRIVATE cmd_bench.cpp bench_bullet.cpp)
+target_link_libraries(manipcd_cli PRIVATE manipcd_bullet)
+if(MANIPCD_HAVE_FCL)
+  target_sources(manipcd_cli PRIVATE bench_fcl.cpp)
+  target_link_libraries(manipcd_cli PRIVATE fcl)
+else()
+  target_sources(manipcd_cli PRIVATE bench_fcl_stub.cpp)
+endif()
+add_subdirectory(examples)
 install(TARGETS manipcd_cli RUNTIME DESTINATION bin)

@@ -6,6 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "manipcd/collision/checker.h"
@@ -56,7 +57,10 @@ void runCheck(const CheckOptions& o) {
   if (!o.json.empty()) {
     const std::filesystem::path p(o.json);
     const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
-    if (!std::filesystem::is_directory(dir)) fail(o.json, "output directory does not exist");
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+      fail(o.json, "output directory is not a directory");
+    if (!std::filesystem::is_directory(dir, ec)) fail(o.json, "output directory does not exist");
   }
   Request req;
   req.method = parseMethod(o.method);

@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   manipcd::sim::addCheckCommand(app);
   manipcd::sim::addInfoCommand(app);
+  manipcd::sim::addRunCommand(app);
+  manipcd::sim::addValidateCommand(app);
+  manipcd::sim::addBenchCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
@@ -23,6 +26,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const manipcd::sim::ExitStatus& e) {
+    return e.code;
   } catch (const manipcd::Error& e) {
     std::fprintf(stderr, "manipcd: error: %s\n", e.what());
     return 2;

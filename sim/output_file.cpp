@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <system_error>
 
 #include "manipcd/core/error.h"
 
@@ -14,7 +15,10 @@ namespace manipcd::sim {
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
   const std::string target = path.string();
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  if (!std::filesystem::is_directory(dir)) fail(target, "output directory does not exist");
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    fail(target, "output directory is not a directory");
+  if (!std::filesystem::is_directory(dir, ec)) fail(target, "output directory does not exist");
   const std::string tmp = target + ".tmp." + std::to_string(::getpid());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) fail(target, std::string("cannot write: ") + std::strerror(errno));

@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <exception>
 #include <mutex>
+#include <thread>
 
+#include "collision/link_box_chain.h"
 #include "collision/point_box_kernel.h"
+#include "collision/point_index.h"
 #include "collision/points_in_box_cpu.h"
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/lp_intersection.h"
@@ -97,7 +101,187 @@ struct Checker::Impl {
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   void checkSelf(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
+
+  // The fast path (Request::use_index): built once, answers with the same verdicts and contacts.
+  LinkBoxChain chain;
+  PointIndex index;
+  std::vector<std::pair<std::size_t, std::size_t>> self_slots;  // I as collision-link slots
+  std::vector<double> self_reach2;  // per pair at margin 0: (r_a + r_b + 1e-6)^2, r = |h|
+  std::vector<double> obstacle_reach;  // per obstacle: covering radius + slack (certified mode)
+  double max_reach = 0.0;
+  std::string uncertifiable;     // first obstacle without a covering-radius bound, if any
+
+  using RawBoxes = std::vector<raw::BoxW<double>>;
+  void checkPointsIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
+  void checkCertifiedIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
+  void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
+  // Contacts of one pair from the samples in `inside` (obstacle sample indices, sorted), as the
+  // naive loops produce them.
+  bool pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
+                    const std::vector<std::int64_t>& inside, const Request& req, Result& out,
+                    Contact& deepest) const;
 };
+
+bool Checker::Impl::pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
+                                 const std::vector<std::int64_t>& inside, const Request& req,
+                                 Result& out, Contact& deepest) const {
+  const PointsSoA& pts = scene.obstacles[obstacle].samples.points;
+  bool pair_hit = false;
+  for (std::int64_t i : inside) {
+    const Contact c = pointContact(b, pts, static_cast<std::size_t>(i), link, obstacle);
+    if (!pair_hit || c.depth < deepest.depth) deepest = c;
+    pair_hit = true;
+    if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
+      out.contacts.push_back(c);
+  }
+  return pair_hit;
+}
+
+namespace {
+
+// Scratch storage per thread, so that the hot path does not allocate.
+struct IndexScratch {
+  std::vector<std::uint64_t> mask;
+  std::vector<std::int64_t> inside;
+};
+
+IndexScratch& indexScratch(std::size_t words) {
+  thread_local IndexScratch s;
+  if (s.mask.size() < words) s.mask.resize(words);
+  return s;
+}
+
+// The link box grown by the margin, as toRawBox(toObb(box), margin) gives it.
+raw::BoxW<double> grown(raw::BoxW<double> b, double margin) {
+  for (double& h : b.h) h += margin;
+  return b;
+}
+
+}  // namespace
+
+void Checker::Impl::checkPointsIndexed(const RawBoxes& box_W, const Request& req,
+                                       Result& out) const {
+  const std::size_t words = index.numMaskWords();
+  IndexScratch& scratch = indexScratch(words * links.size());
+  const double* X = index.x();
+  const double* Y = index.y();
+  const double* Z = index.z();
+  // Stages 1 and 2 for every link in one pass.
+  index.candidatesAll(box_W.data(), links.size(), req.margin, 0.0, scratch.mask.data());
+  for (std::size_t li = 0; li < links.size(); ++li) {
+    const std::uint64_t* mask = scratch.mask.data() + li * words;
+    bool any = false;
+    for (std::size_t w = 0; w < words; ++w) any |= mask[w] != 0;
+    if (!any) continue;
+    const raw::BoxW<double> b = grown(box_W[li], req.margin);
+    const int link = links[li];
+    if (req.contacts == ContactMode::kNone) {
+      const bool hit = index.forCandidates(mask, [&](int obstacle) {
+        const bool pair_hit =
+            index.forLeaves(obstacle, b, 0.0, [&](std::size_t first, std::size_t n) {
+              const std::size_t k = raw::firstPointInBox(b, X + first, Y + first, Z + first, n);
+              out.tests += (k < n) ? k + 1 : n;
+              return k < n;
+            });
+        if (pair_hit) out.pairs.push_back({link, obstacle, -1});
+        return pair_hit;
+      });
+      if (hit) {
+        out.colliding = true;
+        return;
+      }
+      continue;
+    }
+    for (std::size_t oi = 0, no = scene.obstacles.size(); oi < no; ++oi) {
+      if (!(mask[oi / 64] >> (oi % 64) & 1)) continue;
+      const int obstacle = static_cast<int>(oi);
+      std::vector<std::int64_t>& inside = scratch.inside;
+      inside.clear();
+      index.forLeaves(obstacle, b, 0.0, [&](std::size_t first, std::size_t n) {
+        out.tests += n;
+        for (std::size_t i = first; i < first + n; ++i)
+          if (raw::pointInBox(b, X[i], Y[i], Z[i])) inside.push_back(index.originalIndex(i));
+        return false;
+      });
+      std::sort(inside.begin(), inside.end());
+      Contact deepest;
+      if (pairContacts(b, link, obstacle, inside, req, out, deepest)) {
+        out.colliding = true;
+        out.pairs.push_back({link, obstacle, -1});
+        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
+      }
+    }
+  }
+}
+
+void Checker::Impl::checkCertifiedIndexed(const RawBoxes& box_W, const Request& req,
+                                          Result& out) const {
+  const std::size_t words = index.numMaskWords();
+  IndexScratch& scratch = indexScratch(words * links.size());
+  const double* X = index.x();
+  const double* Y = index.y();
+  const double* Z = index.z();
+  // Every sample within reach of the box lies in the box grown by reach; the centre lies in
+  // the box, so an obstacle bound apart from the grown box can satisfy neither (a) nor (b).
+  index.candidatesAll(box_W.data(), links.size(), req.margin, max_reach, scratch.mask.data());
+  for (std::size_t li = 0; li < links.size(); ++li) {
+    const std::uint64_t* mask = scratch.mask.data() + li * words;
+    const raw::BoxW<double> b = grown(box_W[li], req.margin);
+    const Vec3 centre_W(box_W[li].c[0], box_W[li].c[1], box_W[li].c[2]);
+    const int link = links[li];
+    for (std::size_t oi = 0, no = scene.obstacles.size(); oi < no; ++oi) {
+      if (!(mask[oi / 64] >> (oi % 64) & 1)) continue;
+      const Obstacle& obs = scene.obstacles[oi];
+      const int obstacle = static_cast<int>(oi);
+      const double reach2 = obstacle_reach[oi] * obstacle_reach[oi];
+      const double centre_slack = obs.polyhedron_W.maxSlack(centre_W);
+      const bool contained = centre_slack <= kCertifiedSlack;
+      ++out.tests;
+      if (req.contacts == ContactMode::kNone) {
+        const bool hit =
+            contained ||
+            index.forLeaves(obstacle, b, obstacle_reach[oi], [&](std::size_t first, std::size_t n) {
+              out.tests += n;
+              for (std::size_t i = first; i < first + n; ++i)
+                if (distanceSqToBox(b, X[i], Y[i], Z[i]) <= reach2) return true;
+              return false;
+            });
+        if (hit) {
+          out.colliding = true;
+          out.pairs.push_back({link, obstacle, -1});
+          return;
+        }
+        continue;
+      }
+      std::vector<std::int64_t>& inside = scratch.inside;
+      inside.clear();
+      index.forLeaves(obstacle, b, obstacle_reach[oi], [&](std::size_t first, std::size_t n) {
+        out.tests += n;
+        for (std::size_t i = first; i < first + n; ++i)
+          if (distanceSqToBox(b, X[i], Y[i], Z[i]) <= reach2)
+            inside.push_back(index.originalIndex(i));
+        return false;
+      });
+      std::sort(inside.begin(), inside.end());
+      Contact deepest;
+      bool pair_hit = pairContacts(b, link, obstacle, inside, req, out, deepest);
+      if (!pair_hit && contained) {
+        deepest.link = link;
+        deepest.obstacle = obstacle;
+        deepest.p_W = centre_W;
+        deepest.depth = centre_slack;
+        pair_hit = true;
+        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
+          out.contacts.push_back(deepest);
+      }
+      if (pair_hit) {
+        out.colliding = true;
+        out.pairs.push_back({link, obstacle, -1});
+        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
+      }
+    }
+  }
+}
 
 void Checker::Impl::buildLinkPoints() const {
   link_points_L.assign(links.size(), {});
@@ -173,8 +357,8 @@ void Checker::Impl::checkCertified(const std::vector<Obb>& box_W, const Request&
       const PointsSoA& pts = obs.samples.points;
       const std::size_t n = pts.size();
       const int link = links[li], obstacle = static_cast<int>(oi);
-      const double reach = obs.samples.covering_radius + kCertifiedSlack;
-      const double reach2 = reach * reach;
+      const double reach_O = obs.samples.covering_radius + kCertifiedSlack;
+      const double reach2 = reach_O * reach_O;
       // (b) first: one plane test, and it settles a link wholly inside the obstacle.
       const double centre_slack = obs.polyhedron_W.maxSlack(centre_W);
       const bool contained = centre_slack <= kCertifiedSlack;
@@ -327,6 +511,54 @@ void Checker::Impl::checkSelf(const std::vector<Obb>& box_W, const Request& req,
   }
 }
 
+void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
+                                     Result& out) const {
+  for (std::size_t p = 0; p < self_slots.size(); ++p) {
+    const auto [sa, sb] = self_slots[p];
+    const raw::BoxW<double>& a0 = box_W[sa];
+    const raw::BoxW<double>& b0 = box_W[sb];
+    // Bounding spheres first: boxes whose spheres are 1e-6 m apart cannot meet (nor touch
+    // within the SAT's or the LP's tolerance).
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k) d2 += (a0.c[k] - b0.c[k]) * (a0.c[k] - b0.c[k]);
+    double reach2 = self_reach2[p];
+    if (req.margin != 0.0) {
+      double ra2 = 0.0, rb2 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        ra2 += (a0.h[k] + req.margin) * (a0.h[k] + req.margin);
+        rb2 += (b0.h[k] + req.margin) * (b0.h[k] + req.margin);
+      }
+      const double reach_ab = std::sqrt(ra2) + std::sqrt(rb2) + 1e-6;
+      reach2 = reach_ab * reach_ab;
+    }
+    ++out.tests;
+    if (d2 > reach2) continue;
+    // Then separating axes on the grown boxes with the same 1e-6 m of slack.
+    if (!boxesMayOverlap(grown(a0, req.margin), grown(b0, req.margin), 1e-6)) continue;
+    // The same boxes and the same test as the naive path from here on.
+    const Obb A = inflated(toObb(a0), req.margin), B = inflated(toObb(b0), req.margin);
+    const int la = links[sa], lb = links[sb];
+    bool hit = false;
+    IntersectionResult r;
+    if (req.contacts != ContactMode::kNone) {
+      r = intersectPolyhedra(Polyhedron::fromObb(A), Polyhedron::fromObb(B));
+      hit = r.intersecting;
+    } else {
+      hit = obbsOverlapSat(A, B);
+    }
+    if (!hit) continue;
+    out.colliding = true;
+    out.pairs.push_back({la, -1, lb});
+    if (req.contacts == ContactMode::kNone) return;
+    Contact c;
+    c.link = la;
+    c.other_link = lb;
+    c.p_W = r.witness;
+    c.depth = r.depth;
+    out.contacts.push_back(c);
+  }
+}
+
 Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_unique<Impl>()) {
   impl_->robot = robot;
   impl_->scene = scene;
@@ -335,6 +567,27 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
   for (int l : robot.collisionLinks()) {
     impl_->links.push_back(l);
     impl_->obb_L.push_back(*robot.links()[l].obb_L);
+  }
+  Impl& m = *impl_;
+  m.chain = LinkBoxChain(m.robot, m.links, m.obb_L);
+  m.index = PointIndex(m.scene);
+  for (const auto& [a, b] : m.robot.selfCollisionPairs()) {
+    const auto slot = [&m](int link) {
+      return static_cast<std::size_t>(std::find(m.links.begin(), m.links.end(), link) -
+                                      m.links.begin());
+    };
+    m.self_slots.emplace_back(slot(a), slot(b));
+    const double reach_ab =
+        m.obb_L[slot(a)].half_extents.norm() + m.obb_L[slot(b)].half_extents.norm() + 1e-6;
+    m.self_reach2.push_back(reach_ab * reach_ab);
+  }
+  for (const Obstacle& o : m.scene.obstacles) {
+    const bool bound =
+        o.samples.covering_radius_is_bound && std::isfinite(o.samples.covering_radius);
+    if (!bound && m.uncertifiable.empty()) m.uncertifiable = o.name;
+    const double r = bound ? o.samples.covering_radius + kCertifiedSlack : 0.0;
+    m.obstacle_reach.push_back(r);
+    m.max_reach = std::max(m.max_reach, r);
   }
 }
 
@@ -356,10 +609,32 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
     if (request.method != Method::kPoints)
       fail("Checker::check", std::string("certified mode needs method points, not ") +
                                  methodName(request.method));
-    for (const Obstacle& o : m.scene.obstacles)
-      if (!o.samples.covering_radius_is_bound || !std::isfinite(o.samples.covering_radius))
-        fail("Checker::check", "certified mode: obstacle '" + o.name +
-                                   "' has no covering-radius bound (sample it by subdivision)");
+    if (!m.uncertifiable.empty())
+      fail("Checker::check", "certified mode: obstacle '" + m.uncertifiable +
+                                 "' has no covering-radius bound (sample it by subdivision)");
+  }
+  if (request.method == Method::kPoints) {
+    // The points method takes its link boxes from the flattened chain (both paths, so that the
+    // naive and the indexed path see bit-identical boxes).
+    Result out;
+    if (request.use_index) {
+      thread_local Impl::RawBoxes raw_W;
+      raw_W.resize(m.links.size());
+      m.chain.rawBoxes(q, raw_W);
+      if (request.certified) m.checkCertifiedIndexed(raw_W, request, out);
+      else m.checkPointsIndexed(raw_W, request, out);
+      if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone))
+        m.checkSelfIndexed(raw_W, request, out);
+      return out;
+    }
+    thread_local std::vector<Obb> box_W;
+    box_W.resize(m.links.size());
+    m.chain.boxes(q, box_W);
+    if (request.certified) m.checkCertified(box_W, request, out);
+    else m.checkPoints(box_W, request, out);
+    if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone))
+      m.checkSelf(box_W, request, out);
+    return out;
   }
   const std::vector<Iso3> X_WL = forwardKinematics(m.robot, q);
   std::vector<Obb> box_W(m.links.size());
@@ -378,6 +653,50 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
   const bool done = out.colliding && request.contacts == ContactMode::kNone;
   if (request.self_collision && !done) m.checkSelf(box_W, request, out);
   return out;
+}
+
+}  // namespace manipcd
+
+namespace manipcd {
+
+std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor,
+                                              const Request& request, int threads) const {
+  const std::size_t dof = static_cast<std::size_t>(impl_->robot.numDof());
+  if (dof == 0 || q_rowmajor.size() % dof != 0)
+    fail("Checker::checkBatch", std::to_string(q_rowmajor.size()) +
+                                    " values are not a whole number of configurations of " +
+                                    std::to_string(dof) + " joints");
+  const std::size_t rows = q_rowmajor.size() / dof;
+  std::vector<std::uint8_t> verdicts(rows, 0);
+  Request req = request;
+  req.contacts = ContactMode::kNone;
+  auto work = [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i)
+      verdicts[i] = check(q_rowmajor.subspan(i * dof, dof), req).colliding ? 1 : 0;
+  };
+  std::size_t n_threads =
+      threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
+  n_threads = std::max<std::size_t>(1, std::min(n_threads, rows));
+  if (n_threads <= 1) {
+    work(0, rows);
+    return verdicts;
+  }
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(n_threads);
+  for (std::size_t t = 0; t < n_threads; ++t) {
+    const std::size_t lo = rows * t / n_threads, hi = rows * (t + 1) / n_threads;
+    pool.emplace_back([&, t, lo, hi] {
+      try {
+        work(lo, hi);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  }
+  for (std::thread& th : pool) th.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return verdicts;
 }
 
 }  // namespace manipcd

@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <system_error>
@@ -55,8 +56,8 @@ void parseXml(TiXmlDocument& doc, const std::string& text, const fs::path& file)
 }
 
 /// Collects urdfdom's console messages while parsing, so that the reason for a rejected URDF
-/// ends up in our one-line Error instead of on stderr. console_bridge's handler is process-wide:
-/// concurrent loads in several threads would mix their messages (they still fail correctly).
+/// ends up in our one-line Error instead of on stderr. console_bridge's handler is process-wide,
+/// so parses hold one mutex: concurrent loads must not see each other's messages.
 class CapturedLog : public console_bridge::OutputHandler {
  public:
   CapturedLog() { console_bridge::useOutputHandler(this); }
@@ -176,6 +177,11 @@ void addGeometry(const urdf::Geometry& geometry, const Iso3& X_LG, const std::st
   if (!box.half_extents.allFinite() || (box.half_extents.array() <= 0.0).any()) {
     fail(urdf.string(), where + ": collision geometry with zero or negative size");
   }
+  if (box.half_extents.maxCoeff() > kMaxCoordinate || !box.X_FB.translation().allFinite() ||
+      box.X_FB.translation().cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    fail(urdf.string(), where + ": collision geometry too large (beyond " + num(kMaxCoordinate) +
+                            " m)");
+  }
   out.boxes_L.push_back(box);
 }
 
@@ -223,9 +229,13 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
 
   urdf::ModelInterfaceSharedPtr model;
   {
+    static std::mutex parse_mutex;
+    const std::lock_guard<std::mutex> lock(parse_mutex);
     CapturedLog log;
     model = urdf::parseURDF(text);
-    if (!model) {
+    // urdfdom drops an element it cannot parse (e.g. <box size="nan 0.1 0.1"/>) with an error
+    // message and still returns a model: the link would silently lose its collision geometry.
+    if (!model || !log.firstError().empty()) {
       fail(source, "invalid URDF" + (log.firstError().empty() ? "" : ": " + log.firstError()));
     }
   }

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <system_error>
 #include <unordered_map>
 #include <utility>
@@ -79,6 +81,26 @@ class MeshBuilder {
   std::unordered_map<PositionKey, int, PositionHash> ids_;
 };
 
+/// assimp 5.2's PLY reader never returns on a header without an `end_header` line (found by
+/// fuzz/fuzz_mesh), so such a file is rejected before assimp sees it. assimp recognises PLY by
+/// its first bytes whatever the extension, and so does this check.
+void checkPlyHeader(const std::filesystem::path& file, const std::string& what) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;
+  // A header is a few dozen short lines; bound the scan so a huge file is not read twice.
+  constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+  std::size_t read = line.size();
+  while (read < kMaxHeaderBytes && std::getline(in, line)) {
+    read += line.size() + 1;
+    // assimp also hangs on "end_headerX": only white space may follow the keyword.
+    if (line.rfind("end_header", 0) == 0 &&
+        line.find_first_not_of(" \t\r", 10) == std::string::npos)
+      return;
+  }
+  fail(what, "cannot read mesh: PLY header has no end_header line");
+}
+
 }  // namespace
 
 PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
@@ -90,6 +112,11 @@ PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
     fail(what, "mesh scale must be finite and non-zero in every axis");
   }
 
+  checkPlyHeader(file, what);
+
+  // ValidateDataStructure runs first and rejects what an importer built wrong (face indices out of
+  // range, ...) before the other steps use it: without it, a malformed OFF file made assimp abort
+  // inside post-processing (found by fuzz/fuzz_mesh).
   Assimp::Importer importer;
   // Drop normals, colours and texture coordinates first so JoinIdenticalVertices merges on
   // position (STL stores a normal per face corner, which would keep every corner separate).
@@ -98,8 +125,9 @@ PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
                                                           aiComponent_COLORS |
                                                           aiComponent_TEXCOORDS);
   const aiScene* scene =
-      importer.ReadFile(what, aiProcess_RemoveComponent | aiProcess_Triangulate |
-                                  aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+      importer.ReadFile(what, aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
+                                  aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     std::string reason = importer.GetErrorString();
     fail(what, "cannot read mesh" + (reason.empty() ? std::string() : ": " + reason));

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
@@ -18,8 +19,8 @@
 namespace manipcd {
 namespace {
 
-// Points a subdivision may produce before we refuse (about 2.4 GB of doubles).
-constexpr double kMaxPoints = 1e8;
+// Points one surface may produce before we refuse (scene.h).
+constexpr double kMaxPoints = static_cast<double>(kMaxScenePoints);
 // Probe budget of the dense ρ estimate for uniform sampling.
 constexpr double kMaxProbes = 2e6;
 // Probes per mean sample spacing along each lattice line of the ρ estimate.
@@ -56,6 +57,10 @@ CleanMesh prepare(const PolygonMesh& mesh, const std::string& what) {
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const Vec3& p = mesh.vertices[i];
     if (!p.allFinite()) fail(what, "surface mesh vertex " + std::to_string(i) + " is not finite");
+    if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      fail(what, "surface mesh vertex " + std::to_string(i) + " is too large (a coordinate beyond " +
+                     std::to_string(static_cast<long>(kMaxCoordinate)) + " m)");
+    }
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -391,7 +396,8 @@ SurfaceSamples sampleSurface(const PolygonMesh& mesh, const SamplingOptions& opt
   if (options.method == SamplingOptions::Method::kUniformArea) {
     if (options.count == 0) fail(what, "uniform sampling needs count >= 1");
     if (static_cast<double>(options.count) > kMaxPoints) {
-      fail(what, "uniform sampling count " + std::to_string(options.count) + " is too large");
+      fail(what, "uniform sampling count " + std::to_string(options.count) +
+                     " is above the limit of " + std::to_string(kMaxScenePoints) + " points");
     }
     return sampleUniform(prepare(mesh, what), options.count, options.seed);
   }
@@ -412,7 +418,10 @@ SurfaceSamples sampleSurface(const PolygonMesh& mesh, const SamplingOptions& opt
         static_cast<double>(std::max<std::size_t>(1, face.size() - 2)) * (n + 1.0) * (n + 1.0);
   }
   if (!(estimate <= kMaxPoints)) {
-    fail(what, "subdivision n = " + std::to_string(n) + " would give too many points");
+    char count[64];
+    std::snprintf(count, sizeof count, "n = %.6g would give about %.3g points", n, estimate);
+    fail(what, std::string("subdivision ") + count + ", above the limit of " +
+                   std::to_string(kMaxScenePoints));
   }
   return subdivide(clean, static_cast<int>(n), what);
 }

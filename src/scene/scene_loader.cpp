@@ -33,6 +33,8 @@ constexpr const char* kDefaultUrdf = "../robots/rv2fq/rv2fq.urdf";
 constexpr const char* kDefaultSrdf = "../robots/rv2fq/rv2fq.srdf";
 // Relative tolerance (of a hull's extent) for "this vertex lies on that facet plane".
 constexpr double kOnPlaneTolerance = 1e-9;
+// The same for faces of a mesh declared convex: mesh files often store float32 coordinates.
+constexpr double kConvexMeshTolerance = 1e-6;
 
 /// The corners of an axis-aligned box centred at the origin, faces counter-clockwise from outside.
 PolygonMesh boxSurface(const Vec3& size) {
@@ -310,6 +312,31 @@ void checkSolidPointSet(const Reader& r, const YAML::Node& node, const std::vect
   }
 }
 
+/// A mesh declared convex must be its own convex hull: every face lies in one hull facet plane.
+/// A notch (a vertex inside the hull) or a face cutting through the hull means it is not.
+void checkMeshIsConvex(const Reader& r, const YAML::Node& at, const PolygonMesh& surface_O,
+                       const Polyhedron& hull_O, const std::string& what) {
+  Vec3 lo = surface_O.vertices.front(), hi = lo;
+  for (const Vec3& p : surface_O.vertices) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double tol = kConvexMeshTolerance * (hi - lo).norm();
+  for (std::size_t f = 0; f < surface_O.faces.size(); ++f) {
+    const std::vector<int>& face = surface_O.faces[f];
+    bool on_facet = false;
+    for (int i = 0; i < hull_O.numPlanes() && !on_facet; ++i) {
+      on_facet = std::all_of(face.begin(), face.end(), [&](int v) {
+        return std::abs(hull_O.A.row(i).dot(surface_O.vertices[v]) - hull_O.b(i)) <= tol;
+      });
+    }
+    if (!on_facet) {
+      r.error(at, what + ": mesh is declared convex but is not (face " + std::to_string(f) +
+                      " lies inside its convex hull); use convex: false");
+    }
+  }
+}
+
 Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOptions& defaults,
                       const fs::path& scene_dir) {
   r.checkKeys(node, "obstacle", {"name", "pose", "box", "convex", "mesh", "sampling"});
@@ -379,6 +406,7 @@ Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOpt
     checkSolidPointSet(r, file_node, surface_O.vertices, what);
     const Polyhedron hull_O =
         withLine(file_node, [&] { return Polyhedron::fromConvexHull(surface_O.vertices, what); });
+    if (obstacle.convex) checkMeshIsConvex(r, file_node, surface_O, hull_O, what);
     obstacle.polyhedron_W = withLine(file_node, [&] { return hull_O.transformed(X_WO); });
     obstacle.surface_W = surface_O.transformed(X_WO);
   }
@@ -464,10 +492,17 @@ Scene readScene(const fs::path& yaml, const std::string& source) {
   if (!obstacles.IsSequence()) r.error(obstacles, "obstacles must be a list");
   if (obstacles.size() == 0) r.error(obstacles, "obstacles list is empty");
   std::set<std::string> names;
+  std::size_t points = 0;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     Obstacle obstacle = readObstacle(r, obstacles[i], defaults, dir);
     if (!names.insert(obstacle.name).second) {
       r.error(obstacles[i]["name"], "duplicate obstacle name '" + obstacle.name + "'");
+    }
+    points += obstacle.samples.points.size();
+    if (points > kMaxScenePoints) {
+      r.error(obstacles[i], "obstacle '" + obstacle.name + "' brings the scene to " +
+                                std::to_string(points) + " sample points, above the limit of " +
+                                std::to_string(kMaxScenePoints));
     }
     scene.obstacles.push_back(std::move(obstacle));
   }

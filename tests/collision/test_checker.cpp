@@ -132,9 +132,12 @@ TEST_P(CheckerOnScene, LpMatchesSeparatingAxesForBoxObstacles) {
         const bool in_result = pairsOf(r).count({w.robot.collisionLinks()[i], int(o), -1}) > 0;
         EXPECT_EQ(in_result, lp.intersecting);
         // Exact oracle where the obstacle is a box (6 planes): SAT on its hull vertices' box.
+        // (a frustum also has 6 planes and 8 vertices: only a perfect box fit counts).
         if (Q.numPlanes() == 6 && Q.vertices.size() == 8 && std::abs(lp.depth) > 1e-9) {
           const ObbFit fit = fitEnclosingObb(Q.vertices, "obstacle");
-          EXPECT_EQ(lp.intersecting, obbsOverlapSat(boxes[i], fit.obb)) << "configuration " << n;
+          if (fit.volume_ratio < 1.0 + 1e-9) {
+            EXPECT_EQ(lp.intersecting, obbsOverlapSat(boxes[i], fit.obb)) << "configuration " << n;
+          }
         }
         hits += lp.intersecting;
       }

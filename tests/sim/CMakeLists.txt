@@ -1,3 +1,13 @@
-manipcd_add_test(test_sim test_trajectory.cpp test_cli.cpp)
+manipcd_add_test(test_sim test_trajectory.cpp test_cli.cpp test_run.cpp)
 target_compile_definitions(test_sim PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
 add_dependencies(test_sim manipcd_cli)
+# The catalogue of bad inputs, run through the built tool (issue 7).
+manipcd_add_test(test_bad_inputs test_bad_inputs.cpp)
+target_compile_definitions(test_bad_inputs PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
+add_dependencies(test_bad_inputs manipcd_cli)
+
+# manipcd bench in its short (smoke) mode: runs, verdicts agree, outputs parse.
+manipcd_add_test(test_bench test_bench.cpp)
+target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_bench PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
+add_dependencies(test_bench manipcd_cli)

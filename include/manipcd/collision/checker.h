@@ -37,6 +37,33 @@ struct Request {
   bool self_collision = true;
   ContactMode contacts = ContactMode::kNone;
   std::size_t max_contacts = 1u << 20;  ///< cap for kAll
+  /// Certified mode (method kPoints only; Checker::check throws Error for other methods, and for
+  /// an obstacle whose SurfaceSamples::covering_radius_is_bound is false). Guarantees no false
+  /// negative against the exact solids (link box grown by `margin`, obstacle solid), at the price
+  /// of false positives within ρ of an obstacle (docs/validation.md measures them). A pair
+  /// (link L, obstacle O) is reported when
+  ///   (a) some sample s of O has Euclidean distance <= ρ_O to L (s lies in the Minkowski sum
+  ///       L ⊕ B(ρ_O), a subset of "every half-space of L pushed out by ρ_O"), or
+  ///   (b) L's centre lies in O's polyhedron (polyhedron_W: the hull for a non-convex obstacle).
+  /// Why this catches every intersection: L and O are closed, L is convex (so connected). If L
+  /// meets O and contains no point of O's surface ∂O, then L ∩ ∂O = ∅ splits L into the disjoint
+  /// relatively open parts L ∩ int O (non-empty) and L \ O, so L \ O is empty and L lies inside
+  /// O: its centre is in O and (b) fires. Otherwise some x ∈ ∂O lies in L; ρ_O bounds the distance
+  /// from every surface point to its nearest sample (covering_radius_is_bound), so a sample s has
+  /// |s - x| <= ρ_O, hence dist(s, L) <= ρ_O and (a) fires. An obstacle wholly inside L is the
+  /// first case (its surface is in L). Distances carry a 1e-12 m slack against round-off.
+  /// Contacts (kPerPair/kAll): samples inside L as in plain kPoints; a pair found only by (a)
+  /// reports its closest sample with depth = its smallest face slack sign-flipped (> 0: outside
+  /// L, by at most ρ); a pair found only by (b) reports p_W = the link centre, depth = the
+  /// centre's largest obstacle face slack (<= 0), normal_W = zero.
+  bool certified = false;
+  /// Method kPoints (plain and certified): use the static point index built by the Checker
+  /// (obstacle AABBs, obstacle OBBs by separating axes, a BVH of point cells; link bounding
+  /// spheres before self-collision SAT). Culling is conservative and the surviving samples meet
+  /// the same predicate, so verdicts, pairs and contacts equal those of use_index = false, which
+  /// is Algorithm 1 as written (every sample against every link box), the naive baseline. Only
+  /// Result::tests differs. Ignored by other methods.
+  bool use_index = true;
 };
 
 /// One contact, in Bullet's convention (manifold body A = link, body B = obstacle): the point lies
@@ -83,6 +110,14 @@ class Checker {
 
   /// q must already be validated (RobotModel::checkConfiguration).
   Result check(std::span<const double> q, const Request& request = {}) const;
+
+  /// Verdicts of B configurations stored row-major (q_rowmajor.size() == B * numDof(), rows
+  /// validated by the caller as for check()): out[i] = 1 when row i collides, else 0, equal to
+  /// check(row, request).colliding (request.contacts is treated as kNone). `threads` <= 0 uses
+  /// std::thread::hardware_concurrency(); rows are split in contiguous chunks, one std::thread
+  /// per chunk (none for threads == 1). Throws Error on a size that is not a multiple of numDof().
+  std::vector<std::uint8_t> checkBatch(std::span<const double> q_rowmajor,
+                                       const Request& request = {}, int threads = 0) const;
 
   const RobotModel& robot() const;
   const Scene& scene() const;

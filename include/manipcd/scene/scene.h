@@ -50,7 +50,18 @@ struct SurfaceSamples {
   bool covering_radius_is_bound = false;
 };
 
-/// Samples a surface. Throws Error naming `what` for an empty or zero-area surface or bad options.
+/// The most sample points one surface, and one scene in all, may have (about 120 MB as doubles):
+/// options that would give more are an error before any point is generated, so that a typo in
+/// `subdivisions` or `spacing` fails at once instead of exhausting memory.
+inline constexpr std::size_t kMaxScenePoints = 5'000'000;
+
+/// The largest coordinate or size, in metres, that loaded geometry (scene surfaces, URDF
+/// collision shapes) may have: far beyond any workcell, and far from overflow in the squared
+/// distances and areas computed from it, so a unit slip such as 1e300 fails at load.
+inline constexpr double kMaxCoordinate = 1e6;
+
+/// Samples a surface. Throws Error naming `what` for an empty or zero-area surface, bad options,
+/// or more than kMaxScenePoints points.
 SurfaceSamples sampleSurface(const PolygonMesh& mesh, const SamplingOptions& options,
                              const std::string& what);
 

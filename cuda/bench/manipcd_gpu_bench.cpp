@@ -1,0 +1,709 @@
+// manipcd_gpu_bench: what issue 4 asks to measure, in one run on one card.
+//   1. ceilings: FFMA issue rate, the point-test roofline (the kernel's inner loop alone), copy
+//      bandwidth;
+//   2. the fused kernel on each scene: free-space configurations brute force (no culling) and
+//      with culling, random configurations, kernel time from events;
+//   3. end to end through GpuChecker: one configuration, a batch of 1024;
+//   4. the paper's 100-iteration loop, GPU against the naive CPU Algorithm 1 (Checker, kPoints).
+// --synthetic runs 1-2 on a built-in 6R arm and 18060 random box-surface points (no assets
+// needed) and checks the kernel against a double-precision host scan of the same data.
+// Prints a markdown table last; --out FILE writes it too.
+#include <cuda_runtime_api.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ceiling_kernels.h"
+#include "check_launch.h"
+#include "cuda_check.h"
+#include "device_buffer.h"
+#include "device_model.h"
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_checker.h"
+
+namespace {
+
+using namespace manipcd;
+using namespace manipcd::gpu;
+using detail::ChainModel;
+using detail::DeviceBuffer;
+using detail::HostPoints;
+using detail::kNoHit;
+using detail::Tuning;
+using Clock = std::chrono::steady_clock;
+
+struct Row {
+  std::string item, value, note;
+};
+std::vector<Row> g_rows;
+
+std::string fmt(double v, int prec = 3) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*g", prec, v);
+  return b;
+}
+void row(const std::string& item, const std::string& value, const std::string& note = "") {
+  g_rows.push_back({item, value, note});
+  std::cout << "  " << item << ": " << value << (note.empty() ? "" : "  (" + note + ")") << std::endl;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * v.size()))];
+}
+double usSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+// Double-precision scan of the flattened data in the CPU checker's order: the oracle for the
+// synthetic mode (the scene mode compares against Checker itself).
+std::uint64_t referenceKey(const ChainModel& m, const HostPoints& h, int num_obstacles, const double* q,
+                           double margin, bool self) {
+  detail::Pose X_WL[detail::kMaxLinks];
+  detail::forwardChain(m, q, X_WL);
+  std::vector<raw::BoxW<double>> boxes;
+  for (int b = 0; b < m.num_boxes; ++b) boxes.push_back(detail::worldBox(m, b, X_WL[m.box_link[b]], margin));
+  for (int b = 0; b < m.num_boxes; ++b)
+    for (int o = 0; o < num_obstacles; ++o)
+      for (int i = h.obstacle_begin[o]; i < h.obstacle_begin[o + 1]; ++i)
+        if (raw::pointInBox(boxes[b], double(h.x[i]), double(h.y[i]), double(h.z[i])))
+          return detail::envKey(b, o, num_obstacles, static_cast<std::uint32_t>(i - h.obstacle_begin[o]));
+  if (self)
+    for (int p = 0; p < m.num_pairs; ++p)
+      if (detail::boxesOverlap(boxes[m.pair_a[p]], boxes[m.pair_b[p]], 0.0))
+        return detail::selfKey(p, m.num_boxes, num_obstacles);
+  return kNoHit;
+}
+
+/// The kernel on its own, with device buffers the benchmark controls (kernel-only timings).
+class BenchDevice {
+ public:
+  BenchDevice(const ChainModel& chain, const HostPoints& pts, int num_obstacles)
+      : chain_(chain), num_obstacles_(num_obstacles) {
+    cudaDeviceProp prop{};
+    MANIPCD_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+    sm_count_ = prop.multiProcessorCount;
+    tuning_ = detail::tuningFor(prop);
+    model_.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemcpy(model_.get(), &chain_, sizeof chain_, cudaMemcpyHostToDevice));
+    auto up = []<typename T>(DeviceBuffer<T>& d, const std::vector<T>& s) {
+      d.resize(s.size());
+      MANIPCD_CUDA_CHECK(cudaMemcpy(d.get(), s.data(), d.bytes(), cudaMemcpyHostToDevice));
+    };
+    up(x_, pts.x);
+    up(y_, pts.y);
+    up(z_, pts.z);
+    up(wb_, pts.warp_bounds);
+    up(ob_, pts.obstacle_begin);
+    up(obb_, pts.obstacle_bounds);
+    scene_ = {x_.get(), y_.get(), z_.get(), wb_.get(), ob_.get(), obb_.get(), num_obstacles, pts.num_points,
+              pts.num_tiles};
+    detail::reserveKernelStack();
+    ticket_.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemset(ticket_.get(), 0, sizeof(unsigned)));
+    host_keys_.resize(1);
+  }
+
+  void upload(const std::vector<double>& q) {
+    n_ = static_cast<int>(q.size() / std::max(1, chain_.num_dof));
+    q_.resize(q.size());
+    MANIPCD_CUDA_CHECK(cudaMemcpy(q_.get(), q.data(), q_.bytes(), cudaMemcpyHostToDevice));
+    keys_.resize(n_);
+  }
+
+  /// cull: 0 brute force, 1 warp bounds (fused kernel), 2 obstacle culling (culled kernel).
+  detail::BatchLaunch launchArgs(bool exact, int cull, bool self) const {
+    detail::BatchLaunch a;
+    a.model = model_.get();
+    a.num_dof = chain_.num_dof;
+    a.num_boxes = chain_.num_boxes;
+    a.num_steps = chain_.num_steps;
+    a.q = q_.get();
+    a.num_configs = n_;
+    a.self_collision = self;
+    a.exact_first_hit = exact;
+    a.cull = cull == 1;
+    a.obstacle_cull = cull == 2;
+    a.keys = keys_.get();
+    return a;
+  }
+
+  /// Median kernel time (ms) over `reps` launches; keys reset before each, outside the events.
+  double timeKernel(bool exact, int cull, bool self, int reps) {
+    const detail::BatchLaunch a = launchArgs(exact, cull, self);
+    std::vector<double> ms;
+    for (int r = 0; r < reps + 1; ++r) {
+      MANIPCD_CUDA_CHECK(cudaMemsetAsync(keys_.get(), 0xff, keys_.bytes(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
+      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
+      float t = 0;
+      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
+      if (r > 0) ms.push_back(t);  // the first launch is the warm-up
+    }
+    return median(ms);
+  }
+
+  std::vector<std::uint64_t> keys() const {
+    std::vector<std::uint64_t> k(n_);
+    MANIPCD_CUDA_CHECK(cudaMemcpy(k.data(), keys_.get(), keys_.bytes(), cudaMemcpyDeviceToHost));
+    return k;
+  }
+
+  /// One configuration round trip as GpuChecker::check does it: host FK, boxes and q in the
+  /// kernel's arguments, the last block writes the key and a flag into mapped pinned memory, the
+  /// host spins on the flag. Returns microseconds per call; *kernel_us gets the device time of
+  /// the same launch from events.
+  std::vector<double> roundTrips(const std::vector<double>& q, int cull, int calls, double* kernel_us) {
+    const int tiles = detail::slotCount(scene_.num_tiles, true);
+    DeviceBuffer<std::uint64_t> key(tiles);
+    MANIPCD_CUDA_CHECK(cudaMemset(key.get(), 0xff, key.bytes()));
+    detail::PinnedBuffer<unsigned> done(1);
+    detail::PinnedBuffer<std::uint64_t> slots(tiles);
+    detail::BatchLaunch a = launchArgs(true, cull, true);
+    a.q = nullptr;
+    a.num_configs = 1;
+    a.keys = key.get();
+    if (cull == 2) {  // the culled kernel has one block: ticket + flag
+      a.ticket = ticket_.get();
+      a.host_keys = host_keys_.device();
+      a.host_done = done.device();
+    } else {
+      a.host_slots = slots.device();
+    }
+    volatile std::uint64_t* vs = slots.get();
+    std::vector<double> us;
+    for (int c = 0; c < calls + 10; ++c) {
+      const auto t0 = Clock::now();
+      for (int d = 0; d < chain_.num_dof; ++d) a.q_inline.v[d] = q[d];
+      detail::hostBoxes(chain_, q.data(), 0.0, a.boxes);
+      a.use_inline_boxes = true;
+      *done.get() = 0;
+      for (int t = 0; t < tiles; ++t) vs[t] = 0xfffffffe00000000ull;
+      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
+      if (cull == 2) {
+        while (*reinterpret_cast<volatile unsigned*>(done.get()) == 0) {
+        }
+      } else {
+        for (int t = 0; t < tiles; ++t)
+          while (vs[t] == 0xfffffffe00000000ull) {
+          }
+      }
+      if (c >= 10) us.push_back(usSince(t0));
+    }
+    stream_.sync();
+    std::vector<double> dev;
+    for (int c = 0; c < 200; ++c) {
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
+      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
+      float t = 0;
+      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
+      dev.push_back(1e3 * t);
+    }
+    *kernel_us = median(dev);
+    return us;
+  }
+
+  /// Kernel time (events) of a small batch, the same launch checkBatch makes (exact or verdict).
+  double smallBatchKernelUs(bool exact, int cull) {
+    const detail::BatchLaunch a = launchArgs(exact, cull, true);
+    std::vector<double> dev;
+    for (int c = 0; c < 101; ++c) {
+      MANIPCD_CUDA_CHECK(cudaMemsetAsync(keys_.get(), 0xff, keys_.bytes(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
+      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
+      float t = 0;
+      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
+      if (c > 0) dev.push_back(1e3 * t);
+    }
+    return median(dev);
+  }
+
+  int smCount() const { return sm_count_; }
+  const detail::Tuning& tuning() const { return tuning_; }
+  const detail::DeviceScene& scene() const { return scene_; }
+
+ private:
+  ChainModel chain_;
+  int num_obstacles_;
+  int sm_count_ = 0;
+  detail::Tuning tuning_;
+  detail::Stream stream_;
+  detail::Event e0_, e1_;
+  DeviceBuffer<ChainModel> model_;
+  DeviceBuffer<float> x_, y_, z_, wb_, obb_;
+  DeviceBuffer<int> ob_;
+  DeviceBuffer<double> q_;
+  DeviceBuffer<std::uint64_t> keys_;
+  DeviceBuffer<unsigned> ticket_;
+  detail::PinnedBuffer<std::uint64_t> host_keys_;
+  detail::DeviceScene scene_;
+  int n_ = 0;
+};
+
+std::vector<double> replicate(const std::vector<double>& rows, int dof, int n) {
+  std::vector<double> out(static_cast<std::size_t>(n) * dof);
+  const int have = static_cast<int>(rows.size() / dof);
+  for (int i = 0; i < n; ++i)
+    std::copy_n(rows.begin() + static_cast<std::size_t>(i % have) * dof, dof, out.begin() + static_cast<std::size_t>(i) * dof);
+  return out;
+}
+
+double g_roofline = 0;  // measured point tests per second
+
+/// Kernel-only rows for one scene (or the synthetic one).
+void kernelRows(const std::string& name, BenchDevice& dev, const ChainModel& chain, int num_points,
+                const std::vector<double>& free_q, const std::vector<double>& random_q, int big) {
+  const int dof = chain.num_dof;
+  const double tests_per_config = static_cast<double>(chain.num_boxes) * num_points;
+  const char* mode_name[3] = {"brute force", "warp-bounds culling", "obstacle culling"};
+  if (!free_q.empty()) {
+    dev.upload(replicate(free_q, dof, big));
+    for (int cull : {0, 1, 2}) {
+      const double ms = dev.timeKernel(true, cull, true, 5);
+      const double cps = big / (ms * 1e-3), tps = cps * tests_per_config;
+      const detail::LaunchShape sh = detail::launchShape(dev.launchArgs(true, cull, true), dev.scene(), dev.tuning(), dev.smCount());
+      row(name + " kernel, free space, " + mode_name[cull] + ", B=" + std::to_string(big),
+          fmt(cps / 1e6, 4) + " M configs/s",
+          fmt(tps / 1e12, 3) + "e12 tests/s (brute-force count) = " + fmt(100.0 * tps / g_roofline, 3) +
+              "% of roofline; " + fmt(ms, 4) + " ms; grid " + std::to_string(sh.chunks) + "x" +
+              std::to_string(sh.tiles) + ", " + std::to_string(sh.configs_per_block) + " configs/block");
+    }
+    for (int cull : {0, 1, 2}) {
+      double kus = 0;
+      const std::vector<double> us =
+          dev.roundTrips(std::vector<double>(free_q.begin(), free_q.begin() + dof), cull, 2000, &kus);
+      row(name + " one free configuration, " + mode_name[cull] + ": host FK + launch + flag in pinned memory",
+          fmt(median(us), 3) + " us median",
+          "p99 " + fmt(percentile(us, 0.99), 3) + " us; kernel alone (events) " + fmt(kus, 3) + " us");
+    }
+    dev.upload(replicate(free_q, dof, 1024));
+    for (int cull : {0, 1, 2})
+      row(name + " kernel alone, B=1024 free space, first hit, " + mode_name[cull],
+          fmt(dev.smallBatchKernelUs(true, cull), 3) + " us", "events, median of 100");
+  } else {
+    row(name + " kernel, free space", "n/a", "no free configuration found");
+  }
+  dev.upload(replicate(random_q, dof, big));
+  for (int cull : {0, 2})
+    for (bool exact : {true, false}) {
+      if (cull == 2 && !exact) continue;  // the culled kernel is always exact
+      const double ms = dev.timeKernel(exact, cull, true, 5);
+      row(name + " kernel, random configs, " + mode_name[cull] + ", " + (exact ? "first hit" : "verdict only") +
+              ", B=" + std::to_string(big),
+          fmt(big / (ms * 1e-3) / 1e6, 4) + " M configs/s", fmt(ms, 4) + " ms");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Synthetic: a 6R arm about the size of the RV-2F-Q and 30 box surfaces of 602 points each.
+
+ChainModel syntheticArm() {
+  ChainModel m{};
+  m.X_WB = detail::identityPose();
+  m.num_steps = 7;
+  m.num_dof = 6;
+  const double offsets[7] = {0.0, 0.295, 0.10, 0.23, 0.05, 0.27, 0.07};
+  const int axes[7] = {2, 2, 1, 1, 2, 1, 2};
+  for (int i = 0; i < 7; ++i) {
+    detail::ChainStep& s = m.steps[i];
+    s.X_PJ = detail::identityPose();
+    s.X_PJ.t[2] = offsets[i];
+    s.axis_J[0] = s.axis_J[1] = s.axis_J[2] = 0.0;
+    s.axis_J[axes[i]] = 1.0;
+    s.parent = i - 1;
+    s.type = i == 0 ? detail::kChainFixed : detail::kChainRevolute;
+    s.dof = i - 1;
+  }
+  const double len[6] = {0.10, 0.23, 0.05, 0.27, 0.07, 0.06};
+  const double r[6] = {0.09, 0.06, 0.05, 0.04, 0.035, 0.03};
+  m.num_boxes = 6;
+  for (int b = 0; b < 6; ++b) {
+    m.box_link[b] = b + 1;
+    m.X_LB[b] = detail::identityPose();
+    m.X_LB[b].t[2] = len[b] / 2;
+    m.half[b][0] = m.half[b][1] = r[b];
+    m.half[b][2] = len[b] / 2 * 0.9;
+  }
+  for (int a = 0; a < 6; ++a)
+    for (int b = a + 2; b < 6; ++b) {
+      m.pair_a[m.num_pairs] = a;
+      m.pair_b[m.num_pairs] = b;
+      ++m.num_pairs;
+    }
+  return m;
+}
+
+Scene syntheticScene(std::mt19937_64& rng) {
+  Scene s;
+  s.name = "synthetic";
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int o = 0; o < 30; ++o) {
+    Obstacle ob;
+    ob.name = "box" + std::to_string(o);
+    const double ang = 2 * M_PI * U(rng), rad = 0.45 + 0.5 * U(rng), zc = 0.8 * U(rng);
+    const double c[3] = {rad * std::cos(ang), rad * std::sin(ang), zc};
+    const double h[3] = {0.04 + 0.08 * U(rng), 0.04 + 0.08 * U(rng), 0.04 + 0.08 * U(rng)};
+    const int n = 10;  // the paper's subdivision: 602 points on a box surface
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j)
+        for (int k = 0; k <= n; ++k) {
+          if (i != 0 && i != n && j != 0 && j != n && k != 0 && k != n) continue;
+          ob.samples.points.push_back(Vec3(c[0] + h[0] * (2.0 * i / n - 1), c[1] + h[1] * (2.0 * j / n - 1),
+                                           c[2] + h[2] * (2.0 * k / n - 1)));
+        }
+    s.obstacles.push_back(std::move(ob));
+  }
+  return s;
+}
+
+int runSynthetic() {
+  std::cout << "== synthetic arm, 30 boxes ==" << std::endl;
+  std::mt19937_64 rng(12345);
+  const ChainModel chain = syntheticArm();
+  const Scene scene = syntheticScene(rng);
+  const HostPoints pts = detail::flattenScene(scene, Tuning::kTilePoints, Tuning::kWarpPoints);
+  const int nobs = static_cast<int>(scene.obstacles.size());
+  row("synthetic points", std::to_string(pts.num_points), std::to_string(pts.num_tiles) + " tiles");
+  BenchDevice dev(chain, pts, nobs);
+
+  std::uniform_real_distribution<double> U(-M_PI, M_PI);
+  const int n_check = 4096;
+  std::vector<double> q(static_cast<std::size_t>(n_check) * 6);
+  for (double& v : q) v = U(rng);
+  dev.upload(q);
+  dev.timeKernel(true, 0, true, 1);
+  const std::vector<std::uint64_t> brute = dev.keys();
+  dev.timeKernel(true, 1, true, 1);
+  const std::vector<std::uint64_t> culled = dev.keys();
+  dev.timeKernel(true, 2, true, 1);
+  const std::vector<std::uint64_t> ob_culled = dev.keys();
+  dev.timeKernel(false, 1, true, 1);
+  const std::vector<std::uint64_t> verdict_only = dev.keys();
+  int agree = 0, verdict_agree = 0, colliding = 0, cull_same = 0, vo_same = 0, ob_same = 0;
+  std::vector<double> free_q;
+  for (int i = 0; i < n_check; ++i) {
+    const std::uint64_t ref = referenceKey(chain, pts, nobs, &q[6 * i], 0.0, true);
+    agree += ref == brute[i];
+    verdict_agree += (ref == kNoHit) == (brute[i] == kNoHit);
+    colliding += ref != kNoHit;
+    cull_same += culled[i] == brute[i];
+    ob_same += ob_culled[i] == brute[i];
+    vo_same += (verdict_only[i] == kNoHit) == (brute[i] == kNoHit);
+    if (ref == kNoHit) free_q.insert(free_q.end(), &q[6 * i], &q[6 * i] + 6);
+  }
+  row("synthetic: GPU vs double host scan, first-hit key equal", std::to_string(agree) + "/" + std::to_string(n_check),
+      "verdicts equal " + std::to_string(verdict_agree) + ", colliding " + std::to_string(colliding));
+  row("synthetic: warp-culling key = brute-force key", std::to_string(cull_same) + "/" + std::to_string(n_check));
+  row("synthetic: obstacle-culling key = brute-force key", std::to_string(ob_same) + "/" + std::to_string(n_check));
+  row("synthetic: verdict-only verdict = brute-force verdict", std::to_string(vo_same) + "/" + std::to_string(n_check));
+  kernelRows("synthetic", dev, chain, pts.num_points, free_q, q, 131072);
+
+  return (agree == n_check && cull_same == n_check && ob_same == n_check && vo_same == n_check) ? 0 : 1;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+// Scene loading without manipcd_sim (which drags the renderer and OSMesa into the link, and so
+// onto the device machine): the same steps as sim::loadScenario.
+struct Loaded {
+  Scene scene;
+  RobotModel robot;
+};
+
+Loaded loadBuiltin(const std::string& name) {
+  const char* env = std::getenv("MANIPCD_ASSETS_DIR");
+  const std::filesystem::path assets = env ? env : MANIPCD_BENCH_ASSETS_DIR;
+  Scene scene = loadScene(assets / "scenes" / (name + ".yaml"));
+  RobotModel robot = RobotModel::loadUrdf(scene.robot_urdf, scene.robot_srdf);
+  if (scene.self_collision_pairs) {
+    std::vector<std::pair<int, int>> pairs;
+    for (const auto& [a, b] : *scene.self_collision_pairs) {
+      const int ia = robot.linkIndex(a), ib = robot.linkIndex(b);
+      if (ia < 0 || ib < 0) fail(scene.source.string(), "self_collision_pairs names an unknown link");
+      pairs.emplace_back(std::min(ia, ib), std::max(ia, ib));
+    }
+    robot.setSelfCollisionPairs(std::move(pairs));
+  }
+  return {std::move(scene), std::move(robot)};
+}
+
+/// Rows of a trajectory CSV (header of joint names, optional [deg]/_deg suffix or a time column),
+/// in dof order, clamped to the limits.
+std::vector<double> loadTrajectoryRows(const std::filesystem::path& csv, const RobotModel& robot) {
+  std::ifstream in(csv);
+  if (!in) fail(csv.string(), "cannot open");
+  std::string line;
+  std::vector<int> dof_of;  // column -> dof (-1: ignored)
+  std::vector<bool> deg;
+  std::vector<double> out;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (dof_of.empty()) {
+      for (std::string c : cells) {
+        bool d = false;
+        for (const char* suffix : {"[deg]", "_deg"})
+          if (c.size() > std::strlen(suffix) && c.ends_with(suffix)) {
+            c.resize(c.size() - std::strlen(suffix));
+            d = true;
+          }
+        const int j = robot.jointIndex(c);
+        dof_of.push_back(j >= 0 ? robot.joints()[j].dof : -1);
+        deg.push_back(d);
+      }
+      continue;
+    }
+    std::vector<double> q(robot.numDof(), 0.0);
+    for (std::size_t k = 0; k < cells.size() && k < dof_of.size(); ++k)
+      if (dof_of[k] >= 0) q[dof_of[k]] = std::strtod(cells[k].c_str(), nullptr) * (deg[k] ? M_PI / 180.0 : 1.0);
+    for (int d = 0; d < robot.numDof(); ++d) {
+      const Joint& J = robot.joints()[robot.dofJoints()[d]];
+      q[d] = std::clamp(q[d], J.lower, J.upper);
+    }
+    out.insert(out.end(), q.begin(), q.end());
+  }
+  if (out.empty()) fail(csv.string(), "no rows");
+  return out;
+}
+
+std::vector<double> randomRows(const RobotModel& robot, std::mt19937_64& rng, int n) {
+  std::vector<double> q;
+  for (int i = 0; i < n; ++i)
+    for (int j : robot.dofJoints()) {
+      const Joint& J = robot.joints()[j];
+      q.push_back(std::uniform_real_distribution<double>(J.lower, J.upper)(rng));
+    }
+  return q;
+}
+
+int runScene(const std::string& name, bool quick) {
+  std::cout << "== " << name << " ==" << std::endl;
+  const Loaded sc = loadBuiltin(name);
+  const RobotModel& robot = sc.robot;
+  const int dof = robot.numDof();
+  const Checker cpu(robot, sc.scene);
+  const GpuChecker gpu(robot, sc.scene);
+  row(name + " points / link boxes / pairs in I",
+      std::to_string(sc.scene.numPoints()) + " / " + std::to_string(robot.collisionLinks().size()) + " / " +
+          std::to_string(robot.selfCollisionPairs().size()),
+      std::to_string(sc.scene.obstacles.size()) + " obstacles");
+  if (!gpu.usesGpu()) {
+    row(name, "GPU unavailable", gpu.status());
+    return 1;
+  }
+  std::mt19937_64 rng(777);
+  Request req;  // kPoints, kNone, self-collision on
+
+  // Free-space configurations (CPU verdicts), and a random mixture.
+  const std::vector<double> pool = randomRows(robot, rng, quick ? 4000 : 20000);
+  std::vector<double> free_q;
+  int cpu_colliding = 0;
+  const int pool_n = static_cast<int>(pool.size() / dof);
+  std::vector<std::uint8_t> cpu_verdict(pool_n);
+  for (int i = 0; i < pool_n; ++i) {
+    const std::span<const double> qi(&pool[static_cast<std::size_t>(i) * dof], dof);
+    const bool hit = cpu.check(qi, req).colliding;
+    cpu_verdict[i] = hit;
+    cpu_colliding += hit;
+    if (!hit) free_q.insert(free_q.end(), qi.begin(), qi.end());
+  }
+  std::vector<std::uint8_t> gv(pool_n, 0xab);
+  std::vector<BatchHit> hits(pool_n);
+  gpu.checkBatch(pool, gv, req, hits);
+  int agree = 0;
+  for (int i = 0; i < pool_n; ++i) agree += gv[i] == cpu_verdict[i];
+  row(name + " GPU vs CPU verdicts on random configs", std::to_string(agree) + "/" + std::to_string(pool_n),
+      std::to_string(cpu_colliding) + " colliding on the CPU");
+
+  // Kernel-only throughput.
+  const ChainModel chain = detail::flattenRobot(robot);
+  const HostPoints pts = detail::flattenScene(sc.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
+  {
+    BenchDevice dev(chain, pts, static_cast<int>(sc.scene.obstacles.size()));
+    kernelRows(name, dev, chain, pts.num_points, free_q, pool, quick ? 32768 : 262144);
+  }
+
+  // End to end through the public API.
+  const std::vector<double> q_free = free_q.empty() ? std::vector<double>(pool.begin(), pool.begin() + dof)
+                                                    : std::vector<double>(free_q.begin(), free_q.begin() + dof);
+  {
+    // One configuration always runs the fused brute-force kernel (setCulling does not apply).
+    std::vector<double> us;
+    for (int c = 0; c < 2010; ++c) {
+      const auto t0 = Clock::now();
+      const Result r = gpu.check(q_free, req);
+      if (c >= 10) us.push_back(usSince(t0));
+      (void)r;
+    }
+    row(name + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
+        "p99 " + fmt(percentile(us, 0.99), 3) + " us");
+  }
+  const_cast<GpuChecker&>(gpu).setCulling(true);
+  for (int kind = 0; kind < 2; ++kind) {
+    const std::vector<double>& src = (kind == 0 && !free_q.empty()) ? free_q : pool;
+    const std::vector<double> qb = replicate(src, dof, 1024);
+    std::vector<std::uint8_t> v(1024);
+    for (bool cull : {true, false}) {
+      const_cast<GpuChecker&>(gpu).setCulling(cull);
+      std::vector<double> us;
+      for (int c = 0; c < 310; ++c) {
+        const auto t0 = Clock::now();
+        gpu.checkBatch(qb, v, req);
+        if (c >= 10) us.push_back(usSince(t0));
+      }
+      row(name + " checkBatch(1024), " + (kind == 0 ? "free space" : "random") + ", verdicts, end to end" +
+              (cull ? ", culling" : ", brute force"),
+          fmt(median(us), 3) + " us median", "p99 " + fmt(percentile(us, 0.99), 3) + " us");
+    }
+  }
+  const_cast<GpuChecker&>(gpu).setCulling(true);
+
+  // The paper's loop: 100 iterations over the scene's trajectory (or random configurations).
+  std::vector<double> loop;
+  std::string loop_src = "random configurations";
+  if (sc.scene.trajectory) {
+    try {
+      const std::vector<double> t = loadTrajectoryRows(*sc.scene.trajectory, robot);
+      const std::size_t rows = t.size() / dof;
+      for (std::size_t i = 0; i < 100; ++i)
+        loop.insert(loop.end(), t.begin() + (i % rows) * dof, t.begin() + (i % rows + 1) * dof);
+      loop_src = "trajectory " + sc.scene.trajectory->filename().string();
+    } catch (const std::exception& e) {
+      std::cout << "  (trajectory not used: " << e.what() << ")" << std::endl;
+      loop.clear();
+    }
+  }
+  if (loop.empty()) loop = randomRows(robot, rng, 100);
+  std::vector<double> t_cpu, t_cpu_index, t_gpu, t_batch;
+  int loop_agree = 0, loop_hits = 0;
+  std::vector<std::uint8_t> lv(100);
+  Request naive = req;
+  naive.use_index = false;  // Algorithm 1 as written: every sample against every link box
+  for (int rep = 0; rep < 11; ++rep) {
+    std::vector<int> cv(100), gvv(100);
+    auto t0 = Clock::now();
+    for (int i = 0; i < 100; ++i) cv[i] = cpu.check(std::span<const double>(&loop[i * dof], dof), naive).colliding;
+    t_cpu.push_back(usSince(t0));
+    t0 = Clock::now();
+    for (int i = 0; i < 100; ++i) cv[i] &= cpu.check(std::span<const double>(&loop[i * dof], dof), req).colliding;
+    t_cpu_index.push_back(usSince(t0));
+    t0 = Clock::now();
+    for (int i = 0; i < 100; ++i) gvv[i] = gpu.check(std::span<const double>(&loop[i * dof], dof), req).colliding;
+    t_gpu.push_back(usSince(t0));
+    t0 = Clock::now();
+    gpu.checkBatch(loop, lv, req);
+    t_batch.push_back(usSince(t0));
+    if (rep == 0)
+      for (int i = 0; i < 100; ++i) {
+        loop_agree += cv[i] == gvv[i] && cv[i] == lv[i];
+        loop_hits += cv[i];
+      }
+  }
+  const double c = median(t_cpu), ci = median(t_cpu_index), g = median(t_gpu), b = median(t_batch);
+  row(name + " paper loop, 100 iterations, CPU Checker kPoints naive (use_index = false)", fmt(c / 1e3, 4) + " ms",
+      loop_src + ", " + std::to_string(loop_hits) + " colliding; one core");
+  row(name + " paper loop, 100 iterations, CPU Checker kPoints with its point index", fmt(ci / 1e3, 4) + " ms",
+      "for reference: not Algorithm 1");
+  row(name + " paper loop, 100 iterations, GPU check() each", fmt(g / 1e3, 4) + " ms",
+      fmt(c / g, 3) + "x the naive CPU; verdicts equal " + std::to_string(loop_agree) + "/100");
+  row(name + " paper loop, 100 iterations, GPU checkBatch(100)", fmt(b / 1e3, 4) + " ms",
+      fmt(c / b, 3) + "x the naive CPU, " + fmt(ci / b, 3) + "x the indexed CPU");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool synthetic = false, quick = false;
+  std::vector<std::string> scenes;
+  std::string out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--synthetic") synthetic = true;
+    else if (a == "--quick") quick = true;
+    else if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
+    else {
+      std::cerr << "usage: manipcd_gpu_bench [--synthetic] [--scene NAME]... [--quick] [--out FILE.md]\n";
+      return 2;
+    }
+  }
+  if (!synthetic && scenes.empty()) scenes = {"scene1", "scene2", "scene3"};
+  std::string why;
+  if (!gpuAvailable(&why)) {
+    std::cerr << "manipcd_gpu_bench: " << why << "\n";
+    return 1;
+  }
+  int rc = 0;
+  try {
+    cudaDeviceProp prop{};
+    MANIPCD_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+    int clock_khz = 0;
+    cudaDeviceGetAttribute(&clock_khz, cudaDevAttrClockRate, 0);
+    row("device", gpuDescription(), "max SM clock " + fmt(clock_khz / 1e6, 4) + " GHz");
+    std::cout << "== ceilings ==" << std::endl;
+    const double ffma = bench::measureFfmaRate(prop.multiProcessorCount);
+    row("FFMA issue rate (measured)", fmt(ffma / 1e12, 4) + "e12 FFMA/s",
+        "datasheet-style count: SMs x 128 lanes x clock = " +
+            fmt(prop.multiProcessorCount * 128.0 * clock_khz * 1e3 / 1e12, 4) + "e12");
+    row("point-test ceiling from the count (12 instr/test: 9 FFMA + 3 FMNMX)", fmt(ffma / 12 / 1e12, 4) + "e12 tests/s");
+    g_roofline = bench::measurePointTestRoofline(prop.multiProcessorCount, 6);
+    row("point-test roofline (measured: inner loop alone, boxes in shared)", fmt(g_roofline / 1e12, 4) + "e12 tests/s",
+        fmt(100.0 * g_roofline / (ffma / 12), 3) + "% of the count");
+    const bench::LaunchLatency ll = bench::measureLaunchLatency();
+    row("empty kernel: launch + cudaStreamSynchronize", fmt(ll.sync_us, 3) + " us median",
+        "launch + spin on a mapped pinned flag: " + fmt(ll.flag_us, 3) + " us; graph launch + sync: " +
+            fmt(ll.graph_us, 3) + " us");
+    const bench::KernelProbes kp = bench::measureKernelProbes();
+    row("kernel probes, device time (events), 9 blocks x 256",
+        "empty " + fmt(kp.empty_us, 3) + " us",
+        "1.5 KB argument " + fmt(kp.big_param_us, 3) + "; 1.6 KB stack " + fmt(kp.stack_us, 3) + "; 8 KB shared " +
+            fmt(kp.shared_us, 3) + "; 500 unrolled FFMA " + fmt(kp.code_us, 3) + "; 7 double sincos " +
+            fmt(kp.fk_us, 3) + " us");
+    const double bw = bench::measureCopyBandwidth(std::size_t{1} << 30);
+    row("copy bandwidth (measured, read + write)", fmt(bw / 1e12, 4) + " TB/s",
+        "points of scene 2 are 217 KB: the kernel is compute-bound");
+    if (synthetic) rc |= runSynthetic();
+    for (const std::string& s : scenes) {
+      try {
+        rc |= runScene(s, quick);
+      } catch (const std::exception& e) {
+        row(s, "failed", e.what());
+        rc |= 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "manipcd_gpu_bench: " << e.what() << "\n";
+    rc = 1;
+  }
+  std::ostringstream md;
+  md << "| item | value | note |\n| --- | --- | --- |\n";
+  for (const Row& r : g_rows) md << "| " << r.item << " | " << r.value << " | " << r.note << " |\n";
+  std::cout << "\n" << md.str();
+  if (!out.empty()) std::ofstream(out) << md.str();
+  return rc;
+}

@@ -1,0 +1,429 @@
+// Public API of the GPU backend (layer 4): device selection, one-time uploads, the per-query
+// paths (one configuration = one launch with q as a kernel argument; batches = a captured graph
+// of copy-in + kernel) and the CPU fallback.
+#include "manipcd/gpu/gpu_checker.h"
+
+#include <cuda_runtime_api.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <optional>
+
+#include "check_launch.h"
+#include "cuda_check.h"
+#include "device_buffer.h"
+#include "device_model.h"
+#include "manipcd/core/error.h"
+
+namespace manipcd::gpu {
+
+namespace {
+
+using detail::GpuError;
+
+// Written into the host-side verdicts before each run; no real key has this pair code.
+constexpr std::uint64_t kPoison = 0xfffffffe00000000ull;
+
+std::string versionString(int v) { return std::to_string(v / 1000) + "." + std::to_string(v % 1000 / 10); }
+
+/// Device 0 if it can run this build's kernels; throws GpuError with the reason otherwise.
+cudaDeviceProp selectDevice() {
+  int count = 0;
+  const cudaError_t e = cudaGetDeviceCount(&count);
+  if (e == cudaErrorInsufficientDriver) {
+    int driver = 0, runtime = 0;
+    cudaDriverGetVersion(&driver);
+    cudaRuntimeGetVersion(&runtime);
+    if (driver == 0) throw GpuError(e, "no CUDA driver installed");
+    throw GpuError(e, "CUDA driver too old (supports " + versionString(driver) + ", needs " +
+                          versionString(runtime) + ")");
+  }
+  if (e == cudaErrorNoDevice || (e == cudaSuccess && count == 0))
+    throw GpuError(cudaErrorNoDevice, "no CUDA device found");
+  if (e != cudaSuccess)
+    throw GpuError(e, std::string("no usable CUDA device: ") + cudaGetErrorString(e));
+  cudaDeviceProp prop{};
+  MANIPCD_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+  if (prop.major < 9)
+    throw GpuError(cudaErrorNoKernelImageForDevice,
+                   std::string(prop.name) + " has compute capability " + std::to_string(prop.major) +
+                       "." + std::to_string(prop.minor) + "; this build targets 9.0 or newer");
+  MANIPCD_CUDA_CHECK(cudaSetDevice(0));
+  return prop;
+}
+
+/// Spins on a mapped pinned flag the kernel sets when its results are in host memory: cheaper
+/// than waiting for the completion event. Polls the stream now and then so that a failed kernel
+/// surfaces as an error instead of a hang.
+void waitForFlag(const volatile unsigned int* flag, cudaStream_t stream) {
+  for (unsigned spins = 1;; ++spins) {
+    if (*flag) return;
+    if ((spins & 1023u) == 0) {
+      const cudaError_t e = cudaStreamQuery(stream);
+      if (e == cudaSuccess) {
+        if (*flag) return;
+        throw GpuError(cudaErrorUnknown, "check kernel finished without publishing its verdicts");
+      }
+      if (e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
+    }
+  }
+}
+
+std::string describe(const cudaDeviceProp& prop) {
+  int driver = 0, runtime = 0;
+  cudaDriverGetVersion(&driver);
+  cudaRuntimeGetVersion(&runtime);
+  return std::string(prop.name) + ", sm_" + std::to_string(prop.major) + std::to_string(prop.minor) +
+         ", " + std::to_string(prop.multiProcessorCount) + " SMs, driver " + versionString(driver) +
+         ", runtime " + versionString(runtime);
+}
+
+}  // namespace
+
+bool gpuAvailable(std::string* why) {
+  try {
+    selectDevice();
+    return true;
+  } catch (const GpuError& e) {
+    if (why) *why = e.what();
+    return false;
+  }
+}
+
+std::string gpuDescription() {
+  try {
+    return describe(selectDevice());
+  } catch (const GpuError& e) {
+    return e.what();
+  }
+}
+
+/// Everything that lives on the device; destroyed as a whole when a CUDA call fails.
+struct DeviceState {
+  cudaDeviceProp prop{};
+  detail::Tuning tuning;
+  detail::Stream stream;
+  detail::DeviceBuffer<detail::ChainModel> model;
+  detail::DeviceBuffer<float> x, y, z, warp_bounds, obstacle_bounds;
+  detail::DeviceBuffer<int> obstacle_begin;
+  detail::DeviceScene scene;
+  detail::DeviceBuffer<std::uint64_t> keys;
+  detail::DeviceBuffer<unsigned int> ticket;
+  detail::DeviceBuffer<double> q;
+  detail::PinnedBuffer<double> q_host;
+  detail::PinnedBuffer<std::uint64_t> keys_host;
+  detail::PinnedBuffer<unsigned int> done_host{1};
+  std::uint64_t* keys_host_dev = nullptr;
+  double* q_host_dev = nullptr;
+  // The captured batch graph and what it was captured for.
+  detail::GraphExec graph;
+  struct GraphKey {
+    int num_configs = -1;
+    double margin = 0;
+    bool self = false, exact = false, cull = false;
+    bool operator==(const GraphKey&) const = default;
+  } graph_key;
+
+  /// Grows the per-batch buffers to hold n configurations; keys start as kNoHit.
+  void reserve(std::size_t n, int num_dof) {
+    if (keys.size() >= n) return;
+    // At least one key per point tile: a single check merges per tile (host slots).
+    const std::size_t cap = std::max<std::size_t>({n, 1024, static_cast<std::size_t>(scene.num_tiles) + 1});
+    graph.reset();
+    graph_key = {};
+    keys.resize(cap);
+    MANIPCD_CUDA_CHECK(cudaMemset(keys.get(), 0xff, keys.bytes()));
+    q.resize(cap * static_cast<std::size_t>(std::max(1, num_dof)));
+    q_host.resize(q.size());
+    q_host_dev = q_host.device();
+    keys_host.resize(cap);
+    keys_host_dev = keys_host.device();
+  }
+};
+
+struct GpuChecker::Impl {
+  Checker cpu;
+  RobotModel robot;
+  int num_obstacles = 0;
+  std::size_t num_points = 0;
+  detail::ChainModel chain{};
+  bool cull = true;
+  mutable std::string status;
+  mutable std::mutex mu;
+  mutable std::unique_ptr<DeviceState> dev;
+
+  Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {}
+
+  void disable(const std::string& why) const {
+    dev.reset();
+    status = why;
+    std::cerr << "manipcd: GPU backend unavailable (" << why << "); using the CPU checker\n";
+  }
+  bool gpuPath(const Request& r) const {
+    return dev && r.method == Method::kPoints && r.contacts == ContactMode::kNone && !r.certified;
+  }
+  detail::BatchLaunch baseLaunch(const Request& r, bool exact) const {
+    detail::BatchLaunch a;
+    a.model = dev->model.get();
+    a.num_dof = chain.num_dof;
+    a.num_boxes = chain.num_boxes;
+    a.num_steps = chain.num_steps;
+    a.margin = r.margin;
+    a.self_collision = r.self_collision;
+    a.exact_first_hit = exact;
+    a.obstacle_cull = cull;
+    a.keys = dev->keys.get();
+    return a;
+  }
+  BatchHit decode(std::uint64_t key) const {
+    BatchHit h;
+    if (key == detail::kNoHit) return h;
+    const std::uint32_t code = static_cast<std::uint32_t>(key >> 32);
+    const std::uint32_t env = static_cast<std::uint32_t>(chain.num_boxes * num_obstacles);
+    if (code < env) {
+      h.pair.link = robot.collisionLinks()[code / num_obstacles];
+      h.pair.obstacle = static_cast<int>(code % num_obstacles);
+      h.point = static_cast<std::int64_t>(key & 0xffffffffu);
+    } else {
+      const auto& [a, b] = robot.selfCollisionPairs()[code - env];
+      h.pair.link = a;
+      h.pair.other_link = b;
+    }
+    return h;
+  }
+  void checkSize(std::size_t n, const char* what) const {
+    if (static_cast<int>(n) != robot.numDof())
+      fail(what, "configuration has " + std::to_string(n) + " values, robot has " +
+                     std::to_string(robot.numDof()) + " joints");
+  }
+  static void checkMargin(const Request& r, const char* what) {
+    if (!(r.margin >= 0.0) || !std::isfinite(r.margin)) fail(what, "margin must be a finite value >= 0");
+  }
+  std::uint64_t checkOne(std::span<const double> q, const Request& r) const;
+  void runBatch(std::span<const double> q, std::size_t n, const Request& r, bool exact) const;
+};
+
+std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Request& r) const {
+  DeviceState& d = *dev;
+  d.reserve(1, chain.num_dof);
+  detail::BatchLaunch a = baseLaunch(r, true);
+  for (int i = 0; i < chain.num_dof; ++i) a.q_inline.v[i] = q[i];
+  // Link boxes from the host's double FK travel in the launch itself (about 1 KB), so the kernel
+  // goes straight to the point tests.
+  if (chain.num_boxes <= detail::kMaxInlineBoxes) {
+    detail::hostBoxes(chain, q.data(), r.margin, a.boxes);
+    a.use_inline_boxes = true;
+  }
+  a.num_configs = 1;
+  // One block per point tile, all threads on the one configuration, brute force: the culled
+  // kernel's single warp and the warp-bounds test were both slower here (v4/v5 in gpu-notes.md).
+  // Each block's key lands in its own pinned slot.
+  a.obstacle_cull = false;
+  a.cull = false;
+  const int tiles = a.use_inline_boxes ? detail::slotCount(d.scene.num_tiles, r.self_collision) : d.scene.num_tiles;
+  volatile std::uint64_t* slots = d.keys_host.get();
+  for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
+  a.host_slots = d.keys_host_dev;
+  detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.stream.get());
+  std::uint64_t key = detail::kNoHit;
+  for (int t = 0; t < tiles; ++t) {
+    for (unsigned spins = 1; slots[t] == kPoison; ++spins) {
+      if ((spins & 1023u) == 0) {
+        const cudaError_t e = cudaStreamQuery(d.stream.get());
+        if (e == cudaSuccess && slots[t] == kPoison)
+          throw GpuError(cudaErrorUnknown, "kernel left its verdict unwritten");
+        if (e != cudaSuccess && e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
+      }
+    }
+    const std::uint64_t v = slots[t];
+    key = std::min(key, v);
+  }
+  return key;
+}
+
+void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const Request& r,
+                                bool exact) const {
+  DeviceState& d = *dev;
+  d.reserve(n, chain.num_dof);
+  const bool in_kernel = n <= static_cast<std::size_t>(d.tuning.max_in_kernel_finalize);
+  const DeviceState::GraphKey key{static_cast<int>(n), r.margin, r.self_collision, exact, cull};
+  if (!d.graph.valid() || !(d.graph_key == key)) {
+    d.graph.reset();
+    detail::BatchLaunch a = baseLaunch(r, exact);
+    // Small batches: the kernel reads the joint values straight from pinned host memory (48 B
+    // per configuration), which saves the copy node's launch; large ones are copied first.
+    a.q = in_kernel ? d.q_host_dev : d.q.get();
+    a.num_configs = static_cast<int>(n);
+    if (in_kernel) {
+      a.ticket = d.ticket.get();
+      a.host_keys = d.keys_host_dev;
+      a.host_done = d.done_host.device();
+    }
+    const std::size_t q_bytes = n * chain.num_dof * sizeof(double);
+    cudaStream_t s = d.stream.get();
+    MANIPCD_CUDA_CHECK(cudaStreamBeginCapture(s, cudaStreamCaptureModeThreadLocal));
+    try {
+      if (q_bytes > 0 && !in_kernel)
+        MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.q.get(), d.q_host.get(), q_bytes, cudaMemcpyHostToDevice, s));
+      detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, s);
+      if (!in_kernel) {
+        MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.keys_host.get(), d.keys.get(), n * sizeof(std::uint64_t),
+                                           cudaMemcpyDeviceToHost, s));
+        MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.keys.get(), 0xff, n * sizeof(std::uint64_t), s));
+      }
+    } catch (...) {
+      cudaGraph_t g = nullptr;
+      cudaStreamEndCapture(s, &g);
+      if (g) cudaGraphDestroy(g);
+      throw;
+    }
+    cudaGraph_t g = nullptr;
+    MANIPCD_CUDA_CHECK(cudaStreamEndCapture(s, &g));
+    d.graph.adopt(g);
+    d.graph_key = key;
+  }
+  std::memcpy(d.q_host.get(), q.data(), n * chain.num_dof * sizeof(double));
+  std::uint64_t* out = d.keys_host.get();
+  std::fill(out, out + n, kPoison);
+  *d.done_host.get() = 0;
+  d.graph.launch(d.stream.get());
+  if (in_kernel) waitForFlag(d.done_host.get(), d.stream.get());
+  else d.stream.sync();
+  for (std::size_t i = 0; i < n; ++i)
+    if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "kernel left a verdict unwritten");
+}
+
+GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
+    : impl_(std::make_unique<Impl>(robot, scene)) {
+  Impl& m = *impl_;
+  m.num_obstacles = static_cast<int>(scene.obstacles.size());
+  m.chain = detail::flattenRobot(robot);
+  const detail::HostPoints pts =
+      detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints);
+  m.num_points = static_cast<std::size_t>(pts.num_points);
+  try {
+    auto d = std::make_unique<DeviceState>();
+    d->prop = selectDevice();
+    d->tuning = detail::tuningFor(d->prop);
+    d->model.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemcpy(d->model.get(), &m.chain, sizeof(m.chain), cudaMemcpyHostToDevice));
+    auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {
+      dst.resize(src.size());
+      MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
+    };
+    upload(d->x, pts.x);
+    upload(d->y, pts.y);
+    upload(d->z, pts.z);
+    upload(d->warp_bounds, pts.warp_bounds);
+    upload(d->obstacle_begin, pts.obstacle_begin);
+    upload(d->obstacle_bounds, pts.obstacle_bounds);
+    d->scene = {d->x.get(), d->y.get(), d->z.get(), d->warp_bounds.get(), d->obstacle_begin.get(),
+                d->obstacle_bounds.get(), m.num_obstacles, pts.num_points, pts.num_tiles};
+    // A kernel needing more stack than the limit would make the driver resize local memory on
+    // launch. (The kernels now keep their FK poses in shared memory, 40 B of stack: v3 in
+    // docs/gpu-notes.md; this keeps it so if that grows.)
+    detail::reserveKernelStack();
+    d->ticket.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemset(d->ticket.get(), 0, sizeof(unsigned int)));
+    d->reserve(1024, m.chain.num_dof);
+    m.status = describe(d->prop);
+    m.dev = std::move(d);
+  } catch (const GpuError& e) {
+    m.disable(e.what());
+  }
+}
+
+GpuChecker::~GpuChecker() = default;
+GpuChecker::GpuChecker(GpuChecker&&) noexcept = default;
+GpuChecker& GpuChecker::operator=(GpuChecker&&) noexcept = default;
+
+bool GpuChecker::usesGpu() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->dev != nullptr;
+}
+const std::string& GpuChecker::status() const { return impl_->status; }
+void GpuChecker::setCulling(bool on) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->cull = on;
+}
+bool GpuChecker::culling() const { return impl_->cull; }
+const Checker& GpuChecker::cpu() const { return impl_->cpu; }
+
+Result GpuChecker::check(std::span<const double> q, const Request& request) const {
+  const Impl& m = *impl_;
+  std::unique_lock<std::mutex> lock(m.mu);
+  if (!m.gpuPath(request)) {
+    lock.unlock();
+    return m.cpu.check(q, request);
+  }
+  m.checkSize(q.size(), "GpuChecker::check");
+  Impl::checkMargin(request, "GpuChecker::check");
+  std::uint64_t key = detail::kNoHit;
+  try {
+    key = m.checkOne(q, request);
+  } catch (const GpuError& e) {
+    m.disable(e.what());
+    lock.unlock();
+    return m.cpu.check(q, request);
+  }
+  Result out;
+  out.tests = static_cast<std::uint64_t>(m.chain.num_boxes) * m.num_points +
+              (request.self_collision ? static_cast<std::uint64_t>(m.chain.num_pairs) : 0);
+  const BatchHit h = m.decode(key);
+  if (h.pair.link >= 0) {
+    out.colliding = true;
+    out.pairs.push_back(h.pair);
+  }
+  return out;
+}
+
+void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                            const Request& request, std::span<BatchHit> first_hits) const {
+  const Impl& m = *impl_;
+  const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
+  const std::size_t n = verdicts.size();
+  if (q_rowmajor.size() != n * dof)
+    fail("GpuChecker::checkBatch", std::to_string(q_rowmajor.size()) + " joint values for " +
+                                       std::to_string(n) + " configurations of " + std::to_string(dof) + " joints");
+  if (!first_hits.empty() && first_hits.size() != n)
+    fail("GpuChecker::checkBatch", "first_hits must be empty or hold one entry per configuration");
+  Impl::checkMargin(request, "GpuChecker::checkBatch");
+  if (n == 0) return;
+  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+    fail("GpuChecker::checkBatch", "batch too large");
+
+  auto cpuBatch = [&] {
+    Request r = request;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Result res = m.cpu.check(q_rowmajor.subspan(i * dof, dof), r);
+      verdicts[i] = res.colliding ? 1 : 0;
+      if (!first_hits.empty()) {
+        first_hits[i] = BatchHit{};
+        if (!res.pairs.empty()) first_hits[i].pair = res.pairs.front();
+      }
+    }
+  };
+  std::unique_lock<std::mutex> lock(m.mu);
+  if (!m.gpuPath(request)) {
+    lock.unlock();
+    cpuBatch();
+    return;
+  }
+  try {
+    m.runBatch(q_rowmajor, n, request, !first_hits.empty());
+  } catch (const GpuError& e) {
+    m.disable(e.what());
+    lock.unlock();
+    cpuBatch();
+    return;
+  }
+  const std::uint64_t* keys = m.dev->keys_host.get();
+  for (std::size_t i = 0; i < n; ++i) verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
+  if (!first_hits.empty())
+    for (std::size_t i = 0; i < n; ++i) first_hits[i] = m.decode(keys[i]);
+}
+
+}  // namespace manipcd::gpu

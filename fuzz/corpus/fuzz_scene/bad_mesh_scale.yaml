@@ -1,0 +1,4 @@
+name: mesh
+obstacles:
+  - name: a
+    mesh: {file: cube.obj, scale: -1}

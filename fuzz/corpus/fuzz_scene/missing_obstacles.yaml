@@ -1,0 +1,2 @@
+name: nothing
+sampling: {subdivisions: 10}

@@ -1,0 +1,5 @@
+name: sampling
+obstacles:
+  - name: a
+    box: {size: [0.1, 0.1, 0.1]}
+    sampling: {method: uniform, count: 0}

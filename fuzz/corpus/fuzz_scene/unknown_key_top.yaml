@@ -1,0 +1,4 @@
+name: typo
+obstacle:
+  - name: a
+    box: {size: [0.1, 0.1, 0.1]}

@@ -1,0 +1,4 @@
+name: types
+obstacles:
+  - name: a
+    box: {size: big}

@@ -1,0 +1,84 @@
+// A ready btCollisionWorld for one robot in one static scene, on our collision configuration.
+#pragma once
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btCollisionWorld.h>
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "manipcd/bullet/CollisionDispatch/btManipcdCollisionConfiguration.h"
+#include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
+#include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
+#include "manipcd/collision/checker.h"
+#include "manipcd/robot/robot_model.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd {
+
+struct btManipulatorWorldOptions {
+  bool self_collision = true;              ///< test the pairs of the robot's set I
+  SelfPairTest self_test = SelfPairTest::kLp;
+};
+
+/// Robot links (those with an OBB) become kinematic collision objects (CF_KINEMATIC_OBJECT,
+/// DISABLE_DEACTIVATION: an inactive pair would skip processCollision and keep stale contacts)
+/// with btLinkPolyhedronShape in the link frame; obstacles become static objects with
+/// btSampledObstacleShape at the identity (their data is in W). Broadphase filtering lets
+/// through only link–obstacle pairs and, with self_collision, the link pairs of set I: links and
+/// obstacles get their own filter groups (obstacles never pair with each other) and an overlap
+/// filter callback rejects link pairs outside I. Objects the caller adds to world() with other
+/// groups are filtered the usual way (group/mask).
+///
+/// Each object's user index is its link or obstacle index; user index 2 says which
+/// (kLinkTag / kObstacleTag).
+class btManipulatorWorld {
+ public:
+  static constexpr int kLinkTag = 1, kObstacleTag = 2;
+  static constexpr int kLinkGroup = 1 << 6, kObstacleGroup = 1 << 7;
+
+  btManipulatorWorld(const RobotModel& robot, const Scene& scene,
+                     const btManipulatorWorldOptions& options = {});
+  ~btManipulatorWorld();
+  btManipulatorWorld(const btManipulatorWorld&) = delete;
+  btManipulatorWorld& operator=(const btManipulatorWorld&) = delete;
+
+  /// Sets every link pose from forward kinematics at q (size numDof(), validated by the caller).
+  /// `teleport`: the links jumped rather than moved continuously (a replay, a random sample):
+  /// every manifold is cleared, so no contact of the previous pose is reported.
+  void setConfiguration(std::span<const double> q, bool teleport = true);
+  /// One collision step: AABBs, broadphase, our narrow phase (performDiscreteCollisionDetection).
+  void step();
+
+  /// Colliding pairs after step(): link–obstacle pairs (obstacle >= 0) and self pairs
+  /// (other_link >= 0, link < other_link), sorted by (link, obstacle, other_link). Taken from the
+  /// algorithms' own full results, not from the manifolds.
+  std::vector<PairHit> collidingPairs() const;
+  /// All contacts of the last step (link–obstacle: every sample inside a link; self: one per
+  /// pair), in the conventions of btLinkObstacleCollisionAlgorithm / btLinkPairCollisionAlgorithm.
+  std::vector<Contact> contacts() const;
+
+  btCollisionWorld& world() { return *m_world; }
+  btCollisionDispatcher& dispatcher() { return *m_dispatcher; }
+  btManipcdCollisionConfiguration& configuration() { return *m_configuration; }
+  /// The object of a robot link (RobotModel::links index), or nullptr for a link without OBB.
+  btCollisionObject* linkObject(int link) const;
+  btCollisionObject* obstacleObject(int obstacle) const;
+
+ private:
+  struct Filter;
+  RobotModel m_robot;
+  std::unique_ptr<btManipcdCollisionConfiguration> m_configuration;
+  std::unique_ptr<btCollisionDispatcher> m_dispatcher;
+  std::unique_ptr<btDbvtBroadphase> m_broadphase;
+  std::unique_ptr<Filter> m_filter;
+  std::unique_ptr<btCollisionWorld> m_world;
+  std::vector<std::unique_ptr<btLinkPolyhedronShape>> m_linkShapes;
+  std::vector<std::unique_ptr<btSampledObstacleShape>> m_obstacleShapes;
+  std::vector<std::unique_ptr<btCollisionObject>> m_linkObjects;      // indexed by link
+  std::vector<std::unique_ptr<btCollisionObject>> m_obstacleObjects;  // indexed by obstacle
+};
+
+}  // namespace manipcd

@@ -1,0 +1,80 @@
+// A static obstacle as a Bullet collision shape: its surface sample points (the paper's mesh
+// points M^(j)), their covering radius, and the exact convex solid for reference queries.
+#pragma once
+
+#include <BulletCollision/CollisionShapes/btConcaveShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+
+#include <memory>
+
+#include "manipcd/core/types.h"
+#include "manipcd/geometry/polyhedron.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd {
+
+/// Shape type of btSampledObstacleShape: FAST_CONCAVE_MESH_PROXYTYPE, a concave-range type that
+/// nothing in Bullet 3.24 reads (it was kept for a long-gone demo integration). Not
+/// CUSTOM_CONCAVE_SHAPE_TYPE: in 3.24 that equals SDF_SHAPE_PROXYTYPE, and unregistered pairs
+/// with it get cast to btSdfCollisionShape (bullet3 #3104, #4420). Because the type is concave,
+/// a partner we do not register (a user's sphere, say) gets btConvexConcaveCollisionAlgorithm,
+/// which calls our no-op processAllTriangles: no contacts, nothing read out of bounds.
+inline constexpr int kSampledObstacleShapeType = FAST_CONCAVE_MESH_PROXYTYPE;
+
+/// Everything is in the obstacle frame O (the collision object's frame; for scene obstacles
+/// O = W and the object transform is the identity). Units: metres.
+///
+/// The points are what the narrow phase tests (Algorithm 1); the exact solid {A_O y <= b_O}
+/// with its vertices, and a margin-0 btConvexHullShape of those vertices, are for reference
+/// queries (GJK validation, certified containment). Local scaling is not supported (must stay 1).
+ATTRIBUTE_ALIGNED16(class)
+btSampledObstacleShape : public btConcaveShape {
+ public:
+  BT_DECLARE_ALIGNED_ALLOCATOR();
+
+  /// `covering_radius` is ρ: every point of the true surface has a sample within ρ (a bound when
+  /// `covering_radius_is_bound`). `exact_O` must have vertices. Throws Error (naming `name`) for
+  /// no points, no vertices or a non-finite ρ.
+  btSampledObstacleShape(PointsSoA points_O, double covering_radius, bool covering_radius_is_bound,
+                         Polyhedron exact_O, int obstacle_index = -1, const std::string& name = {});
+  ~btSampledObstacleShape() override;
+
+  /// A scene obstacle (world frame: put it in a collision object with the identity transform).
+  static std::unique_ptr<btSampledObstacleShape> fromObstacle(const Obstacle& obstacle,
+                                                              int obstacle_index);
+  /// A box of the given half extents centred at O's origin, sampled with the paper's face
+  /// subdivision (n = `subdivisions`: an (n+1) x (n+1) grid per face).
+  static std::unique_ptr<btSampledObstacleShape> box(const btVector3& half_extents,
+                                                     int subdivisions = 10,
+                                                     int obstacle_index = -1);
+
+  const PointsSoA& points_O() const { return m_points_O; }
+  double coveringRadius() const { return m_coveringRadius; }
+  bool coveringRadiusIsBound() const { return m_coveringRadiusIsBound; }
+  const Polyhedron& exact_O() const { return m_exact_O; }
+  /// The exact solid as a btConvexHullShape of the original vertices, margin 0.
+  const btConvexHullShape& exactHull() const { return *m_exactHull; }
+  int obstacleIndex() const { return m_obstacleIndex; }
+
+  /// O(1): the cached local AABB (points and vertices) moved by `t`.
+  void getAabb(const btTransform& t, btVector3& aabbMin, btVector3& aabbMax) const override;
+  void setLocalScaling(const btVector3& scaling) override { m_localScaling = scaling; }
+  const btVector3& getLocalScaling() const override { return m_localScaling; }
+  /// Static geometry: zero inertia.
+  void calculateLocalInertia(btScalar mass, btVector3& inertia) const override;
+  /// No triangles: a partner we did not register sees an empty concave shape.
+  void processAllTriangles(btTriangleCallback*, const btVector3&, const btVector3&) const override {}
+  const char* getName() const override { return "ManipcdSampledObstacle"; }
+
+ private:
+  PointsSoA m_points_O;
+  double m_coveringRadius = 0.0;
+  bool m_coveringRadiusIsBound = false;
+  Polyhedron m_exact_O;
+  btConvexHullShape* m_exactHull = nullptr;  // owned (Bullet's aligned allocator)
+  int m_obstacleIndex = -1;
+  btVector3 m_localAabbMin, m_localAabbMax;
+  btVector3 m_localScaling{1, 1, 1};
+};
+
+}  // namespace manipcd

@@ -1,0 +1,92 @@
+// GPU backend of the points method (paper IV-B, IV-C): the scene's sample points live on the
+// device, uploaded once; per query only joint values travel. CUDA-free header: builds without
+// nvcc (MANIPCD_WITH_CUDA=OFF) expose the same API and report the GPU as unavailable.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "manipcd/collision/checker.h"
+#include "manipcd/robot/robot_model.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd::gpu {
+
+/// True when this build has the CUDA backend and a usable device (compute capability 9.0 or
+/// newer, a driver at least as new as the runtime). Otherwise false, with a one-line reason in
+/// *why when given.
+bool gpuAvailable(std::string* why = nullptr);
+
+/// The device the backend uses: "NVIDIA H100 80GB HBM3, sm_90, 132 SMs, driver 13.0, runtime
+/// 13.0", or the reason there is none.
+std::string gpuDescription();
+
+/// The first colliding pair of one configuration, as Checker::check reports it with
+/// ContactMode::kNone (links first in collisionLinks() order, obstacles in scene order, then the
+/// self pairs of I in their order), plus the deciding sample.
+struct BatchHit {
+  PairHit pair;        ///< link = -1 when the configuration is free
+  std::int64_t point = -1;  ///< sample index within pair.obstacle; -1 for self-collision or free
+};
+
+/// Checks configurations on the GPU with method kPoints: obstacle sample points (float) against
+/// the link OBBs, forward kinematics (double) on the device, self-collision over I by box-box
+/// separating axes (float).
+///
+/// Precision: the CPU checker works in double. A sample closer than about 1e-5 m to a face of a
+/// link box (or a pair of boxes within that distance of touching) may get the other verdict; the
+/// GPU tests count and report such flips.
+///
+/// Fallback: when no usable device exists, or a CUDA call fails (out of memory, say), one line
+/// goes to stderr and every call is answered by the CPU Checker; usesGpu() then says false.
+/// Requests the GPU path does not implement (method other than kPoints, contacts other than
+/// kNone, certified mode) are answered by the CPU Checker too. Request::use_index does not
+/// change verdicts and is ignored: the GPU has its own culling (setCulling).
+///
+/// Calls are serialised internally (one stream, one set of buffers); use one GpuChecker per
+/// thread for concurrent queries.
+class GpuChecker {
+ public:
+  /// Builds the CPU checker and, when a device is available, uploads the robot chain and the
+  /// scene's sample points. Throws Error for problems of the robot or scene themselves.
+  GpuChecker(const RobotModel& robot, const Scene& scene);
+  ~GpuChecker();
+  GpuChecker(GpuChecker&&) noexcept;
+  GpuChecker& operator=(GpuChecker&&) noexcept;
+
+  /// False when the CPU answers every call; status() says why.
+  bool usesGpu() const;
+  /// The device description, or the reason for the CPU fallback.
+  const std::string& status() const;
+
+  /// One configuration (size numDof(), validated by the caller as for Checker::check). Result:
+  /// colliding, pairs = {first colliding pair} (as Checker with kNone), tests = link boxes x
+  /// samples + |I| (the brute-force count; the GPU does not stop early within a configuration).
+  Result check(std::span<const double> q, const Request& request = {}) const;
+
+  /// B configurations, row-major (q_rowmajor.size() == B * numDof()). verdicts[i] = 1 when
+  /// configuration i collides, else 0 (verdicts.size() == B). When first_hits is not empty (size
+  /// B) each entry receives the first colliding pair as check() would report it; without it the
+  /// kernel may stop a configuration at any colliding pair, which is faster on colliding batches.
+  /// B = 0 does nothing. Throws Error on mismatched sizes.
+  void checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                  const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
+
+  /// Spatial culling for checkBatch (on by default): per configuration and link box, only the
+  /// samples of obstacles whose bounds reach the box are tested; same verdicts and first hits as
+  /// without. Off gives the brute-force kernel (every sample against every box). check() always
+  /// runs the brute-force kernel, which is the fastest for one configuration.
+  void setCulling(bool on);
+  bool culling() const;
+
+  /// The CPU checker used for fallbacks.
+  const Checker& cpu() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace manipcd::gpu

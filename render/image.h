@@ -1,0 +1,42 @@
+// 8-bit RGB images: PNG files (written atomically), down-scaling and grids of thumbnails.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace manipcd::render {
+
+struct Rgb8 {
+  std::uint8_t r = 0, g = 0, b = 0;
+  bool operator==(const Rgb8&) const = default;
+};
+
+/// Row-major RGB, top row first (as a PNG stores it). Pixel (x, y): x to the right, y down.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  ///< width * height * 3 bytes
+
+  Image() = default;
+  Image(int w, int h, Rgb8 fill = {});
+  Rgb8 at(int x, int y) const;
+  void set(int x, int y, Rgb8 c);
+  void fillRect(int x, int y, int w, int h, Rgb8 c);  ///< clipped to the image
+  bool empty() const { return rgb.empty(); }
+};
+
+/// Writes `image` as PNG to a temporary name beside `path`, then renames it into place, so no
+/// reader (and no interrupted run) ever sees a truncated PNG. Throws Error naming the path.
+void writePngAtomic(const std::filesystem::path& path, const Image& image);
+
+/// Reads an 8-bit RGB or RGBA PNG (alpha dropped). Throws Error naming the path when the file is
+/// missing, truncated or not such a PNG.
+Image readPng(const std::filesystem::path& path);
+
+/// Box-filter down-scale (or nearest-neighbour up-scale) to w x h.
+Image resized(const Image& image, int w, int h);
+
+/// Copies `src` into `dst` with its top-left corner at (x, y), clipped.
+void blit(Image& dst, const Image& src, int x, int y);
+
+}  // namespace manipcd::render

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Builds the GPU targets here (nvcc, no GPU needed) and collects what the device machine needs into
+# .device-bundle/ (ignored by git, carried by the device tool): the binaries, the non-system
+# shared libraries they load (the device image has the CUDA driver and toolkit but none of our
+# Debian libraries), and the run script's inputs. assets/ travels with the working tree.
+#   scripts/make-device-bundle.sh [build-dir]    (default build-gpu)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build-gpu}
+bundle=$root/.device-bundle
+cd "$root"
+grep -qx '/.device-bundle/' .git/info/exclude 2>/dev/null || echo '/.device-bundle/' >> .git/info/exclude
+
+if [ ! -f "$build/build.ninja" ]; then
+  cmake -S . -B "$build" -G Ninja -DMANIPCD_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release
+fi
+read -r -a targets <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench test_gpu}"
+cmake --build "$build" --target "${targets[@]}" -j"${MANIPCD_BUILD_JOBS:-2}"
+
+rm -rf "$bundle"
+mkdir -p "$bundle/bin" "$bundle/lib" "$bundle/lib-fallback"
+for f in "$build/cuda/bench/manipcd_gpu_bench" "$build/tests/gpu/test_gpu"; do
+  [ -f "$f" ] && cp "$f" "$bundle/bin/"
+done
+
+# Libraries of the C runtime and the driver come from the device's own image; everything else
+# that ldd resolves is copied. libstdc++/libgcc_s go to lib-fallback, used only when the device's
+# libstdc++ is older than ours.
+for exe in "$bundle"/bin/*; do
+  ldd "$exe" | awk '/=>/ {print $3}' | while read -r lib; do
+    [ -n "$lib" ] || continue
+    case "$(basename "$lib")" in
+      libc.so*|libm.so*|libdl.so*|librt.so*|libpthread.so*|ld-linux*|libcuda.so*|libnvidia*) ;;
+      libstdc++.so*|libgcc_s.so*) cp -Ln "$lib" "$bundle/lib-fallback/" ;;
+      *) cp -Ln "$lib" "$bundle/lib/" ;;
+    esac
+  done
+done
+strip --strip-unneeded "$bundle"/lib/*.so* 2>/dev/null || true
+echo "$root/assets" > "$bundle/assets-path-at-build"
+git -C "$root" rev-parse --short HEAD > "$bundle/commit" 2>/dev/null || true
+du -sh "$bundle"
+ls -la "$bundle/bin" "$bundle/lib"

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan+UBSan, fuzz/) and runs each for a bounded number of
+# executions, starting from the committed seeds in fuzz/corpus/<target>/ (left untouched: new
+# inputs go to <build>/fuzz-work/<target>/). Any crash, sanitizer report, timeout, or exception
+# other than manipcd::Error fails the script and leaves the input in <build>/fuzz-artifacts/.
+#
+#   scripts/run-fuzzers.sh                      # CI: default executions per target (a few minutes)
+#   FUZZ_RUNS=200000 scripts/run-fuzzers.sh     # more executions for every target
+#   FUZZ_SECONDS=3600 scripts/run-fuzzers.sh fuzz_scene   # one target for an hour
+#   build-fuzz/fuzz/fuzz_scene build-fuzz/fuzz-artifacts/fuzz_scene/crash-...   # replay one input
+#
+# Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_RUNS, FUZZ_SECONDS (time per target,
+# instead of runs). Arguments: target names (default: all).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${FUZZ_BUILD_DIR:-build-fuzz}
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_urdf fuzz_srdf fuzz_scene fuzz_trajectory fuzz_mesh)
+
+# Default executions per target, sized so that all five take a few minutes on 2 cores (the scene
+# loader samples surfaces and builds hulls: about 10x slower per input than the others).
+declare -A default_runs=([fuzz_urdf]=30000 [fuzz_srdf]=20000 [fuzz_scene]=4000
+                         [fuzz_trajectory]=10000 [fuzz_mesh]=10000)
+
+CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$build" -G Ninja \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIPCD_WITH_CUDA=OFF -DMANIPCD_BUILD_TESTS=OFF \
+  -DMANIPCD_BUILD_FUZZERS=ON >/dev/null
+cmake --build "$build" --target "${targets[@]}" -j"$(nproc)"
+
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
+export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+failed=()
+total=0
+summary=""
+for t in "${targets[@]}"; do
+  work="$build/fuzz-work/$t" artifacts="$build/fuzz-artifacts/$t"
+  mkdir -p "$work" "$artifacts"
+  if [ -n "${FUZZ_SECONDS:-}" ]; then
+    limit=(-max_total_time="$FUZZ_SECONDS")
+  else
+    limit=(-runs="${FUZZ_RUNS:-${default_runs[$t]}}")
+  fi
+  log="$build/fuzz-work/$t.log"
+  start=$SECONDS
+  set +e
+  "$build/fuzz/$t" "${limit[@]}" -timeout=30 -rss_limit_mb=2048 -max_len=16384 \
+    -artifact_prefix="$artifacts/" -print_final_stats=1 "$work" "fuzz/corpus/$t" >"$log" 2>&1
+  rc=$?
+  set -e
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  runs=${runs:-0}
+  total=$((total + runs))
+  line=$(printf '%-16s %8s executions  %4ss  corpus %s' "$t" "$runs" "$((SECONDS - start))" \
+         "$(find "$work" -type f | wc -l)")
+  if [ $rc -ne 0 ]; then
+    line+="  FAILED (rc $rc, log $log)"
+    failed+=("$t")
+    grep -E "ERROR|SUMMARY|fuzz:|Test unit written" "$log" | head -5 >&2 || true
+  fi
+  echo "run-fuzzers: $line"
+  summary+="$line"$'\n'
+done
+echo "run-fuzzers: summary ($total executions in all)"
+printf '%s' "$summary"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "run-fuzzers: FAILED: ${failed[*]} (inputs under $build/fuzz-artifacts/)" >&2
+  exit 1
+fi

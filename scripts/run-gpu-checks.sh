@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Runs ON the device machine, from the repository root, with .device-bundle/ carried (built here by
+# scripts/make-device-bundle.sh): GPU tests, compute-sanitizer memcheck and racecheck on them, the
+# benchmark table. Logs go to $OUT (at most 8 files come back: keep this list short).
+#   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
+set -uo pipefail
+root=$(pwd)
+out=${OUT:-$root/out}
+mkdir -p "$out"
+bundle=$root/.device-bundle
+export LD_LIBRARY_PATH=$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+sysstd=$(ldconfig -p 2>/dev/null | awk '/libstdc\+\+\.so\.6 / {print $NF; exit}')
+if [ -z "$sysstd" ] || ! grep -aq GLIBCXX_3.4.30 "$sysstd"; then
+  export LD_LIBRARY_PATH=$LD_LIBRARY_PATH:$bundle/lib-fallback
+fi
+# The test binaries were built with absolute asset paths of the build machine.
+built_assets=$(cat "$bundle/assets-path-at-build" 2>/dev/null || echo /work/main/assets)
+if [ ! -e "$built_assets" ]; then
+  mkdir -p "$(dirname "$(dirname "$built_assets")")"
+  ln -sfn "$root" "$(dirname "$built_assets")"
+fi
+export MANIPCD_ASSETS_DIR=$root/assets
+export PATH=$PATH:/usr/local/cuda/bin
+san=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null || true)
+
+{
+  date -u
+  nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.sm,clocks.max.sm,power.limit --format=csv
+  nvidia-smi | head -15
+  nvcc --version | tail -2
+  uname -r
+  echo "LD_LIBRARY_PATH=$LD_LIBRARY_PATH"
+  ldd "$bundle/bin/manipcd_gpu_bench" | grep "not found" || echo "all libraries found"
+  cat "$bundle/commit" 2>/dev/null
+} > "$out/env.txt" 2>&1
+cat "$out/env.txt"
+
+summary=()
+if [ -x "$bundle/bin/test_gpu" ] && [ -z "${SKIP_TESTS:-}" ]; then
+  echo "== tests =="
+  timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu" --gtest_output=xml:"$out/tests.xml" > "$out/tests.log" 2>&1
+  rc=$?
+  summary+=("tests rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/tests.log" | tr '\n' ' ')")
+  grep -E "^\[ +(OK|FAILED|SKIPPED) +\]|flips|PASSED|FAILED" "$out/tests.log" | tail -60
+fi
+
+echo "== bench =="
+args=("$@")
+[ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
+timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
+summary+=("bench rc=$?")
+if [ -x "$bundle/bin/test_gpu" ] && [ -z "${SKIP_TESTS:-}" ]; then
+  if [ -n "$san" ]; then
+    # Large batches are left to the plain run: instrumentation makes them minutes long.
+    filt='-*B100000*'
+    echo "== memcheck =="
+    timeout "${T_MEMCHECK:-150}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$bundle/bin/test_gpu" \
+      --gtest_filter="$filt" > "$out/memcheck.log" 2>&1
+    rc=$?
+    summary+=("memcheck rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY' "$out/memcheck.log" | tr '\n' ' ')")
+    echo "== racecheck =="
+    timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 "$bundle/bin/test_gpu" \
+      --gtest_filter='*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*' > "$out/racecheck.log" 2>&1
+    rc=$?
+    summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
+  else
+    summary+=("compute-sanitizer not found")
+  fi
+fi
+if command -v cuobjdump > /dev/null; then
+  cuobjdump -sass "$bundle/bin/manipcd_gpu_bench" 2>/dev/null |
+    awk '/Function : .*checkBatchKernelILb0/ {p=1} /Function : .*checkBatchKernelILb1/ {p=0} p' > "$out/sass.txt"
+fi
+echo "== summary =="
+printf '%s\n' "${summary[@]}"
+cat "$out/bench.md" 2>/dev/null || tail -30 "$out/bench.log"

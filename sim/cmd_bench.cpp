@@ -1,0 +1,788 @@
+// `manipcd bench`: the paper's methods, our fast CPU path and the baselines a user would pick
+// instead (Bullet's pipeline, FCL), timed in one run on the same geometry and configurations,
+// every verdict checked against a reference.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_checker.h"
+#include "manipcd/robot/kinematics.h"
+#include "render/plot/line_plot.h"
+#include "sim/bench_baselines.h"
+#include "sim/commands.h"
+#include "sim/output_file.h"
+#include "sim/scenario.h"
+#include "sim/trajectory.h"
+
+namespace manipcd::sim {
+
+namespace {
+
+struct BenchOptions {
+  std::string scenes = "1,2,3";
+  int iterations = 100;
+  int configs = 20000;
+  int lp_configs = 0;  // 0: all
+  int threads = 0;
+  std::uint64_t seed = 1;
+  std::string out = "bench-out";
+  bool short_mode = false;
+  bool no_scaling = false;
+};
+
+using Clock = std::chrono::steady_clock;
+
+double usSince(Clock::time_point t0, Clock::time_point t1) {
+  return std::chrono::duration<double, std::micro>(t1 - t0).count();
+}
+
+struct Stats {
+  std::size_t n = 0;
+  double median = std::numeric_limits<double>::quiet_NaN();
+  double p99 = std::numeric_limits<double>::quiet_NaN();
+  double mean = std::numeric_limits<double>::quiet_NaN();
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+// One method over one configuration set: per-configuration times and verdicts.
+struct Measured {
+  std::vector<double> us;  // per configuration; empty for batch-only methods
+  std::vector<std::uint8_t> verdict;
+  double mean_us = 0.0;  // one pass over the set, divided by its size
+  int reps = 1;
+};
+
+volatile int g_sink = 0;
+
+// Per configuration, `reps` back-to-back calls are timed together (so the clock's own cost, tens
+// of ns, is amortised) with reps chosen from a pilot pass to make each timed block >= 5 us. The
+// mean comes from one separate pass in order, where caches and branch predictors see changing
+// configurations.
+template <typename F>
+Measured measure(std::size_t n, F&& f) {
+  Measured m;
+  m.verdict.assign(n, 0);
+  m.us.assign(n, 0.0);
+  if (n == 0) return m;
+  const std::size_t pilot = std::min<std::size_t>(n, 64);
+  auto t0 = Clock::now();
+  for (std::size_t i = 0; i < pilot; ++i) g_sink = g_sink + f(i);
+  const double est = usSince(t0, Clock::now()) / static_cast<double>(pilot);
+  m.reps = std::clamp(static_cast<int>(std::ceil(5.0 / std::max(est, 1e-3))), 1, 64);
+  t0 = Clock::now();
+  for (std::size_t i = 0; i < n; ++i) m.verdict[i] = f(i) ? 1 : 0;
+  m.mean_us = usSince(t0, Clock::now()) / static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int acc = 0;
+    const auto a = Clock::now();
+    for (int r = 0; r < m.reps; ++r) acc += f(i);
+    const auto b = Clock::now();
+    g_sink = g_sink + acc;
+    m.us[i] = usSince(a, b) / m.reps;
+  }
+  return m;
+}
+
+// Several methods timed together: per configuration, `rounds` rounds over all methods, each
+// method's block of reps back to back, and the fastest round kept. Interleaving at this grain
+// lets a changing machine load hit every method alike (ratios stay fair), and the minimum drops
+// preemptions. Verdicts and means come from one plain pass per method first.
+struct Job {
+  Measured* out;
+  std::size_t n;
+  std::function<bool(std::size_t)> f;
+};
+
+void measureJoint(std::vector<Job>& jobs, int rounds) {
+  std::size_t n_max = 0;
+  for (Job& j : jobs) {
+    Measured& m = *j.out;
+    m.verdict.assign(j.n, 0);
+    m.us.assign(j.n, std::numeric_limits<double>::infinity());
+    n_max = std::max(n_max, j.n);
+    if (j.n == 0) continue;
+    const std::size_t pilot = std::min<std::size_t>(j.n, 64);
+    auto t0 = Clock::now();
+    for (std::size_t i = 0; i < pilot; ++i) g_sink = g_sink + j.f(i);
+    const double est = usSince(t0, Clock::now()) / static_cast<double>(pilot);
+    m.reps = std::clamp(static_cast<int>(std::ceil(5.0 / std::max(est, 1e-3))), 1, 64);
+    t0 = Clock::now();
+    for (std::size_t i = 0; i < j.n; ++i) m.verdict[i] = j.f(i) ? 1 : 0;
+    m.mean_us = usSince(t0, Clock::now()) / static_cast<double>(j.n);
+  }
+  for (std::size_t i = 0; i < n_max; ++i)
+    for (int r = 0; r < rounds; ++r)
+      for (Job& j : jobs) {
+        if (i >= j.n) continue;
+        int acc = 0;
+        const int reps = j.out->reps;
+        const auto a = Clock::now();
+        for (int k = 0; k < reps; ++k) acc += j.f(i);
+        const auto b = Clock::now();
+        g_sink = g_sink + acc;
+        j.out->us[i] = std::min(j.out->us[i], usSince(a, b) / reps);
+      }
+}
+
+Stats statsOf(const Measured& m, const std::vector<std::size_t>& subset) {
+  Stats s;
+  s.n = subset.size();
+  if (subset.empty()) return s;
+  if (m.us.empty()) {
+    s.mean = m.mean_us;
+    return s;
+  }
+  std::vector<double> v;
+  v.reserve(subset.size());
+  double sum = 0.0;
+  for (std::size_t i : subset) {
+    v.push_back(m.us[i]);
+    sum += m.us[i];
+  }
+  s.median = percentile(v, 0.5);
+  s.p99 = percentile(v, 0.99);
+  s.mean = sum / static_cast<double>(v.size());
+  return s;
+}
+
+// A method's row: what it is, its reference, whether it must agree exactly.
+struct MethodRun {
+  std::string name;
+  std::string key;  // short id for CSV/JSON and the plot
+  std::string reference;
+  bool strict = false;       // verdicts must equal the reference (else the bench fails)
+  bool misses_only = false;  // strict on misses only (certified: false positives are allowed)
+  bool available = true;
+  std::string note;
+  Measured traj, random;
+};
+
+std::vector<std::vector<double>> randomConfigurations(const RobotModel& robot, std::size_t n,
+                                                      std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<double>> qs(n);
+  for (auto& q : qs)
+    for (int j : robot.dofJoints()) {
+      const Joint& joint = robot.joints()[j];
+      const double lo = std::isfinite(joint.lower) ? joint.lower : -M_PI;
+      const double hi = std::isfinite(joint.upper) ? joint.upper : M_PI;
+      q.push_back(std::uniform_real_distribution<double>(lo, hi)(rng));
+    }
+  return qs;
+}
+
+// The scene's trajectory resampled to `iterations` steps (piecewise linear over its rows).
+std::vector<std::vector<double>> trajectoryIterations(const Scenario& world, int iterations) {
+  if (!world.scene.trajectory) return {};
+  const Trajectory t = loadTrajectoryCsv(*world.scene.trajectory, world.robot, false);
+  if (t.q.empty()) return {};
+  if (static_cast<int>(t.q.size()) == iterations || t.q.size() == 1) return t.q;
+  std::vector<std::vector<double>> out;
+  for (int k = 0; k < iterations; ++k) {
+    const double s = iterations == 1
+                         ? 0.0
+                         : static_cast<double>(k) * static_cast<double>(t.q.size() - 1) /
+                               static_cast<double>(iterations - 1);
+    const std::size_t i = std::min(static_cast<std::size_t>(s), t.q.size() - 2);
+    const double f = s - static_cast<double>(i);
+    std::vector<double> q(t.q[i].size());
+    for (std::size_t j = 0; j < q.size(); ++j) q[j] = (1 - f) * t.q[i][j] + f * t.q[i + 1][j];
+    out.push_back(q);
+  }
+  return out;
+}
+
+std::vector<double> rowMajor(const std::vector<std::vector<double>>& qs) {
+  std::vector<double> r;
+  for (const auto& q : qs) r.insert(r.end(), q.begin(), q.end());
+  return r;
+}
+
+std::string machineDescription() {
+  std::string model = "unknown CPU";
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
+  return buf;
+}
+
+std::string fmt(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  if (v != 0.0 && std::fabs(v) < 1.0)
+    std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*g", prec + 1, v);
+  return buf;
+}
+
+nlohmann::json numOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+std::size_t countMismatch(const std::vector<std::uint8_t>& v, const std::vector<std::uint8_t>& ref,
+                          bool misses_only, std::size_t* extra) {
+  std::size_t bad = 0, fp = 0;
+  for (std::size_t i = 0; i < v.size() && i < ref.size(); ++i) {
+    if (ref[i] && !v[i]) ++bad;
+    if (!ref[i] && v[i]) (misses_only ? fp : bad)++;
+  }
+  if (extra) *extra = fp;
+  return bad;
+}
+
+void writePlot(const std::filesystem::path& file, const std::string& scene,
+               const std::vector<MethodRun>& runs, const std::vector<std::uint8_t>& colliding) {
+  plot::LinePlot p;
+  p.title = scene + ": time per iteration (log10 us), red = colliding iterations";
+  p.x_label = "iteration";
+  p.y_label = "log10 us";
+  p.width = 1000;
+  p.height = 600;
+  const plot::Rgb palette[] = {{31, 119, 180},  {44, 160, 44},  {148, 103, 189},
+                               {255, 127, 14},  {140, 86, 75},  {23, 190, 207},
+                               {127, 127, 127}, {188, 189, 34}, {227, 119, 194}};
+  double lowest = std::numeric_limits<double>::infinity();
+  std::size_t c = 0;
+  for (const MethodRun& r : runs) {
+    if (!r.available || r.traj.us.empty() || r.key == "fk_eigen") continue;
+    plot::Series s;
+    s.label = r.key;
+    s.color = palette[c++ % std::size(palette)];
+    for (std::size_t i = 0; i < r.traj.us.size(); ++i) {
+      s.x.push_back(static_cast<double>(i));
+      s.y.push_back(std::log10(std::max(r.traj.us[i], 1e-3)));
+      lowest = std::min(lowest, s.y.back());
+    }
+    p.series.push_back(std::move(s));
+  }
+  if (p.series.empty()) return;
+  // Colliding iterations: red markers below the lowest curve, one series per run of steps.
+  const double y_mark = std::floor(lowest) - 0.25;
+  bool first = true;
+  for (std::size_t i = 0; i < colliding.size();) {
+    if (!colliding[i]) {
+      ++i;
+      continue;
+    }
+    plot::Series s;
+    s.label = first ? "colliding" : "";
+    s.color = {214, 39, 40};
+    for (; i < colliding.size() && colliding[i]; ++i) {
+      s.x.push_back(static_cast<double>(i));
+      s.y.push_back(y_mark);
+    }
+    first = false;
+    p.series.push_back(std::move(s));
+  }
+  writeFileAtomic(file, plot::encodePng(plot::rasterise(p)));
+}
+
+struct SceneReport {
+  nlohmann::json json;
+  std::string csv;
+  std::vector<std::string> failures;
+};
+
+void printRow(const std::string& scene, const std::string& set, const MethodRun& r, const Stats& s,
+              double naive_median, double bullet_median, std::size_t bad, std::size_t fp) {
+  const double t = std::isfinite(s.median) ? s.median : s.mean;
+  std::printf("%-7s %-10s %-30s %6zu %10s %10s %10s %9s %9s  %s%s\n", scene.c_str(), set.c_str(),
+              r.name.c_str(), s.n, fmt(s.median).c_str(), fmt(s.p99).c_str(), fmt(s.mean).c_str(),
+              fmt(naive_median / t, 2).c_str(), fmt(bullet_median / t, 2).c_str(),
+              r.reference.empty() ? "" : (std::to_string(bad) + " vs " + r.reference).c_str(),
+              r.misses_only ? (" (+" + std::to_string(fp) + " conservative)").c_str() : "");
+}
+
+SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
+  SceneReport rep;
+  const Scenario world = loadScenario(scene_arg);
+  const Checker checker(world.robot, world.scene);
+  const RobotModel& robot = checker.robot();
+  const Scene& scene = checker.scene();
+  const std::size_t dof = static_cast<std::size_t>(robot.numDof());
+  const std::vector<std::vector<double>> traj = trajectoryIterations(world, o.iterations);
+  const std::vector<std::vector<double>> rnd =
+      randomConfigurations(robot, static_cast<std::size_t>(o.configs), o.seed);
+  std::printf(
+      "\nscene %s: %zu obstacles, %zu points, %zu trajectory iterations, %zu random "
+      "configurations\n",
+      scene.name.c_str(), scene.obstacles.size(), scene.numPoints(), traj.size(), rnd.size());
+
+  // Link boxes for the baselines, computed outside their timed region (no FK in their times).
+  std::vector<Obb> obb_L;
+  for (int l : robot.collisionLinks()) obb_L.push_back(*robot.links()[l].obb_L);
+  auto boxesOf = [&](const std::vector<std::vector<double>>& qs) {
+    std::vector<std::vector<Obb>> out;
+    for (const auto& q : qs) {
+      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
+      std::vector<Obb> b;
+      for (std::size_t i = 0; i < obb_L.size(); ++i)
+        b.push_back(obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]));
+      out.push_back(std::move(b));
+    }
+    return out;
+  };
+  const auto traj_boxes = boxesOf(traj);
+  const auto rnd_boxes = boxesOf(rnd);
+
+  bool certifiable = true;
+  for (const Obstacle& ob : scene.obstacles)
+    certifiable &= ob.samples.covering_radius_is_bound && std::isfinite(ob.samples.covering_radius);
+
+  std::vector<MethodRun> runs;
+  runs.reserve(16);  // rows refer to each other by reference
+  // Timing is deferred: jobs are collected, then run interleaved (measureJoint).
+  std::vector<Job> traj_jobs, rnd_jobs, slow_jobs;
+  auto checkerRun = [](const std::string& name, const std::string& key, const Request&,
+                       std::size_t) {
+    MethodRun r;
+    r.name = name;
+    r.key = key;
+    return r;
+  };
+  auto addCheckerJobs = [&](MethodRun& r, Request req, std::size_t max_random, bool slow) {
+    const std::size_t n = std::min(rnd.size(), max_random);
+    (slow ? slow_jobs : traj_jobs)
+        .push_back({&r.traj, traj.size(), [&checker, &traj, req](std::size_t i) {
+                      return checker.check(traj[i], req).colliding;
+                    }});
+    (slow ? slow_jobs : rnd_jobs).push_back({&r.random, n, [&checker, &rnd, req](std::size_t i) {
+                                               return checker.check(rnd[i], req).colliding;
+                                             }});
+  };
+  const std::size_t lp_n = o.lp_configs > 0 ? static_cast<std::size_t>(o.lp_configs) : rnd.size();
+
+  Request naive_req;
+  naive_req.use_index = false;
+  runs.push_back(checkerRun("method 2 naive (Alg. 1)", "naive", naive_req, rnd.size()));
+  addCheckerJobs(runs.back(), naive_req, rnd.size(), false);
+
+  Request lp_req;
+  lp_req.method = Method::kLp;
+  runs.push_back(checkerRun("method 1 LP/Farkas", "lp", lp_req, lp_n));
+  addCheckerJobs(runs.back(), lp_req, lp_n, true);
+  runs.back().reference = "naive";  // informative: sampling gaps, not errors
+
+  // Exact link-obstacle verdicts (LP, untimed) for the baselines.
+  Request lp_obst = lp_req;
+  lp_obst.self_collision = false;
+  std::vector<std::uint8_t> exact_obst_traj, exact_obst_rnd;
+  for (const auto& q : traj) exact_obst_traj.push_back(checker.check(q, lp_obst).colliding);
+  for (std::size_t i = 0; i < std::min(lp_n, rnd.size()); ++i)
+    exact_obst_rnd.push_back(checker.check(rnd[i], lp_obst).colliding);
+
+  {
+    MethodRun g;
+    g.name = "method 3 GPU";
+    g.key = "gpu";
+    g.reference = "naive";
+    std::string why;
+    if (gpu::gpuAvailable(&why)) {
+      gpu::GpuChecker gc(robot, scene);
+      g.traj = measure(traj.size(), [&](std::size_t i) { return gc.check(traj[i]).colliding; });
+      const std::vector<double> rows = rowMajor(rnd);
+      std::vector<std::uint8_t> v(rnd.size());
+      gc.checkBatch(rows, v);  // warm-up
+      const auto t0 = Clock::now();
+      gc.checkBatch(rows, v);
+      g.random.mean_us =
+          usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, rnd.size()));
+      g.random.verdict = v;
+      g.note = "batch of " + std::to_string(rnd.size()) + " (mean only); " + gc.status();
+    } else {
+      g.available = false;
+      g.note = "no GPU: " + why;
+    }
+    runs.push_back(std::move(g));
+  }
+
+  Request fast_req;
+  runs.push_back(checkerRun("fast CPU, 1 core", "fast", fast_req, rnd.size()));
+  addCheckerJobs(runs.back(), fast_req, rnd.size(), false);
+  runs.back().reference = "naive";
+  runs.back().strict = true;
+
+  {
+    const int hw =
+        o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+    MethodRun mt;
+    mt.name = "fast CPU, " + std::to_string(hw) + " threads";
+    mt.key = "fast_mt";
+    mt.reference = "naive";
+    mt.strict = true;
+    mt.note = "checkBatch, mean only";
+    const std::vector<double> trows = rowMajor(traj), rrows = rowMajor(rnd);
+    auto batch = [&](const std::vector<double>& rows, Measured& m) {
+      const std::size_t n = rows.size() / dof;
+      m.verdict = checker.checkBatch(rows, fast_req, hw);  // warm-up
+      const auto t0 = Clock::now();
+      m.verdict = checker.checkBatch(rows, fast_req, hw);
+      m.mean_us = usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, n));
+    };
+    batch(trows, mt.traj);
+    batch(rrows, mt.random);
+    runs.push_back(std::move(mt));
+  }
+
+  if (certifiable) {
+    Request cert = fast_req;
+    cert.certified = true;
+    runs.push_back(checkerRun("fast certified, 1 core", "certified", cert, rnd.size()));
+    addCheckerJobs(runs.back(), cert, rnd.size(), false);
+    runs.back().reference = "lp";
+    runs.back().strict = true;
+    runs.back().misses_only = true;
+  } else {
+    MethodRun c;
+    c.name = "fast certified, 1 core";
+    c.key = "certified";
+    c.available = false;
+    c.note = "an obstacle has no covering-radius bound";
+    runs.push_back(std::move(c));
+  }
+
+  std::vector<std::unique_ptr<Baseline>> baselines;
+  auto baselineRun = [&](const std::string& name, const std::string& key,
+                         std::unique_ptr<Baseline> b, const std::string& missing) {
+    runs.emplace_back();
+    MethodRun& r = runs.back();
+    r.name = name;
+    r.key = key;
+    r.reference = "lp-obst";
+    r.note = "link-obstacle pairs only, FK excluded";
+    if (!b) {
+      r.available = false;
+      r.note = missing;
+      return;
+    }
+    Baseline* raw_b = b.get();
+    baselines.push_back(std::move(b));
+    traj_jobs.push_back({&r.traj, traj.size(), [raw_b, &traj_boxes](std::size_t i) {
+                           return raw_b->collides(traj_boxes[i]);
+                         }});
+    rnd_jobs.push_back({&r.random, rnd.size(), [raw_b, &rnd_boxes](std::size_t i) {
+                          return raw_b->collides(rnd_boxes[i]);
+                        }});
+  };
+  {
+    // What the baselines' callers add on top: FK with Eigen and the link boxes in W.
+    MethodRun fk;
+    fk.name = "FK + link boxes (Eigen), for ref.";
+    fk.key = "fk_eigen";
+    fk.note = "not a collision check: what a baseline's caller adds per configuration";
+    auto fkOnce = [&](const std::vector<double>& q) {
+      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
+      double acc = 0.0;
+      for (std::size_t i = 0; i < obb_L.size(); ++i)
+        acc += obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]).X_FB.translation().x();
+      return acc > 1e300;
+    };
+    runs.push_back(std::move(fk));
+    MethodRun& r = runs.back();
+    traj_jobs.push_back(
+        {&r.traj, traj.size(), [fkOnce, &traj](std::size_t i) { return fkOnce(traj[i]); }});
+    rnd_jobs.push_back(
+        {&r.random, rnd.size(), [fkOnce, &rnd](std::size_t i) { return fkOnce(rnd[i]); }});
+  }
+  baselineRun("Bullet pipeline (hulls, GJK)", "bullet", makeBulletBaseline(scene, obb_L), "");
+  baselineRun("FCL primitives (AABB tree)", "fcl_prim", makeFclBaseline(scene, obb_L, false),
+              "FCL not built");
+  baselineRun("FCL meshes (OBBRSS)", "fcl_mesh", makeFclBaseline(scene, obb_L, true),
+              "FCL not built");
+  // Cheap methods interleaved per configuration (3 rounds, fastest kept); method 1 on its own.
+  measureJoint(traj_jobs, 3);
+  measureJoint(rnd_jobs, 3);
+  measureJoint(slow_jobs, 1);
+
+  // Subsets: trajectory, and random split by the naive verdict (self-collision included).
+  std::vector<std::size_t> all_traj(traj.size()), free_set, coll_set;
+  for (std::size_t i = 0; i < traj.size(); ++i) all_traj[i] = i;
+  for (std::size_t i = 0; i < rnd.size(); ++i)
+    (runs[0].random.verdict[i] ? coll_set : free_set).push_back(i);
+
+  const MethodRun* lp_run = nullptr;
+  const MethodRun* bullet_run = nullptr;
+  for (const MethodRun& r : runs) {
+    if (r.key == "lp") lp_run = &r;
+    if (r.key == "bullet") bullet_run = &r;
+  }
+
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("%-7s %-10s %-30s %6s %10s %10s %10s %9s %9s  %s\n", "scene", "set", "method", "n",
+              "median us", "p99 us", "mean us", "x naive", "x Bullet", "verdict mismatches");
+  for (const char* set : {"trajectory", "free", "colliding"}) {
+    const bool is_traj = std::string(set) == "trajectory";
+    auto subsetFor = [&](const Measured& m) {
+      std::vector<std::size_t> s;
+      for (std::size_t i : is_traj ? all_traj : (std::string(set) == "free" ? free_set : coll_set))
+        if (i < m.verdict.size()) s.push_back(i);
+      return s;
+    };
+    const Measured& naive_m = is_traj ? runs[0].traj : runs[0].random;
+    const double naive_median = statsOf(naive_m, subsetFor(naive_m)).median;
+    double bullet_median = std::numeric_limits<double>::quiet_NaN();
+    if (bullet_run) {
+      const Measured& bm = is_traj ? bullet_run->traj : bullet_run->random;
+      bullet_median = statsOf(bm, subsetFor(bm)).median;
+    }
+    for (const MethodRun& r : runs) {
+      nlohmann::json row = {{"scene", scene.name},      {"set", set},
+                            {"method", r.key},          {"name", r.name},
+                            {"available", r.available}, {"note", r.note}};
+      if (!r.available) {
+        std::printf("%-7s %-10s %-30s  %s\n", scene.name.c_str(), set, r.name.c_str(),
+                    r.note.c_str());
+        rows.push_back(row);
+        rep.csv += scene.name + "," + set + "," + r.key + ",,,,,,,," + r.reference + ",,\"" +
+                   r.note + "\"\n";
+        continue;
+      }
+      const Measured& m = is_traj ? r.traj : r.random;
+      const std::vector<std::size_t> sub = subsetFor(m);
+      const Stats s = statsOf(m, sub);
+      // Verdicts against the reference on this subset.
+      // (method 1 runs on the first --lp-configs random configurations: exact references
+      // exist for those only)
+      std::vector<std::uint8_t> v, ref;
+      const Measured& nm = is_traj ? runs[0].traj : runs[0].random;
+      const std::vector<std::uint8_t>* exact = nullptr;
+      if (r.reference == "naive")
+        exact = &nm.verdict;
+      else if (r.reference == "lp" && lp_run)
+        exact = &(is_traj ? lp_run->traj : lp_run->random).verdict;
+      else if (r.reference == "lp-obst")
+        exact = is_traj ? &exact_obst_traj : &exact_obst_rnd;
+      for (std::size_t i : sub)
+        if (exact && i < exact->size()) {
+          v.push_back(m.verdict[i]);
+          ref.push_back((*exact)[i]);
+        }
+      std::size_t fp = 0;
+      const std::size_t bad = r.reference.empty() ? 0 : countMismatch(v, ref, r.misses_only, &fp);
+      if (r.strict && bad > 0)
+        rep.failures.push_back(scene.name + "/" + set + "/" + r.key + ": " + std::to_string(bad) +
+                               " verdicts differ from " + r.reference);
+      const double t = std::isfinite(s.median) ? s.median : s.mean;
+      printRow(scene.name, set, r, s, naive_median, bullet_median, bad, fp);
+      row.update({{"n", s.n},
+                  {"verdicts_checked", v.size()},
+                  {"median_us", numOrNull(s.median)},
+                  {"p99_us", numOrNull(s.p99)},
+                  {"mean_us", numOrNull(s.mean)},
+                  {"reps", m.reps},
+                  {"speedup_vs_naive", numOrNull(naive_median / t)},
+                  {"speedup_vs_bullet", numOrNull(bullet_median / t)},
+                  {"reference", r.reference},
+                  {"strict", r.strict},
+                  {"mismatches", bad},
+                  {"conservative_extra", fp},
+                  {"agree", !r.strict || bad == 0}});
+      rows.push_back(row);
+      rep.csv += scene.name + "," + set + "," + r.key + "," + std::to_string(s.n) + "," +
+                 fmt(s.median, 5) + "," + fmt(s.p99, 5) + "," + fmt(s.mean, 5) + "," +
+                 fmt(naive_median / t, 4) + "," + fmt(bullet_median / t, 4) + "," + r.reference +
+                 "," + std::to_string(bad) + "," + std::to_string(fp) + ",\"" + r.note + "\"\n";
+    }
+  }
+
+  // The Fig.-4 style plot and the per-iteration series.
+  nlohmann::json series = nlohmann::json::object();
+  for (const MethodRun& r : runs)
+    if (r.available && !r.traj.us.empty()) series[r.key] = r.traj.us;
+  const std::vector<std::uint8_t>& coll_traj = runs[0].traj.verdict;
+  const std::filesystem::path png = std::filesystem::path(o.out) / ("fig4_" + scene.name + ".png");
+  writePlot(png, scene.name, runs, coll_traj);
+  rep.json = {
+      {"scene", scene.name},
+      {"obstacles", scene.obstacles.size()},
+      {"points", scene.numPoints()},
+      {"random_configs", rnd.size()},
+      {"random_colliding", coll_set.size()},
+      {"rows", rows},
+      {"trajectory", {{"iterations", traj.size()}, {"colliding", coll_traj}, {"time_us", series}}},
+      {"plot", png.filename().string()}};
+  return rep;
+}
+
+// Time per configuration against the number of scene points: scene 2's obstacles resampled.
+nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
+                            std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  std::vector<int> subdivisions = {2, 7, 23, 72};
+  if (o.short_mode) subdivisions = {2, 7};
+  const std::size_t n_fast = std::min<std::size_t>(static_cast<std::size_t>(o.configs), 5000);
+  const std::size_t n_naive = std::min<std::size_t>(n_fast, o.short_mode ? 50 : 300);
+  const auto qs = randomConfigurations(world.robot, n_fast, o.seed + 7);
+  nlohmann::json out = nlohmann::json::array();
+  std::printf("\nscaling (scene 2 boxes resampled; %zu random configurations, %zu for naive)\n",
+              n_fast, n_naive);
+  std::printf("%10s %12s %12s %12s %12s %12s %9s\n", "points", "fast med us", "fast free",
+              "fast coll", "naive med us", "build ms", "mismatch");
+  for (int n : subdivisions) {
+    Scene scene = world.scene;
+    SamplingOptions so;
+    so.subdivisions = n;
+    for (Obstacle& ob : scene.obstacles) ob.samples = sampleSurface(ob.surface_W, so, ob.name);
+    const auto t0 = Clock::now();
+    const Checker checker(world.robot, scene);
+    const double build_ms = usSince(t0, Clock::now()) / 1000.0;
+    Request fast_req, naive_req;
+    naive_req.use_index = false;
+    const Measured fast =
+        measure(qs.size(), [&](std::size_t i) { return checker.check(qs[i], fast_req).colliding; });
+    const Measured naive =
+        measure(n_naive, [&](std::size_t i) { return checker.check(qs[i], naive_req).colliding; });
+    std::vector<std::size_t> all, fr, co, first;
+    for (std::size_t i = 0; i < qs.size(); ++i) {
+      all.push_back(i);
+      (fast.verdict[i] ? co : fr).push_back(i);
+    }
+    for (std::size_t i = 0; i < n_naive; ++i) first.push_back(i);
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < n_naive; ++i) bad += fast.verdict[i] != naive.verdict[i];
+    if (bad)
+      failures.push_back("scaling/" + std::to_string(scene.numPoints()) + ": " +
+                         std::to_string(bad) + " verdicts differ from naive");
+    const Stats sa = statsOf(fast, all), sf = statsOf(fast, fr), sc = statsOf(fast, co),
+                sn = statsOf(naive, first);
+    std::printf("%10zu %12s %12s %12s %12s %12s %9zu\n", scene.numPoints(), fmt(sa.median).c_str(),
+                fmt(sf.median).c_str(), fmt(sc.median).c_str(), fmt(sn.median).c_str(),
+                fmt(build_ms, 1).c_str(), bad);
+    csv += std::to_string(scene.numPoints()) + "," + fmt(sa.median, 5) + "," + fmt(sf.median, 5) +
+           "," + fmt(sc.median, 5) + "," + fmt(sa.p99, 5) + "," + fmt(sn.median, 5) + "," +
+           fmt(build_ms, 4) + "," + std::to_string(bad) + "\n";
+    out.push_back({{"points", scene.numPoints()},
+                   {"subdivisions", n},
+                   {"fast_median_us", numOrNull(sa.median)},
+                   {"fast_free_median_us", numOrNull(sf.median)},
+                   {"fast_colliding_median_us", numOrNull(sc.median)},
+                   {"fast_p99_us", numOrNull(sa.p99)},
+                   {"naive_median_us", numOrNull(sn.median)},
+                   {"naive_configs", n_naive},
+                   {"index_build_ms", build_ms},
+                   {"mismatches", bad}});
+  }
+  return out;
+}
+
+void runBench(BenchOptions o) {
+  if (o.short_mode) {
+    o.configs = std::min(o.configs, 200);
+    o.iterations = std::min(o.iterations, 20);
+  }
+  if (o.configs < 1 || o.iterations < 1)
+    fail("manipcd bench", "--configs and --iterations must be >= 1");
+  std::filesystem::create_directories(o.out);
+  std::vector<std::string> scenes;
+  std::stringstream ss(o.scenes);
+  for (std::string s; std::getline(ss, s, ',');)
+    if (!s.empty()) scenes.push_back(s.size() <= 2 ? "scene" + s : s);
+
+  const std::string command =
+      "manipcd bench --scenes " + o.scenes + " --iterations " + std::to_string(o.iterations) +
+      " --configs " + std::to_string(o.configs) +
+      (o.lp_configs ? " --lp-configs " + std::to_string(o.lp_configs) : "") +
+      (o.short_mode ? " --short" : "") + " --out " + o.out;
+  std::printf("manipcd bench on %s, %s\n%s\n", machineDescription().c_str(), utcNow().c_str(),
+              command.c_str());
+  std::printf(
+      "Times per configuration (us). FK is included for manipcd's methods, excluded for the "
+      "baselines.\n");
+
+  std::string csv =
+      "scene,set,method,n,median_us,p99_us,mean_us,speedup_vs_naive,speedup_vs_bullet,reference,"
+      "mismatches,conservative_extra,note\n";
+  nlohmann::json scene_json = nlohmann::json::array();
+  std::vector<std::string> failures;
+  for (const std::string& s : scenes) {
+    SceneReport r = benchScene(s, o);
+    csv += r.csv;
+    scene_json.push_back(r.json);
+    failures.insert(failures.end(), r.failures.begin(), r.failures.end());
+  }
+  nlohmann::json scaling = nlohmann::json::array();
+  std::string scaling_csv =
+      "points,fast_median_us,fast_free_median_us,fast_colliding_median_us,fast_p99_us,"
+      "naive_median_us,index_build_ms,mismatches\n";
+  if (!o.no_scaling) scaling = scalingStudy(o, scaling_csv, failures);
+
+  const std::filesystem::path dir(o.out);
+  writeFileAtomic(dir / "bench.csv", csv);
+  if (!o.no_scaling) writeFileAtomic(dir / "scaling.csv", scaling_csv);
+  const nlohmann::json doc = {{"machine", machineDescription()},
+                              {"date", utcNow()},
+                              {"command", command},
+                              {"gpu", gpu::gpuDescription()},
+                              {"fcl", fclBuilt()},
+                              {"scenes", scene_json},
+                              {"scaling", scaling},
+                              {"failures", failures},
+                              {"agree", failures.empty()}};
+  writeFileAtomic(dir / "bench.json", doc.dump(1) + "\n");
+  std::printf("\nwrote %s/bench.csv, bench.json, fig4_*.png%s\n", o.out.c_str(),
+              o.no_scaling ? "" : ", scaling.csv");
+  if (!failures.empty()) {
+    std::fprintf(stderr, "manipcd bench: verdicts disagree:\n");
+    for (const std::string& f : failures) std::fprintf(stderr, "  %s\n", f.c_str());
+    throw ExitStatus{1};
+  }
+  std::printf("all verdicts agree with their references\n");
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Time the paper's methods, the fast CPU path, Bullet and FCL; check every verdict");
+  cmd->add_option("--scenes", o->scenes, "Comma-separated scenes (1,2,3 or YAML paths)")
+      ->capture_default_str();
+  cmd->add_option("--iterations", o->iterations, "Trajectory iterations (the scene's, resampled)")
+      ->capture_default_str();
+  cmd->add_option("--configs", o->configs, "Random configurations per scene")
+      ->capture_default_str();
+  cmd->add_option("--lp-configs", o->lp_configs,
+                  "Random configurations for method 1 and the baselines (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads for the batched row (0: all cores)")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the random configurations")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output directory (CSV, JSON, PNG)")->capture_default_str();
+  cmd->add_flag("--short", o->short_mode, "Smoke mode: 200 configurations, 20 iterations");
+  cmd->add_flag("--no-scaling", o->no_scaling, "Skip the points scaling study");
+  cmd->callback([o] { runBench(*o); });
+}
+
+}  // namespace manipcd::sim

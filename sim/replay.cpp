@@ -1,0 +1,466 @@
+#include "sim/replay.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "manipcd/core/error.h"
+#include "manipcd/robot/kinematics.h"
+#include "render/bitmap_font.h"
+#include "render/image.h"
+#include "render/osmesa_renderer.h"
+#include "render/scene_view.h"
+#include "sim/output_file.h"
+
+namespace manipcd::sim {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+CheckerStepEngine::CheckerStepEngine(const Checker& checker, Request request)
+    : checker_(checker), request_(request) {}
+
+Request CheckerStepEngine::defaultRequest() {
+  Request r;
+  r.method = Method::kPoints;
+  r.contacts = ContactMode::kAll;
+  return r;
+}
+
+std::string CheckerStepEngine::describe() const {
+  std::string contacts = request_.contacts == ContactMode::kAll       ? "all contacts"
+                         : request_.contacts == ContactMode::kPerPair ? "deepest contact per pair"
+                                                                      : "verdicts only";
+  return std::string("checker (") + methodName(request_.method) + ", " + contacts + ")";
+}
+
+StepOutcome CheckerStepEngine::step(std::span<const double> q) {
+  StepOutcome out;
+  const auto t0 = Clock::now();
+  out.X_WL = forwardKinematics(checker_.robot(), q);
+  out.result = checker_.check(q, request_);
+  out.check_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  return out;
+}
+
+Trajectory resampleTrajectory(const Trajectory& w, double rate_hz, double waypoint_dt_s) {
+  if (w.q.empty()) return w;
+  Trajectory out = w;
+  if (out.time.empty()) {
+    if (!(waypoint_dt_s > 0.0)) throw Error("waypoint spacing must be positive");
+    for (std::size_t i = 0; i < w.q.size(); ++i) out.time.push_back(double(i) * waypoint_dt_s);
+  }
+  if (!(rate_hz > 0.0) || w.q.size() < 2) return out;
+  const std::vector<double> t = out.time;
+  const double t0 = t.front(), t1 = t.back();
+  const auto n = static_cast<std::size_t>(std::floor((t1 - t0) * rate_hz + 1e-9)) + 1;
+  if (n > 10'000'000) throw Error("--rate gives more than 10 million steps");
+  Trajectory r;
+  r.source = w.source;
+  std::size_t seg = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tk = t0 + double(k) / rate_hz;
+    while (seg + 2 < t.size() && t[seg + 1] <= tk) ++seg;
+    const double a = std::clamp((tk - t[seg]) / (t[seg + 1] - t[seg]), 0.0, 1.0);
+    std::vector<double> q(w.q[seg].size());
+    for (std::size_t j = 0; j < q.size(); ++j) q[j] = (1.0 - a) * w.q[seg][j] + a * w.q[seg + 1][j];
+    r.q.push_back(std::move(q));
+    r.time.push_back(tk);
+    r.line.push_back(w.line[a >= 1.0 ? seg + 1 : seg]);
+  }
+  return r;
+}
+
+namespace {
+
+// A bar redrawn in place on a terminal, a log line every 10 % otherwise.
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total, bool enabled)
+      : label_(std::move(label)),
+        total_(total),
+        enabled_(enabled && total > 0),
+        tty_(::isatty(STDERR_FILENO) == 1),
+        start_(Clock::now()) {}
+
+  void update(std::size_t done) {
+    if (!enabled_) return;
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (tty_) {
+      constexpr int kWidth = 30;
+      const int fill = static_cast<int>(kWidth * done / total_);
+      std::fprintf(stderr, "\r%s [%s%s] %zu/%zu  %.1f s", label_.c_str(),
+                   std::string(fill, '#').c_str(), std::string(kWidth - fill, '-').c_str(), done,
+                   total_, s);
+      std::fflush(stderr);
+    } else {
+      const std::size_t decile = 10 * done / total_;
+      if (decile > last_decile_ || done == total_) {
+        last_decile_ = decile;
+        std::fprintf(stderr, "%s: %zu/%zu (%.1f s)\n", label_.c_str(), done, total_, s);
+      }
+    }
+  }
+  void finish() {
+    if (enabled_ && tty_) std::fputc('\n', stderr);
+  }
+
+ private:
+  std::string label_;
+  std::size_t total_;
+  bool enabled_, tty_;
+  Clock::time_point start_;
+  std::size_t last_decile_ = 0;
+};
+
+nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json stepJson(const Scenario& w, std::size_t s, double time_s, std::span<const double> q,
+                        const StepOutcome& o) {
+  const RobotModel& robot = w.robot;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const PairHit& p : o.result.pairs) {
+    nlohmann::json jp = {{"link", robot.links()[p.link].name}};
+    if (p.obstacle >= 0)
+      jp["obstacle"] = w.scene.obstacles[p.obstacle].name;
+    else
+      jp["other_link"] = robot.links()[p.other_link].name;
+    pairs.push_back(jp);
+  }
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const Contact& c : o.result.contacts) {
+    nlohmann::json jc = {{"link", robot.links()[c.link].name},
+                         {"point", vec(c.p_W)},
+                         {"depth", c.depth},
+                         {"normal", vec(c.normal_W)}};
+    if (c.obstacle >= 0) {
+      jc["obstacle"] = w.scene.obstacles[c.obstacle].name;
+      jc["sample"] = c.point;
+    } else {
+      jc["other_link"] = robot.links()[c.other_link].name;
+    }
+    contacts.push_back(jc);
+  }
+  return {{"step", s},
+          {"time", time_s},
+          {"q", std::vector<double>(q.begin(), q.end())},
+          {"colliding", o.result.colliding},
+          {"pairs", pairs},
+          {"contacts", contacts},
+          {"check_us", o.check_us}};
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * double(v.size() - 1) + 0.5))];
+}
+
+nlohmann::json stats(const std::vector<double>& v) {
+  double total = 0.0;
+  for (double x : v) total += x;
+  return {{"mean", v.empty() ? 0.0 : total / double(v.size())},
+          {"median", percentile(v, 0.5)},
+          {"p99", percentile(v, 0.99)},
+          {"max", percentile(v, 1.0)},
+          {"total", total}};
+}
+
+bool stopRequested(const ReplayOptions& o) {
+  return o.stop && o.stop->load(std::memory_order_relaxed);
+}
+
+std::string frameName(std::size_t step) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%04zu.png", step);
+  return buf;
+}
+
+// Removes what an earlier run left that this one might not overwrite.
+void removeStaleOutputs(const fs::path& out) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "frames", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("frame_") && e.path().extension() == ".png") fs::remove(e.path(), ec);
+  }
+  fs::remove(out / "contact_sheet.png", ec);
+  fs::remove(out / "replay.mp4", ec);
+}
+
+std::optional<fs::path> findOnPath(const std::string& exe) {
+  const char* path = std::getenv("PATH");
+  if (!path) return std::nullopt;
+  std::string p(path);
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    const std::size_t end = std::min(p.find(':', start), p.size());
+    const fs::path candidate = fs::path(p.substr(start, end - start)) / exe;
+    if (end > start && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+    start = end + 1;
+  }
+  return std::nullopt;
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+struct KeyFrame {
+  std::size_t step;
+  std::string label;
+};
+
+// First contact, deepest contact, then evenly spaced steps, up to eight in step order.
+std::vector<KeyFrame> pickKeyFrames(std::size_t steps, long first, long deepest) {
+  std::vector<KeyFrame> keys;
+  auto add = [&](std::size_t s, const std::string& label) {
+    for (const KeyFrame& k : keys)
+      if (k.step == s) return;
+    keys.push_back({s, label});
+  };
+  if (first >= 0) add(std::size_t(first), "FIRST CONTACT");
+  if (deepest >= 0) add(std::size_t(deepest), "DEEPEST CONTACT");
+  const std::size_t want = std::min<std::size_t>(8, steps);
+  for (std::size_t i = 0; keys.size() < want && i < want; ++i)
+    add(want == 1 ? 0 : i * (steps - 1) / (want - 1), "");
+  for (std::size_t s = 0; keys.size() < want && s < steps; ++s) add(s, "");
+  std::sort(keys.begin(), keys.end(),
+            [](const KeyFrame& a, const KeyFrame& b) { return a.step < b.step; });
+  return keys;
+}
+
+render::Image contactSheet(const std::vector<std::pair<KeyFrame, render::Image>>& thumbs,
+                           const std::string& title) {
+  using render::Rgb8;
+  const int cols = std::min<int>(4, static_cast<int>(thumbs.size()));
+  const int rows = (static_cast<int>(thumbs.size()) + cols - 1) / cols;
+  const int tw = thumbs.front().second.width, th = thumbs.front().second.height;
+  const int gap = 6, label_h = 18, title_h = 28;
+  render::Image sheet(cols * tw + (cols + 1) * gap, title_h + rows * (th + label_h + gap) + gap,
+                      Rgb8{255, 255, 255});
+  render::drawText(sheet, gap, 8, title, Rgb8{30, 30, 30}, 2);
+  for (std::size_t i = 0; i < thumbs.size(); ++i) {
+    const int c = static_cast<int>(i) % cols, r = static_cast<int>(i) / cols;
+    const int x = gap + c * (tw + gap), y = title_h + r * (th + label_h + gap);
+    std::string label = "STEP " + std::to_string(thumbs[i].first.step);
+    if (!thumbs[i].first.label.empty()) label += "  " + thumbs[i].first.label;
+    render::drawText(sheet, x, y + 4, label, Rgb8{30, 30, 30}, 1);
+    render::blit(sheet, thumbs[i].second, x, y + label_h);
+  }
+  return sheet;
+}
+
+}  // namespace
+
+ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine& engine,
+                       const ReplayOptions& o) {
+  if (o.every < 1) fail("--every", "must be >= 1");
+  const auto wall0 = Clock::now();
+  // Bad camera files fail before anything is written.
+  std::optional<render::Camera> user_camera;
+  if (o.camera_file && o.render) user_camera = render::loadCameraYaml(*o.camera_file);
+  const fs::path out = o.out_dir;
+  std::error_code ec;
+  fs::create_directories(out / "frames", ec);
+  if (ec) fail(out.string(), "cannot create output directory: " + ec.message());
+  removeStaleOutputs(out);
+
+  ReplayReport rep;
+  rep.steps = traj.q.size();
+  nlohmann::json summary = {{"complete", false},
+                            {"status", "running"},
+                            {"scene", world.scene.name},
+                            {"scene_file", o.scene_label},
+                            {"trajectory", o.trajectory_label},
+                            {"rate_hz", o.rate_hz},
+                            {"engine", engine.describe()},
+                            {"steps", rep.steps}};
+  writeFileAtomic(out / "summary.json", summary.dump(1) + "\n");
+
+  // Checking: nothing else happens here, so without rendering the replay runs as fast as the
+  // engine does.
+  std::vector<StepOutcome> outcomes;
+  outcomes.reserve(traj.q.size());
+  std::vector<double> check_us;
+  std::string jsonl;
+  Progress check_progress("checking", traj.q.size(), o.progress && traj.q.size() >= 10000);
+  for (std::size_t s = 0; s < traj.q.size() && !stopRequested(o); ++s) {
+    outcomes.push_back(engine.step(traj.q[s]));
+    const StepOutcome& so = outcomes.back();
+    check_us.push_back(so.check_us);
+    rep.verdicts.push_back(so.result.colliding);
+    if (so.result.colliding) {
+      ++rep.colliding_steps;
+      if (rep.first_contact_step < 0) rep.first_contact_step = static_cast<long>(s);
+    }
+    for (const Contact& c : so.result.contacts)
+      if (c.depth < rep.deepest_depth) {
+        rep.deepest_depth = c.depth;
+        rep.deepest_contact_step = static_cast<long>(s);
+      }
+    const double t = s < traj.time.size() ? traj.time[s] : double(s);
+    jsonl += stepJson(world, s, t, traj.q[s], so).dump() + "\n";
+    check_progress.update(s + 1);
+  }
+  check_progress.finish();
+  rep.steps_done = outcomes.size();
+  writeFileAtomic(out / "contacts.jsonl", jsonl);
+
+  // Rendering: the view is built from the outcomes above; nothing here calls the checker.
+  std::vector<double> render_ms;
+  std::vector<std::string> frame_files;
+  nlohmann::json camera_json;
+  std::string sheet_file;
+  bool interrupted = rep.steps_done < rep.steps;
+  if (!o.render) rep.render_note = "rendering off (--no-render)";
+  std::string why;
+  if (o.render && !interrupted && !render::offscreenRenderingAvailable(&why))
+    rep.render_note = "no frames rendered: " + why;
+  if (o.render && !interrupted && rep.render_note.empty() && !outcomes.empty()) {
+    const render::RobotMeshes meshes = render::RobotMeshes::load(world.robot);
+    render::Camera camera;
+    if (user_camera) {
+      camera = *user_camera;
+    } else {
+      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+      auto grow = [&](const Vec3& p) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      };
+      for (const Obstacle& ob : world.scene.obstacles) {
+        grow(ob.aabb_min_W);
+        grow(ob.aabb_max_W);
+      }
+      for (const StepOutcome& so : outcomes)
+        for (std::size_t l = 0; l < so.X_WL.size(); ++l) {
+          grow(so.X_WL[l].translation());
+          if (const auto& obb = world.robot.links()[l].obb_L)
+            for (const Vec3& c : obb->transformed(so.X_WL[l]).corners()) grow(c);
+        }
+      grow(Vec3::Zero());
+      camera = render::frameBox(lo, hi, double(o.width) / double(o.height));
+    }
+    camera_json = {{"eye", vec(camera.eye_W)},
+                   {"target", vec(camera.target_W)},
+                   {"up", vec(camera.up_W)},
+                   {"fov", camera.fov_y_deg}};
+    render::OsMesaRenderer renderer(o.width, o.height);
+    auto renderStep = [&](std::size_t s) {
+      render::FrameContent fc;
+      fc.robot = &world.robot;
+      fc.meshes = &meshes;
+      fc.scene = &world.scene;
+      fc.X_WL = outcomes[s].X_WL;
+      fc.result = &outcomes[s].result;
+      fc.step = static_cast<long>(s);
+      fc.num_steps = static_cast<long>(outcomes.size());
+      fc.time_s = s < traj.time.size() ? traj.time[s] : double(s);
+      return renderer.render(render::buildFrameView(fc, camera, o.width, o.height));
+    };
+
+    const std::vector<KeyFrame> keys =
+        pickKeyFrames(outcomes.size(), rep.first_contact_step, rep.deepest_contact_step);
+    const int tw = std::max(16, o.width / 2), th = std::max(16, o.height / 2);
+    std::vector<std::pair<KeyFrame, render::Image>> thumbs;
+    auto keepThumb = [&](std::size_t s, const render::Image& img) {
+      for (const KeyFrame& k : keys)
+        if (k.step == s) thumbs.emplace_back(k, render::resized(img, tw, th));
+    };
+
+    const std::size_t n_frames = (outcomes.size() + o.every - 1) / o.every;
+    Progress frame_progress("rendering", n_frames, o.progress);
+    std::set<std::size_t> rendered;
+    for (std::size_t s = 0; s < outcomes.size(); s += o.every) {
+      if (stopRequested(o)) break;
+      const auto t0 = Clock::now();
+      const render::Image img = renderStep(s);
+      render::writePngAtomic(out / "frames" / frameName(s), img);
+      render_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      frame_files.push_back("frames/" + frameName(s));
+      rendered.insert(s);
+      keepThumb(s, img);
+      frame_progress.update(frame_files.size());
+    }
+    frame_progress.finish();
+    rep.frames_written = frame_files.size();
+    interrupted = frame_files.size() < n_frames;
+
+    if (!interrupted) {
+      for (const KeyFrame& k : keys)
+        if (!rendered.count(k.step)) keepThumb(k.step, renderStep(k.step));
+      std::sort(thumbs.begin(), thumbs.end(),
+                [](const auto& a, const auto& b) { return a.first.step < b.first.step; });
+      char title[160];
+      std::snprintf(
+          title, sizeof title, "%s: %zu STEPS, %zu COLLIDING, FIRST CONTACT %s",
+          world.scene.name.c_str(), rep.steps, rep.colliding_steps,
+          rep.first_contact_step < 0 ? "NONE" : std::to_string(rep.first_contact_step).c_str());
+      render::writePngAtomic(out / "contact_sheet.png", contactSheet(thumbs, title));
+      sheet_file = "contact_sheet.png";
+    }
+
+    if (o.video && !interrupted) {
+      const std::optional<fs::path> ffmpeg = findOnPath("ffmpeg");
+      if (!ffmpeg) {
+        rep.video_note =
+            "replay.mp4 not written: ffmpeg is not installed (Debian: apt install ffmpeg)";
+      } else {
+        double duration = traj.time.size() >= 2 ? traj.time.back() - traj.time.front() : 0.0;
+        const double fps =
+            duration > 0.0 ? std::clamp(double(frame_files.size()) / duration, 1.0, 60.0) : 10.0;
+        const fs::path tmp = out / ("replay.tmp." + std::to_string(::getpid()) + ".mp4");
+        const std::string cmd =
+            shellQuote(ffmpeg->string()) + " -y -loglevel error -framerate " + std::to_string(fps) +
+            " -pattern_type glob -i " + shellQuote((out / "frames" / "frame_*.png").string()) +
+            " -c:v libx264 -pix_fmt yuv420p -vf " + shellQuote("pad=ceil(iw/2)*2:ceil(ih/2)*2") +
+            " " + shellQuote(tmp.string());
+        if (std::system(cmd.c_str()) == 0 && fs::exists(tmp)) {
+          fs::rename(tmp, out / "replay.mp4", ec);
+          rep.video_note = ec ? "replay.mp4 not written: " + ec.message() : "";
+        } else {
+          fs::remove(tmp, ec);
+          rep.video_note = "replay.mp4 not written: ffmpeg failed";
+        }
+      }
+    }
+  } else if (o.video) {
+    rep.video_note = "replay.mp4 not written: no frames were rendered";
+  }
+
+  rep.complete = !interrupted;
+  summary["complete"] = rep.complete;
+  summary["status"] = rep.complete ? "complete" : "interrupted";
+  summary["steps_done"] = rep.steps_done;
+  summary["colliding_steps"] = rep.colliding_steps;
+  summary["first_contact_step"] = rep.first_contact_step;
+  summary["deepest_contact"] = {{"step", rep.deepest_contact_step}, {"depth", rep.deepest_depth}};
+  summary["verdicts"] = rep.verdicts;
+  summary["contacts_file"] = "contacts.jsonl";
+  summary["frames"] = frame_files;
+  summary["every"] = o.every;
+  summary["size"] = {o.width, o.height};
+  summary["camera"] = camera_json;
+  summary["contact_sheet"] = sheet_file.empty() ? nlohmann::json() : nlohmann::json(sheet_file);
+  summary["video"] =
+      fs::exists(out / "replay.mp4") ? nlohmann::json("replay.mp4") : nlohmann::json();
+  summary["notes"] = nlohmann::json::array();
+  if (!rep.render_note.empty()) summary["notes"].push_back(rep.render_note);
+  if (!rep.video_note.empty()) summary["notes"].push_back(rep.video_note);
+  summary["timing"] = {{"check_us", stats(check_us)},
+                       {"check_us_per_step", check_us},
+                       {"render_ms", stats(render_ms)},
+                       {"wall_s", std::chrono::duration<double>(Clock::now() - wall0).count()}};
+  writeFileAtomic(out / "summary.json", summary.dump(1) + "\n");
+  return rep;
+}
+
+}  // namespace manipcd::sim

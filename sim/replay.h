@@ -1,0 +1,93 @@
+// Trajectory replay: step a trajectory through a collision engine, then write per-step contacts,
+// a summary, rendered frames and a contact sheet under one output directory.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/types.h"
+#include "sim/scenario.h"
+#include "sim/trajectory.h"
+
+namespace manipcd::sim {
+
+/// What one replay step produced: the pose of every link (world frame, as forwardKinematics
+/// gives it) and the check's result, with the contacts in Bullet's convention (checker.h).
+struct StepOutcome {
+  std::vector<Iso3> X_WL;
+  Result result;
+  double check_us = 0.0;  ///< wall time of the check alone (poses included), microseconds
+};
+
+/// The seam between replay and collision checking. Today CheckerStepEngine answers through the
+/// Checker facade; a Bullet collision world that moves its link objects to X_WL and reads back
+/// its manifolds plugs in here and leaves the rest of the replay (outputs, rendering) unchanged.
+class StepEngine {
+ public:
+  virtual ~StepEngine() = default;
+  /// One line for logs and summary.json, e.g. "checker (points, all contacts)".
+  virtual std::string describe() const = 0;
+  /// Poses and result for configuration q (validated by the caller).
+  virtual StepOutcome step(std::span<const double> q) = 0;
+};
+
+/// FK, then Checker::check with the given request (replay uses method kPoints, ContactMode::kAll).
+class CheckerStepEngine : public StepEngine {
+ public:
+  explicit CheckerStepEngine(const Checker& checker, Request request = defaultRequest());
+  static Request defaultRequest();
+  std::string describe() const override;
+  StepOutcome step(std::span<const double> q) override;
+
+ private:
+  const Checker& checker_;
+  Request request_;
+};
+
+/// Linear interpolation in joint space between waypoints, sampled at `rate_hz` from the first
+/// waypoint's time to the last one's (both included). Waypoint times come from the CSV's time
+/// column, else the waypoints are `waypoint_dt_s` apart. rate_hz <= 0 returns the waypoints as
+/// they are (with their times filled in). Each result row keeps the file line of the waypoint at
+/// or before it.
+Trajectory resampleTrajectory(const Trajectory& waypoints, double rate_hz, double waypoint_dt_s);
+
+struct ReplayOptions {
+  std::filesystem::path out_dir = "out";
+  bool render = true;  ///< false: verdicts and JSON only
+  int every = 1;       ///< render every K-th step (key frames of the contact sheet always)
+  int width = 640, height = 480;
+  std::optional<std::filesystem::path> camera_file;
+  bool video = false;    ///< replay.mp4 through ffmpeg when installed
+  bool progress = true;  ///< progress to stderr: a bar on a terminal, log lines otherwise
+  std::string scene_label, trajectory_label;  ///< for summary.json
+  double rate_hz = 0.0;                       ///< recorded in summary.json
+  /// Set (e.g. by a SIGINT handler) to stop early: complete files stay, summary says incomplete.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct ReplayReport {
+  std::size_t steps = 0, steps_done = 0, colliding_steps = 0;
+  long first_contact_step = -1;
+  long deepest_contact_step = -1;
+  double deepest_depth = 0.0;
+  std::size_t frames_written = 0;
+  bool complete = false;
+  std::vector<bool> verdicts;  ///< per step done
+  std::string render_note;     ///< why frames were not rendered, when they were not
+  std::string video_note;
+};
+
+/// Runs the replay and writes under options.out_dir (created; stale frames removed):
+///  contacts.jsonl (one line per step), summary.json (also written at the start, marked
+///  incomplete, and rewritten at the end), frames/frame_NNNN.png (NNNN = step), contact_sheet.png,
+///  and replay.mp4 with options.video. Every file is written to a temporary name and renamed.
+/// When rendering is unavailable the replay still runs and report.render_note says why.
+ReplayReport runReplay(const Scenario& world, const Trajectory& trajectory, StepEngine& engine,
+                       const ReplayOptions& options);
+
+}  // namespace manipcd::sim

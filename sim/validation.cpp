@@ -1,0 +1,381 @@
+#include "sim/validation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <thread>
+
+#include "manipcd/bullet/NarrowPhaseCollision/GjkReference.h"
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
+#include "manipcd/geometry/lp_intersection.h"
+#include "manipcd/robot/kinematics.h"
+
+namespace manipcd::sim {
+
+void Confusion::merge(const Confusion& o) {
+  tp += o.tp;
+  fp += o.fp;
+  fn += o.fn;
+  tn += o.tn;
+  in_band += o.in_band;
+}
+
+void MethodStats::merge(const MethodStats& o) {
+  pairs.merge(o.pairs);
+  configs.merge(o.configs);
+  max_disagreement_distance = std::max(max_disagreement_distance, o.max_disagreement_distance);
+  max_fn_depth = std::max(max_fn_depth, o.max_fn_depth);
+  sum_fn_depth += o.sum_fn_depth;
+  max_fp_distance = std::max(max_fp_distance, o.max_fp_distance);
+}
+
+const MethodStats& ValidationReport::obstacleMethod(const std::string& name) const {
+  for (const MethodStats& m : obstacle)
+    if (m.name == name) return m;
+  fail("ValidationReport", "no method '" + name + "'");
+}
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::vector<double> configurationAt(const RobotModel& robot, std::uint64_t seed, std::size_t i) {
+  std::mt19937_64 rng(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(i))));
+  std::vector<double> q;
+  for (int j : robot.dofJoints()) {
+    const Joint& joint = robot.joints()[j];
+    double lo = joint.lower, hi = joint.upper;
+    if (!std::isfinite(lo) || !std::isfinite(hi)) lo = -M_PI, hi = M_PI;
+    q.push_back(std::uniform_real_distribution<double>(lo, hi)(rng));
+  }
+  return q;
+}
+
+// Per-configuration bookkeeping of one method.
+struct ConfigFlags {
+  bool ref = false, got = false, outside_band = false;
+};
+
+void tallyPair(MethodStats& m, ConfigFlags& cfg, bool ref, bool got, double d_ref, double band) {
+  cfg.ref |= ref;
+  cfg.got |= got;
+  if (ref == got) {
+    (ref ? m.pairs.tp : m.pairs.tn)++;
+    return;
+  }
+  m.max_disagreement_distance = std::max(m.max_disagreement_distance, std::fabs(d_ref));
+  if (std::fabs(d_ref) < band) {
+    ++m.pairs.in_band;
+    return;
+  }
+  cfg.outside_band = true;
+  if (got) {
+    ++m.pairs.fp;
+    m.max_fp_distance = std::max(m.max_fp_distance, d_ref);
+  } else {
+    ++m.pairs.fn;
+    m.max_fn_depth = std::max(m.max_fn_depth, -d_ref);
+    m.sum_fn_depth += -d_ref;
+  }
+}
+
+void tallyConfig(MethodStats& m, const ConfigFlags& cfg) {
+  if (cfg.ref == cfg.got) (cfg.ref ? m.configs.tp : m.configs.tn)++;
+  else if (!cfg.outside_band) ++m.configs.in_band;
+  else (cfg.got ? m.configs.fp : m.configs.fn)++;
+}
+
+struct Accumulator {
+  std::vector<MethodStats> obstacle, self;
+  std::vector<MethodStats> density;  // 2 per density level: points, certified
+  std::uint64_t reference_failures = 0, reference_conflicts = 0, gjk_calls = 0;
+};
+
+struct AabbW {
+  Vec3 lo, hi;
+};
+
+AabbW aabbOf(const Obb& box_W) {
+  const Mat3 R = box_W.X_FB.linear();
+  const Vec3 e = R.cwiseAbs() * box_W.half_extents;
+  const Vec3 c = box_W.X_FB.translation();
+  return {c - e, c + e};
+}
+
+// The largest per-axis gap between two AABBs (<= 0 when they overlap).
+double aabbGap(const AabbW& a, const Vec3& lo, const Vec3& hi) {
+  return std::max((lo - a.hi).maxCoeff(), (a.lo - hi).maxCoeff());
+}
+
+// The reference for one pair: GJK + EPA in both argument orders. btGjkPairDetector in 3.24 can
+// report a positive distance for a shallowly penetrating box pair in one order (seen on scene 2:
+// +1.4 mm in one order, -2.0 mm in the other, with a common point 0.8 mm inside both solids), and
+// rarely in both (scene 1, 1 pair in 7 million). A separation is accepted only when the plane
+// GJK returns with it really separates the vertices. When the two orders disagree on the
+// verdict, or a separation is not backed by its plane, an exact certificate decides, checked by plain
+// arithmetic (not by trusting the LP): a point inside both half-space systems (slack <= 1e-12)
+// proves contact, a Farkas vector proves separation. Without one the pair counts as a reference
+// failure (taken as colliding).
+struct Reference {
+  double distance = 0.0;
+  bool conflict = false, failed = false;
+};
+
+// True when g's normal (from the second solid toward the first) separates the vertex sets.
+bool separatedAlongNormal(const GjkDistance& g, const Polyhedron& first, const Polyhedron& second) {
+  const Vec3 n = g.normal_on_b_W;
+  if (!(n.norm() > 0.5)) return false;
+  double min_first = std::numeric_limits<double>::infinity();
+  double max_second = -std::numeric_limits<double>::infinity();
+  for (const Vec3& v : first.vertices) min_first = std::min(min_first, n.dot(v));
+  for (const Vec3& v : second.vertices) max_second = std::max(max_second, n.dot(v));
+  return min_first > max_second;
+}
+
+Reference referenceDistance(const btConvexShape& a, const Iso3& X_WA, const Polyhedron& P_W,
+                            const btConvexShape& b, const Iso3& X_WB, const Polyhedron& Q_W) {
+  const GjkDistance ab = gjkSignedDistance(a, X_WA, b, X_WB);
+  const GjkDistance ba = gjkSignedDistance(b, X_WB, a, X_WA);
+  Reference r;
+  // Both orders agree, and a claimed separation is backed by its own separating plane (GJK can
+  // also report a separation in both orders for penetrating boxes: scene 1, self pair 1-6).
+  if (ab.valid && ba.valid && (ab.distance <= 0) == (ba.distance <= 0) &&
+      (ab.distance <= 0 || separatedAlongNormal(ab, P_W, Q_W) ||
+       separatedAlongNormal(ba, Q_W, P_W))) {
+    r.distance = ab.distance;
+    return r;
+  }
+  r.conflict = true;
+  const double lo = std::min(ab.valid ? ab.distance : 0.0, ba.valid ? ba.distance : 0.0);
+  const double hi = std::max(ab.valid ? ab.distance : 0.0, ba.valid ? ba.distance : 0.0);
+  const IntersectionResult lp = intersectPolyhedra(P_W, Q_W);
+  MatX3 M(P_W.numPlanes() + Q_W.numPlanes(), 3);
+  VecX h(M.rows());
+  M << P_W.A, Q_W.A;
+  h << P_W.b, Q_W.b;
+  constexpr double kTol = 1e-12;
+  if (lp.intersecting && P_W.maxSlack(lp.witness) <= kTol && Q_W.maxSlack(lp.witness) <= kTol) {
+    r.distance = std::min(lo, 0.0);
+  } else if (!lp.intersecting && verifyFarkas(M, h, lp.farkas, kTol)) {
+    r.distance = std::max(hi, std::numeric_limits<double>::min());
+  } else {
+    r.failed = true;
+    r.distance = 0.0;
+  }
+  return r;
+}
+
+// Colliding (link slot, obstacle) pairs of one Checker result.
+void markPairs(const Result& r, const std::vector<int>& slot_of_link, std::size_t nobs,
+               std::vector<char>& hit) {
+  std::fill(hit.begin(), hit.end(), 0);
+  for (const PairHit& p : r.pairs)
+    if (p.obstacle >= 0) hit[slot_of_link[p.link] * nobs + p.obstacle] = 1;
+}
+
+}  // namespace
+
+ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
+                               const ValidationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.configs == 0) fail("--configs", "must be >= 1");
+  if (options.threads < 1) fail("--threads", "must be >= 1");
+  if (!(options.band >= 0) || !std::isfinite(options.band)) fail("--band", "must be >= 0");
+  for (const Obstacle& o : scene.obstacles)
+    if (!o.convex)
+      fail(scene.source.string(), "obstacle '" + o.name +
+                                      "' is not convex: validation needs the exact convex solid");
+  for (int n : options.density_subdivisions)
+    if (n < 1 || n > 200) fail("--density", "subdivision levels must be in 1..200");
+
+  const std::vector<int>& links = robot.collisionLinks();
+  const std::size_t nl = links.size(), no = scene.obstacles.size();
+  std::vector<int> slot_of_link(robot.links().size(), -1);
+  for (std::size_t i = 0; i < nl; ++i) slot_of_link[links[i]] = static_cast<int>(i);
+
+  // Reference shapes: link boxes in their link frames, obstacles in W.
+  std::vector<std::unique_ptr<btConvexHullShape>> link_hull, obstacle_hull;
+  for (int l : links) {
+    const std::array<Vec3, 8> c = robot.links()[l].obb_L->corners();
+    link_hull.push_back(makeReferenceHull(c));
+  }
+  double rho_max = 0.0;
+  for (const Obstacle& o : scene.obstacles) {
+    obstacle_hull.push_back(makeReferenceHull(o.polyhedron_W.vertices));
+    rho_max = std::max(rho_max, o.samples.covering_radius);
+  }
+
+  const Checker checker(robot, scene);
+  // The density study: the same scene resampled at each level.
+  std::vector<std::unique_ptr<Checker>> density_checkers;
+  ValidationReport report;
+  for (int n : options.density_subdivisions) {
+    Scene resampled = scene;
+    SamplingOptions so;
+    so.subdivisions = n;
+    DensityRow row;
+    row.subdivisions = n;
+    for (Obstacle& o : resampled.obstacles) {
+      o.samples = sampleSurface(o.surface_W, so, o.name);
+      row.points += o.samples.points.size();
+      row.covering_radius = std::max(row.covering_radius, o.samples.covering_radius);
+      rho_max = std::max(rho_max, o.samples.covering_radius);
+    }
+    report.density.push_back(row);
+    density_checkers.push_back(std::make_unique<Checker>(robot, resampled));
+  }
+  const double prefilter = rho_max + 1e-6;
+  const std::size_t density_configs =
+      options.density_configs == 0 ? options.configs
+                                   : std::min(options.configs, options.density_configs);
+
+  Request lp_req, pts_req, cert_req;
+  lp_req.method = Method::kLp;
+  pts_req.method = cert_req.method = Method::kPoints;
+  cert_req.certified = true;
+  for (Request* r : {&lp_req, &pts_req, &cert_req}) {
+    r->self_collision = false;
+    r->contacts = ContactMode::kPerPair;
+  }
+
+  const std::vector<std::pair<int, int>>& self_pairs = robot.selfCollisionPairs();
+  auto worker = [&](int t, Accumulator& acc) {
+    acc.obstacle.assign(3, {});
+    acc.self.assign(2, {});
+    acc.density.assign(2 * density_checkers.size(), {});
+    std::vector<double> d_ref(nl * no);
+    std::vector<char> ref_hit(nl * no), lp_hit(nl * no), pts_hit(nl * no), cert_hit(nl * no);
+    std::vector<Obb> box_W(nl);
+    std::vector<AabbW> aabb(nl);
+    for (std::size_t i = static_cast<std::size_t>(t); i < options.configs;
+         i += static_cast<std::size_t>(options.threads)) {
+      const std::vector<double> q = configurationAt(robot, options.seed, i);
+      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
+      for (std::size_t li = 0; li < nl; ++li) {
+        box_W[li] = robot.links()[links[li]].obb_L->transformed(X_WL[links[li]]);
+        aabb[li] = aabbOf(box_W[li]);
+      }
+      // The reference.
+      for (std::size_t li = 0; li < nl; ++li)
+        for (std::size_t oi = 0; oi < no; ++oi) {
+          const Obstacle& o = scene.obstacles[oi];
+          const double gap = aabbGap(aabb[li], o.aabb_min_W, o.aabb_max_W);
+          double d = gap;
+          if (gap <= prefilter) {
+            ++acc.gjk_calls;
+            const Reference ref = referenceDistance(
+                *link_hull[li], X_WL[links[li]], Polyhedron::fromObb(box_W[li]),
+                *obstacle_hull[oi], Iso3::Identity(), o.polyhedron_W);
+            acc.reference_conflicts += ref.conflict;
+            acc.reference_failures += ref.failed;
+            d = ref.distance;
+          }
+          d_ref[li * no + oi] = d;
+          ref_hit[li * no + oi] = d <= 0.0;
+        }
+      markPairs(checker.check(q, lp_req), slot_of_link, no, lp_hit);
+      markPairs(checker.check(q, pts_req), slot_of_link, no, pts_hit);
+      markPairs(checker.check(q, cert_req), slot_of_link, no, cert_hit);
+      const std::vector<char>* got[3] = {&lp_hit, &pts_hit, &cert_hit};
+      for (int m = 0; m < 3; ++m) {
+        ConfigFlags cfg;
+        for (std::size_t k = 0; k < nl * no; ++k)
+          tallyPair(acc.obstacle[m], cfg, ref_hit[k], (*got[m])[k], d_ref[k], options.band);
+        tallyConfig(acc.obstacle[m], cfg);
+      }
+      // Self pairs in I: method 1 and SAT against GJK on the same boxes.
+      ConfigFlags cfg_lp, cfg_sat;
+      for (const auto& [a, b] : self_pairs) {
+        const int sa = slot_of_link[a], sb = slot_of_link[b];
+        const Polyhedron P_a = Polyhedron::fromObb(box_W[sa]), P_b = Polyhedron::fromObb(box_W[sb]);
+        const Reference ref =
+            referenceDistance(*link_hull[sa], X_WL[a], P_a, *link_hull[sb], X_WL[b], P_b);
+        ++acc.gjk_calls;
+        acc.reference_conflicts += ref.conflict;
+        acc.reference_failures += ref.failed;
+        const double d = ref.distance;
+        const bool lp = intersectPolyhedra(P_a, P_b).intersecting;
+        const bool sat = obbsOverlapSat(box_W[sa], box_W[sb]);
+        tallyPair(acc.self[0], cfg_lp, d <= 0.0, lp, d, options.band);
+        tallyPair(acc.self[1], cfg_sat, d <= 0.0, sat, d, options.band);
+      }
+      tallyConfig(acc.self[0], cfg_lp);
+      tallyConfig(acc.self[1], cfg_sat);
+      // Density study.
+      if (i < density_configs)
+        for (std::size_t k = 0; k < density_checkers.size(); ++k) {
+          markPairs(density_checkers[k]->check(q, pts_req), slot_of_link, no, pts_hit);
+          markPairs(density_checkers[k]->check(q, cert_req), slot_of_link, no, cert_hit);
+          ConfigFlags cp, cc;
+          for (std::size_t p = 0; p < nl * no; ++p) {
+            tallyPair(acc.density[2 * k], cp, ref_hit[p], pts_hit[p], d_ref[p], options.band);
+            tallyPair(acc.density[2 * k + 1], cc, ref_hit[p], cert_hit[p], d_ref[p], options.band);
+          }
+          tallyConfig(acc.density[2 * k], cp);
+          tallyConfig(acc.density[2 * k + 1], cc);
+        }
+    }
+  };
+
+  std::vector<Accumulator> accs(static_cast<std::size_t>(options.threads));
+  if (options.threads == 1) {
+    worker(0, accs[0]);
+  } else {
+    std::vector<std::exception_ptr> errors(accs.size());
+    std::vector<std::thread> pool;
+    for (int t = 0; t < options.threads; ++t)
+      pool.emplace_back([&, t] {
+        try {
+          worker(t, accs[t]);
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      });
+    for (std::thread& th : pool) th.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+
+  report.scene = scene.name;
+  report.configs = options.configs;
+  report.seed = options.seed;
+  report.links = nl;
+  report.obstacles = no;
+  report.self_pairs = self_pairs.size();
+  report.band = options.band;
+  report.obstacle.assign(3, {});
+  report.self.assign(2, {});
+  const char* obstacle_names[3] = {"lp", "points", "certified"};
+  const char* self_names[2] = {"lp", "sat"};
+  for (int m = 0; m < 3; ++m) report.obstacle[m].name = obstacle_names[m];
+  for (int m = 0; m < 2; ++m) report.self[m].name = self_names[m];
+  for (const Accumulator& a : accs) {
+    for (int m = 0; m < 3; ++m) report.obstacle[m].merge(a.obstacle[m]);
+    for (int m = 0; m < 2; ++m) report.self[m].merge(a.self[m]);
+    for (std::size_t k = 0; k < report.density.size(); ++k) {
+      report.density[k].points_method.merge(a.density[2 * k]);
+      report.density[k].certified.merge(a.density[2 * k + 1]);
+    }
+    report.reference_failures += a.reference_failures;
+    report.reference_conflicts += a.reference_conflicts;
+    report.gjk_calls += a.gjk_calls;
+  }
+  for (DensityRow& row : report.density) {
+    row.points_method.name = "points";
+    row.certified.name = "certified";
+  }
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace manipcd::sim

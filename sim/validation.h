@@ -1,0 +1,88 @@
+// `manipcd validate`: every method against Bullet's GJK + EPA on the exact geometry.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "manipcd/robot/robot_model.h"
+#include "manipcd/scene/scene.h"
+
+namespace manipcd::sim {
+
+struct ValidationOptions {
+  std::size_t configs = 2000;  ///< random configurations, uniform within the joint limits
+  std::uint64_t seed = 1;      ///< configuration i is drawn from its own stream (seed, i)
+  int threads = 1;             ///< results do not depend on it
+  /// Pairs whose reference distance has |d| < band are compared, but a disagreement there is
+  /// counted as in_band, not as FP/FN (GJK/EPA and the LP both resolve contact only to ~1e-12).
+  double band = 1e-9;
+  /// Sampling-density study (points and certified against the reference) at these subdivision
+  /// levels n; empty: none. n = 10 is the paper's 11 x 11 grid per face.
+  std::vector<int> density_subdivisions;
+  /// Configurations for the density study (the first ones of the main run), 0 = all.
+  std::size_t density_configs = 0;
+};
+
+/// A confusion matrix against the reference; "positive" = colliding.
+struct Confusion {
+  std::uint64_t tp = 0, fp = 0, fn = 0, tn = 0;
+  std::uint64_t in_band = 0;  ///< disagreements with |d_ref| < band (not in fp/fn)
+  void merge(const Confusion& o);
+  std::uint64_t total() const { return tp + fp + fn + tn + in_band; }
+};
+
+struct MethodStats {
+  std::string name;
+  Confusion pairs, configs;
+  /// Largest |d_ref| (metres) over pairs where the method disagrees with the reference (0 if
+  /// none): for the exact methods, the signed-distance width of their disagreement.
+  double max_disagreement_distance = 0.0;
+  /// Over false-negative pairs: the deepest reference penetration (-d_ref, metres) and the sum.
+  double max_fn_depth = 0.0, sum_fn_depth = 0.0;
+  /// Over false-positive pairs: the largest reference separation d_ref (metres).
+  double max_fp_distance = 0.0;
+  void merge(const MethodStats& o);
+};
+
+struct DensityRow {
+  int subdivisions = 0;
+  std::size_t points = 0;          ///< samples in the scene
+  double covering_radius = 0.0;    ///< largest ρ over the obstacles (metres)
+  MethodStats points_method, certified;
+};
+
+struct ValidationReport {
+  std::string scene;
+  std::size_t configs = 0;
+  std::uint64_t seed = 0;
+  std::size_t links = 0, obstacles = 0, self_pairs = 0;
+  double band = 0.0;
+  /// Pairs where GJK+EPA in the two argument orders disagreed on the verdict, or reported a
+  /// separation whose own normal does not separate the vertices; each was decided by an exact
+  /// certificate checked by arithmetic (a common point, or a Farkas vector).
+  std::uint64_t reference_conflicts = 0;
+  /// Conflicts without a checkable certificate (counted as colliding).
+  std::uint64_t reference_failures = 0;
+  std::uint64_t gjk_calls = 0;  ///< pairs that passed the exact AABB prefilter (2 GJK queries each)
+  std::vector<MethodStats> obstacle;     ///< lp, points, certified
+  std::vector<MethodStats> self;         ///< lp, sat
+  std::vector<DensityRow> density;
+  double seconds = 0.0;
+
+  const MethodStats& obstacleMethod(const std::string& name) const;
+};
+
+/// Runs the comparison. Per configuration and link–obstacle pair: the reference is GJK + EPA
+/// (margins 0) between the link box and the obstacle's exact convex solid, queried in both
+/// argument orders (see reference_conflicts for what happens when they disagree), taken only for pairs
+/// whose world AABBs, the obstacle's grown by its ρ + 1e-6 m, overlap; every other pair is
+/// separated by more than ρ, so the reference says free without a query (an exact prefilter:
+/// no method may report such a pair, and one that does is counted as a false positive).
+/// Methods run through Checker (self-collision off): lp (method 1), points (method 2, IV-B),
+/// points certified. Self pairs in I: method 1 and SAT on the link boxes against GJK on the same
+/// boxes. Throws Error when an obstacle is not convex (the reference needs the exact solid).
+ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
+                               const ValidationOptions& options);
+
+}  // namespace manipcd::sim

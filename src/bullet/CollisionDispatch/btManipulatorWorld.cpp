@@ -1,0 +1,144 @@
+#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+
+#include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
+
+#include <algorithm>
+#include <tuple>
+
+#include "bullet/convert.h"
+#include "manipcd/core/error.h"
+#include "manipcd/robot/kinematics.h"
+
+namespace manipcd {
+
+struct btManipulatorWorld::Filter : public btOverlapFilterCallback {
+  std::vector<std::vector<bool>> allowed;  // [link][link]: the set I
+
+  bool needBroadphaseCollision(btBroadphaseProxy* p0, btBroadphaseProxy* p1) const override {
+    const bool masks = (p0->m_collisionFilterGroup & p1->m_collisionFilterMask) != 0 &&
+                       (p1->m_collisionFilterGroup & p0->m_collisionFilterMask) != 0;
+    if (!masks) return false;
+    const auto* a = static_cast<const btCollisionObject*>(p0->m_clientObject);
+    const auto* b = static_cast<const btCollisionObject*>(p1->m_clientObject);
+    if (a->getUserIndex2() == kLinkTag && b->getUserIndex2() == kLinkTag)
+      return allowed[a->getUserIndex()][b->getUserIndex()];
+    return true;
+  }
+};
+
+btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& scene,
+                                       const btManipulatorWorldOptions& options)
+    : m_robot(robot) {
+  m_configuration = std::make_unique<btManipcdCollisionConfiguration>(
+      btDefaultCollisionConstructionInfo(), options.self_test);
+  m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
+  m_broadphase = std::make_unique<btDbvtBroadphase>();
+  m_filter = std::make_unique<Filter>();
+  const std::size_t nlinks = robot.links().size();
+  m_filter->allowed.assign(nlinks, std::vector<bool>(nlinks, false));
+  if (options.self_collision)
+    for (const auto& [a, b] : robot.selfCollisionPairs())
+      m_filter->allowed[a][b] = m_filter->allowed[b][a] = true;
+  m_broadphase->getOverlappingPairCache()->setOverlapFilterCallback(m_filter.get());
+  m_world = std::make_unique<btCollisionWorld>(m_dispatcher.get(), m_broadphase.get(),
+                                               m_configuration.get());
+
+  m_linkObjects.resize(nlinks);
+  const int link_mask = kObstacleGroup | (options.self_collision ? kLinkGroup : 0);
+  for (int l : robot.collisionLinks()) {
+    m_linkShapes.push_back(std::make_unique<btLinkPolyhedronShape>(*robot.links()[l].obb_L, l));
+    auto obj = std::make_unique<btCollisionObject>();
+    obj->setCollisionShape(m_linkShapes.back().get());
+    obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    obj->setActivationState(DISABLE_DEACTIVATION);
+    obj->setUserIndex(l);
+    obj->setUserIndex2(kLinkTag);
+    m_world->addCollisionObject(obj.get(), kLinkGroup, link_mask);
+    m_linkObjects[l] = std::move(obj);
+  }
+  for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
+    m_obstacleShapes.push_back(
+        btSampledObstacleShape::fromObstacle(scene.obstacles[o], static_cast<int>(o)));
+    auto obj = std::make_unique<btCollisionObject>();
+    obj->setCollisionShape(m_obstacleShapes.back().get());
+    obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    obj->setUserIndex(static_cast<int>(o));
+    obj->setUserIndex2(kObstacleTag);
+    m_world->addCollisionObject(obj.get(), kObstacleGroup, kLinkGroup);
+    m_obstacleObjects.push_back(std::move(obj));
+  }
+}
+
+btManipulatorWorld::~btManipulatorWorld() {
+  // Objects leave the world (and their pairs the cache) before shapes and Bullet's parts go.
+  for (auto& obj : m_obstacleObjects) m_world->removeCollisionObject(obj.get());
+  for (auto& obj : m_linkObjects)
+    if (obj) m_world->removeCollisionObject(obj.get());
+}
+
+void btManipulatorWorld::setConfiguration(std::span<const double> q, bool teleport) {
+  if (static_cast<int>(q.size()) != m_robot.numDof())
+    fail("btManipulatorWorld::setConfiguration",
+         "configuration has " + std::to_string(q.size()) + " values, robot has " +
+             std::to_string(m_robot.numDof()) + " joints");
+  const std::vector<Iso3> X_WL = forwardKinematics(m_robot, q);
+  for (std::size_t l = 0; l < m_linkObjects.size(); ++l)
+    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(bt_convert::toBt(X_WL[l]));
+  if (teleport)
+    for (int i = 0; i < m_dispatcher->getNumManifolds(); ++i)
+      m_dispatcher->getManifoldByIndexInternal(i)->clearManifold();
+}
+
+void btManipulatorWorld::step() { m_world->performDiscreteCollisionDetection(); }
+
+namespace {
+template <typename F>
+void forEachAlgorithm(btCollisionWorld& world, F&& f) {
+  btBroadphasePairArray& pairs = world.getPairCache()->getOverlappingPairArray();
+  for (int i = 0; i < pairs.size(); ++i)
+    if (pairs[i].m_algorithm) f(pairs[i].m_algorithm);
+}
+}  // namespace
+
+std::vector<PairHit> btManipulatorWorld::collidingPairs() const {
+  std::vector<PairHit> out;
+  forEachAlgorithm(*m_world, [&](btCollisionAlgorithm* algo) {
+    if (auto* lo = dynamic_cast<btLinkObstacleCollisionAlgorithm*>(algo)) {
+      if (lo->colliding())
+        out.push_back({lo->contacts().front().link, lo->contacts().front().obstacle, -1});
+    } else if (auto* ll = dynamic_cast<btLinkPairCollisionAlgorithm*>(algo)) {
+      if (ll->colliding()) {
+        const Contact& c = *ll->contact();
+        out.push_back({std::min(c.link, c.other_link), -1, std::max(c.link, c.other_link)});
+      }
+    }
+  });
+  std::sort(out.begin(), out.end(), [](const PairHit& a, const PairHit& b) {
+    return std::tie(a.link, a.obstacle, a.other_link) < std::tie(b.link, b.obstacle, b.other_link);
+  });
+  return out;
+}
+
+std::vector<Contact> btManipulatorWorld::contacts() const {
+  std::vector<Contact> out;
+  forEachAlgorithm(*m_world, [&](btCollisionAlgorithm* algo) {
+    if (auto* lo = dynamic_cast<btLinkObstacleCollisionAlgorithm*>(algo))
+      out.insert(out.end(), lo->contacts().begin(), lo->contacts().end());
+    else if (auto* ll = dynamic_cast<btLinkPairCollisionAlgorithm*>(algo); ll && ll->colliding())
+      out.push_back(*ll->contact());
+  });
+  return out;
+}
+
+btCollisionObject* btManipulatorWorld::linkObject(int link) const {
+  if (link < 0 || link >= static_cast<int>(m_linkObjects.size())) return nullptr;
+  return m_linkObjects[link].get();
+}
+
+btCollisionObject* btManipulatorWorld::obstacleObject(int obstacle) const {
+  if (obstacle < 0 || obstacle >= static_cast<int>(m_obstacleObjects.size())) return nullptr;
+  return m_obstacleObjects[obstacle].get();
+}
+
+}  // namespace manipcd

@@ -1,0 +1,296 @@
+#include "collision/point_index.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "manipcd/geometry/obb.h"
+
+namespace manipcd {
+
+bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, double grow) {
+  double R[3][3], AR[3][3], t[3];
+  raw::toBoxFrame(a, b.c[0], b.c[1], b.c[2], t);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      R[i][j] =
+          a.axis[i][0] * b.axis[j][0] + a.axis[i][1] * b.axis[j][1] + a.axis[i][2] * b.axis[j][2];
+      AR[i][j] = std::fabs(R[i][j]) + 1e-12;
+    }
+  const double ea[3] = {a.h[0] + grow, a.h[1] + grow, a.h[2] + grow};
+  const double eb[3] = {b.h[0] + grow, b.h[1] + grow, b.h[2] + grow};
+  for (int i = 0; i < 3; ++i)
+    if (std::fabs(t[i]) > ea[i] + eb[0] * AR[i][0] + eb[1] * AR[i][1] + eb[2] * AR[i][2])
+      return false;
+  for (int j = 0; j < 3; ++j) {
+    const double d = t[0] * R[0][j] + t[1] * R[1][j] + t[2] * R[2][j];
+    if (std::fabs(d) > ea[0] * AR[0][j] + ea[1] * AR[1][j] + ea[2] * AR[2][j] + eb[j]) return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = ea[i1] * AR[i2][j] + ea[i2] * AR[i1][j];
+      const double rb = eb[j1] * AR[i][j2] + eb[j2] * AR[i][j1];
+      // The axis is not unit; growing both boxes by `grow` is still a valid (looser) bound.
+      if (std::fabs(t[i2] * R[i1][j] - t[i1] * R[i2][j]) > ra + rb) return false;
+    }
+  }
+  return true;
+}
+
+namespace {}  // namespace
+
+PointIndex::PointIndex(const Scene& scene) {
+  // Scene size for the round-off slack.
+  double extent = 0.0;
+  for (const Obstacle& o : scene.obstacles)
+    for (int k = 0; k < 3; ++k)
+      extent = std::max({extent, std::fabs(o.aabb_min_W[k]), std::fabs(o.aabb_max_W[k])});
+  std::size_t total = 0;
+  for (const Obstacle& o : scene.obstacles) total += o.samples.points.size();
+  x_.reserve(total);
+  y_.reserve(total);
+  z_.reserve(total);
+  orig_.reserve(total);
+
+  std::vector<ObstacleBound> bounds;
+  std::vector<std::vector<Vec3>> clouds;
+  for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
+    const Obstacle& o = scene.obstacles[oi];
+    const PointsSoA& pts = o.samples.points;
+    // The bound holds every sample and every surface vertex, hence the polyhedron (their hull).
+    std::vector<Vec3> cloud;
+    cloud.reserve(pts.size() + o.surface_W.vertices.size() + o.polyhedron_W.vertices.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) cloud.push_back(pts[i]);
+    cloud.insert(cloud.end(), o.surface_W.vertices.begin(), o.surface_W.vertices.end());
+    cloud.insert(cloud.end(), o.polyhedron_W.vertices.begin(), o.polyhedron_W.vertices.end());
+    for (const Vec3& p : cloud)
+      extent = std::max({extent, std::fabs(p.x()), std::fabs(p.y()), std::fabs(p.z())});
+    Obb obb;
+    if (cloud.size() >= 4) {
+      try {
+        obb = fitEnclosingObb(cloud, "obstacle '" + o.name + "'").obb;
+      } catch (const std::exception&) {
+        obb = Obb{};  // flat or degenerate: fall back to the AABB below
+      }
+    }
+    if (obb.volume() <= 0.0) {
+      Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+      for (const Vec3& p : cloud) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      if (cloud.empty()) lo = hi = Vec3::Zero();
+      obb.X_FB = Iso3::Identity();
+      obb.X_FB.translation() = 0.5 * (lo + hi);
+      obb.half_extents = 0.5 * (hi - lo);
+    }
+    ObstacleBound b{};
+    const Vec3 c = obb.X_FB.translation();
+    const Mat3 R = obb.X_FB.linear();
+    for (int k = 0; k < 3; ++k) {
+      b.obb_W.c[k] = c[k];
+      b.obb_W.h[k] = obb.half_extents[k];
+      for (int j = 0; j < 3; ++j) b.obb_W.axis[k][j] = R(j, k);
+    }
+    bounds.push_back(b);
+    clouds.push_back(std::move(cloud));
+  }
+  slack_ = 1e-9 + 1e-12 * extent;
+
+  for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
+    const PointsSoA& pts = scene.obstacles[oi].samples.points;
+    ObstacleBound& b = bounds[oi];
+    // World AABB of the bound (so of everything in it), grown by the slack.
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      double r = 0.0;
+      for (int j = 0; j < 3; ++j) r += std::fabs(b.obb_W.axis[j][k]) * b.obb_W.h[j];
+      lo[k] = b.obb_W.c[k] - r - slack_;
+      hi[k] = b.obb_W.c[k] + r + slack_;
+    }
+    min_x_.push_back(lo[0]);
+    min_y_.push_back(lo[1]);
+    min_z_.push_back(lo[2]);
+    max_x_.push_back(hi[0]);
+    max_y_.push_back(hi[1]);
+    max_z_.push_back(hi[2]);
+
+    std::vector<Vec3> u_O(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      double u[3];
+      raw::toBoxFrame(b.obb_W, pts.x[i], pts.y[i], pts.z[i], u);
+      u_O[i] = Vec3(u[0], u[1], u[2]);
+    }
+    std::vector<int> perm(pts.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = static_cast<int>(i);
+    const int base = static_cast<int>(x_.size());
+    b.root = static_cast<int>(nodes_.size());
+    if (pts.empty()) {
+      Node empty{};
+      for (int k = 0; k < 3; ++k) {
+        empty.lo[k] = 1.0;
+        empty.hi[k] = -1.0;
+      }
+      // A leaf with no samples: the visitor only ever sees an empty range.
+      empty.first = base;
+      empty.count = 0;
+      nodes_.push_back(empty);
+    } else {
+      build(perm, 0, static_cast<int>(perm.size()), u_O, base);
+    }
+    for (int i : perm) {
+      x_.push_back(pts.x[i]);
+      y_.push_back(pts.y[i]);
+      z_.push_back(pts.z[i]);
+      orig_.push_back(i);
+    }
+  }
+  obstacles_ = std::move(bounds);
+  // Pad the AABB arrays to a multiple of 4 with boxes that meet nothing.
+  while (min_x_.size() % 4 != 0) {
+    for (auto* v : {&min_x_, &min_y_, &min_z_})
+      v->push_back(std::numeric_limits<double>::infinity());
+    for (auto* v : {&max_x_, &max_y_, &max_z_})
+      v->push_back(-std::numeric_limits<double>::infinity());
+  }
+}
+
+int PointIndex::build(std::vector<int>& perm, int begin, int end, const std::vector<Vec3>& u_O,
+                      int base) {
+  const int self = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{});
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i = begin; i < end; ++i) {
+    lo = lo.cwiseMin(u_O[perm[i]]);
+    hi = hi.cwiseMax(u_O[perm[i]]);
+  }
+  for (int k = 0; k < 3; ++k) {
+    nodes_[self].lo[k] = lo[k];
+    nodes_[self].hi[k] = hi[k];
+  }
+  if (end - begin <= kLeafSize) {
+    nodes_[self].first = base + begin;
+    nodes_[self].count = end - begin;
+    return self;
+  }
+  // Median split along the longest side of the cell.
+  int axis = 0;
+  const Vec3 size = hi - lo;
+  if (size[1] > size[axis]) axis = 1;
+  if (size[2] > size[axis]) axis = 2;
+  const int mid = begin + (end - begin) / 2;
+  std::nth_element(perm.begin() + begin, perm.begin() + mid, perm.begin() + end, [&](int a, int b) {
+    return u_O[a][axis] < u_O[b][axis] || (u_O[a][axis] == u_O[b][axis] && a < b);
+  });
+  build(perm, begin, mid, u_O, base);
+  const int right = build(perm, mid, end, u_O, base);
+  nodes_[self].first = right;
+  nodes_[self].count = -1;
+  return self;
+}
+
+namespace {
+
+// Stage 1: bit i of mask[i / 64] is set when obstacle i's AABB meets [lo, hi]. The SoA arrays
+// are padded to a multiple of 4 with empty boxes (min +inf, max -inf), which never meet.
+void aabbStageScalar(const double* const* soa, const double* lo, const double* hi,
+                     std::size_t n_padded, std::uint64_t* mask) {
+  for (std::size_t start = 0; start < n_padded; start += 64) {
+    std::uint64_t bits = 0;
+    for (std::size_t i = start; i < std::min(n_padded, start + 64); ++i) {
+      const bool meet = (soa[0][i] <= hi[0]) & (soa[3][i] >= lo[0]) & (soa[1][i] <= hi[1]) &
+                        (soa[4][i] >= lo[1]) & (soa[2][i] <= hi[2]) & (soa[5][i] >= lo[2]);
+      bits |= static_cast<std::uint64_t>(meet) << (i - start);
+    }
+    mask[start / 64] = bits;
+  }
+}
+
+__attribute__((target("avx2"))) void aabbStageAvx2(const double* const* soa, const double* lo,
+                                                   const double* hi, std::size_t n_padded,
+                                                   std::uint64_t* mask) {
+  const __m256d lx = _mm256_set1_pd(lo[0]), ly = _mm256_set1_pd(lo[1]), lz = _mm256_set1_pd(lo[2]);
+  const __m256d hx = _mm256_set1_pd(hi[0]), hy = _mm256_set1_pd(hi[1]), hz = _mm256_set1_pd(hi[2]);
+  for (std::size_t start = 0; start < n_padded; start += 64) {
+    std::uint64_t bits = 0;
+    for (std::size_t i = start; i < std::min(n_padded, start + 64); i += 4) {
+      __m256d m = _mm256_cmp_pd(_mm256_loadu_pd(soa[0] + i), hx, _CMP_LE_OQ);
+      m = _mm256_and_pd(m, _mm256_cmp_pd(_mm256_loadu_pd(soa[3] + i), lx, _CMP_GE_OQ));
+      m = _mm256_and_pd(m, _mm256_cmp_pd(_mm256_loadu_pd(soa[1] + i), hy, _CMP_LE_OQ));
+      m = _mm256_and_pd(m, _mm256_cmp_pd(_mm256_loadu_pd(soa[4] + i), ly, _CMP_GE_OQ));
+      m = _mm256_and_pd(m, _mm256_cmp_pd(_mm256_loadu_pd(soa[2] + i), hz, _CMP_LE_OQ));
+      m = _mm256_and_pd(m, _mm256_cmp_pd(_mm256_loadu_pd(soa[5] + i), lz, _CMP_GE_OQ));
+      bits |= static_cast<std::uint64_t>(_mm256_movemask_pd(m)) << (i - start);
+    }
+    mask[start / 64] = bits;
+  }
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+
+}  // namespace
+
+void PointIndex::candidates(const raw::BoxW<double>& box_W, double grow,
+                            std::uint64_t* mask) const {
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    double r = 0.0;
+    for (int j = 0; j < 3; ++j) r += std::fabs(box_W.axis[j][k]) * (box_W.h[j] + grow);
+    lo[k] = box_W.c[k] - r;
+    hi[k] = box_W.c[k] + r;
+  }
+  const double* soa[6] = {min_x_.data(), min_y_.data(), min_z_.data(),
+                          max_x_.data(), max_y_.data(), max_z_.data()};
+  if (kHaveAvx2)
+    aabbStageAvx2(soa, lo, hi, min_x_.size(), mask);
+  else
+    aabbStageScalar(soa, lo, hi, min_x_.size(), mask);
+  const double g = grow + slack_;
+  for (std::size_t w = 0, words = numMaskWords(); w < words; ++w)
+    for (std::uint64_t bits = mask[w]; bits != 0; bits &= bits - 1) {
+      const int bit = __builtin_ctzll(bits);
+      if (!boxesMayOverlap(box_W, obstacles_[64 * w + static_cast<std::size_t>(bit)].obb_W, g))
+        mask[w] &= ~(std::uint64_t{1} << bit);
+    }
+}
+
+void PointIndex::candidatesAll(const raw::BoxW<double>* boxes_W, std::size_t n, double margin,
+                               double grow, std::uint64_t* masks) const {
+  const std::size_t words = numMaskWords();
+  const double* soa[6] = {min_x_.data(), min_y_.data(), min_z_.data(),
+                          max_x_.data(), max_y_.data(), max_z_.data()};
+  const double g = grow + slack_;
+  for (std::size_t i = 0; i < n; ++i) {
+    const raw::BoxW<double>& b = boxes_W[i];
+    // h + margin first, then + grow: the same sums as candidates() on the grown box.
+    const double h[3] = {(b.h[0] + margin) + grow, (b.h[1] + margin) + grow,
+                         (b.h[2] + margin) + grow};
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      const double r = std::fabs(b.axis[0][k]) * h[0] + std::fabs(b.axis[1][k]) * h[1] +
+                       std::fabs(b.axis[2][k]) * h[2];
+      lo[k] = b.c[k] - r;
+      hi[k] = b.c[k] + r;
+    }
+    std::uint64_t* mask = masks + i * words;
+    if (kHaveAvx2) aabbStageAvx2(soa, lo, hi, min_x_.size(), mask);
+    else aabbStageScalar(soa, lo, hi, min_x_.size(), mask);
+    bool any = false;
+    for (std::size_t w = 0; w < words; ++w) any |= mask[w] != 0;
+    if (!any) continue;
+    raw::BoxW<double> grown = b;
+    for (double& e : grown.h) e += margin;
+    for (std::size_t w = 0; w < words; ++w)
+      for (std::uint64_t bits = mask[w]; bits != 0; bits &= bits - 1) {
+        const int bit = __builtin_ctzll(bits);
+        if (!boxesMayOverlap(grown, obstacles_[64 * w + static_cast<std::size_t>(bit)].obb_W, g))
+          mask[w] &= ~(std::uint64_t{1} << bit);
+      }
+  }
+}
+
+}  // namespace manipcd

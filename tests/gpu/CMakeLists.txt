@@ -1,0 +1,8 @@
+# GPU backend tests. Device tests skip (with the reason) where no usable GPU exists; the chain-math
+# tests run the device's math on the CPU and need only the CUDA build.
+manipcd_add_test(test_gpu test_gpu.cpp)
+if(MANIPCD_HAVE_CUDA)
+  target_include_directories(test_gpu PRIVATE ${PROJECT_SOURCE_DIR}/cuda ${PROJECT_SOURCE_DIR}/src)
+endif()
+# Only the shared libraries the tests really call (they are carried to the GPU machine).
+target_link_options(test_gpu PRIVATE -Wl,--as-needed)

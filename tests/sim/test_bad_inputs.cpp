@@ -1,0 +1,392 @@
+// The catalogue of bad inputs (issue 7): one row per malformed input class, run through the built
+// tool as a user would. Every row must end with the expected exit code and exactly one line on
+// stderr containing the expected text, no crash, and no output file or temporary left behind.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace manipcd {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Row {
+  const char* name;     ///< the input class
+  std::map<std::string, std::string> files;  ///< written into the row's directory first
+  std::string args;     ///< {dir} is the row's directory, {data} tests/data, {assets} assets/
+  int exit_code;
+  std::string message;  ///< must appear in the one stderr line ({dir} substituted)
+  std::vector<std::string> must_not_exist = {"out.json"};
+};
+
+std::string substitute(std::string s, const fs::path& dir) {
+  const std::pair<std::string, std::string> keys[] = {
+      {"{dir}", dir.string()}, {"{data}", MANIPCD_TEST_DATA_DIR}, {"{assets}", MANIPCD_TEST_ASSETS_DIR}};
+  for (const auto& [key, value] : keys) {
+    for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
+      s.replace(at, key.size(), value);
+  }
+  return s;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct CliRun {
+  int code = -1;  ///< exit code, or -signal when killed by a signal
+  std::string err;
+  double seconds = 0.0;
+};
+
+CliRun runCli(const std::string& args, const fs::path& log_dir) {
+  const fs::path out = log_dir / "stdout.txt", err = log_dir / "stderr.txt";
+  const std::string cmd =
+      std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const auto t0 = std::chrono::steady_clock::now();
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  r.err = slurp(err);
+  return r;
+}
+
+// Scene YAML around one URDF (and SRDF) with a single box obstacle.
+std::string sceneFor(const std::string& urdf, const std::string& srdf = "") {
+  std::string s = "robot: " + urdf + "\n";
+  if (!srdf.empty()) s += "srdf: " + srdf + "\n";
+  return s + "obstacles:\n  - name: b\n    pose: {xyz: [0.5, 0, 0]}\n    box: {size: [0.1, 0.1, 0.1]}\n";
+}
+
+// Scene YAML with one mesh obstacle.
+std::string meshScene(const std::string& file, bool convex) {
+  return std::string("obstacles:\n  - name: m\n    mesh: {file: ") + file +
+         ", convex: " + (convex ? "true" : "false") + "}\n";
+}
+
+// A one-link URDF whose collision geometry is `geometry`.
+std::string oneLinkUrdf(const std::string& geometry) {
+  return "<robot name=\"r\"><link name=\"a\"><collision><geometry>" + geometry +
+         "</geometry></collision></link><link name=\"b\"><collision><geometry><box size=\"0.1 "
+         "0.1 0.1\"/></geometry></collision></link><joint name=\"j\" type=\"revolute\"><parent "
+         "link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" "
+         "effort=\"1\" velocity=\"1\"/></joint></robot>\n";
+}
+
+const char* kUrdfHead =
+    "<robot name=\"r\"><link name=\"a\"><collision><geometry><box size=\"0.1 0.1 0.1\"/>"
+    "</geometry></collision></link><link name=\"b\"><collision><geometry><box size=\"0.1 0.1 "
+    "0.1\"/></geometry></collision></link>";
+
+// An L-shaped prism (non-convex), 12 triangles... as OBJ: the notch vertex lies inside the hull.
+const char* kLShapeObj =
+    "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\n"
+    "v 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1 1\nv 1 2 1\nv 0 2 1\n"
+    "f 1 3 2\nf 1 4 3\nf 1 6 4\nf 4 6 5\n"
+    "f 7 8 9\nf 7 9 10\nf 7 10 12\nf 10 11 12\n"
+    "f 1 2 8\nf 1 8 7\nf 2 3 9\nf 2 9 8\nf 3 4 10\nf 3 10 9\n"
+    "f 4 5 11\nf 4 11 10\nf 5 6 12\nf 5 12 11\nf 6 1 7\nf 6 7 12\n";
+
+const char* kFlatObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
+
+const char* kCsvHeader = "j1,j2,j3,j4,j5,j6\n";
+
+std::vector<Row> rows() {
+  const std::string check = "check --quiet --json {dir}/out.json ";
+  const std::string traj = check + "--scene scene1 --trajectory {dir}/t.csv";
+  const std::string self_pairs = "self_collision_pairs: [[link1, nosuchlink]]\n";
+  std::string stl_header(80, ' ');
+  return {
+      // ---- URDF (urdfdom, TinyXML, link geometry) ----
+      {"urdf truncated", {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", std::string(kUrdfHead).substr(0, 120)}},
+       "info --scene {dir}/s.yaml", 2, "malformed XML"},
+      {"urdf missing file", {{"s.yaml", sceneFor("nosuch.urdf")}}, "info --scene {dir}/s.yaml", 2,
+       "URDF file not found"},
+      {"urdf wrong type (text as a number)",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<box size=\"big 0.1 0.1\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "invalid URDF"},
+      {"urdf NaN size",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<box size=\"nan 0.1 0.1\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "invalid URDF: Unable to parse component [nan]"},
+      {"urdf inf size",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<box size=\"inf 0.1 0.1\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "invalid URDF: Unable to parse component [inf]"},
+      {"urdf huge size",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<box size=\"1e300 1e300 1e300\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "too large"},
+      {"urdf zero-volume OBB",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<box size=\"0.1 0.1 0\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "zero or negative size"},
+      {"urdf degenerate (flat) mesh",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", oneLinkUrdf("<mesh filename=\"flat.obj\"/>")},
+        {"flat.obj", kFlatObj}},
+       "info --scene {dir}/s.yaml", 2, "link 'a'"},
+      {"urdf missing mesh",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", oneLinkUrdf("<mesh filename=\"gone.stl\"/>")}},
+       "info --scene {dir}/s.yaml", 2, "not found"},
+      {"urdf unknown child link",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child "
+                       "link=\"ghost\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "invalid URDF"},
+      {"urdf unsupported joint type",
+       {{"s.yaml", sceneFor("{data}/robots/floating_joint.urdf")}}, "info --scene {dir}/s.yaml",
+       2, "not supported"},
+      {"urdf zero joint axis",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child "
+                       "link=\"b\"/><axis xyz=\"0 0 0\"/><limit lower=\"-1\" upper=\"1\" "
+                       "effort=\"1\" velocity=\"1\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "zero axis"},
+      {"urdf inverted limits",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child "
+                       "link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"1\" upper=\"-1\" "
+                       "effort=\"1\" velocity=\"1\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "not an interval"},
+      {"urdf empty file", {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", ""}},
+       "info --scene {dir}/s.yaml", 2, "r.urdf"},
+      // ---- SRDF ----
+      {"srdf truncated",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
+        {"r.srdf", "<robot name=\"three_joint_arm\"><disable_collisions link1=\"base\""}},
+       "info --scene {dir}/s.yaml", 2, "malformed XML"},
+      {"srdf unknown link",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "{data}/robots/unknown_link.srdf")}},
+       "info --scene {dir}/s.yaml", 2, "unknown link"},
+      {"srdf wrong root element",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
+        {"r.srdf", "<robt name=\"x\"/>"}},
+       "info --scene {dir}/s.yaml", 2, "root element must be <robot>"},
+      {"srdf missing attribute",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
+        {"r.srdf", "<robot name=\"x\"><disable_collisions link1=\"base\"/></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "needs link1 and link2"},
+      {"srdf missing file",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "gone.srdf")}},
+       "info --scene {dir}/s.yaml", 2, "SRDF file not found"},
+      // ---- scene YAML ----
+      {"yaml truncated", {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 2"}},
+       "info --scene {dir}/s.yaml", 2, "YAML syntax error"},
+      {"yaml empty file", {{"s.yaml", ""}}, "info --scene {dir}/s.yaml", 2, "scene file is empty"},
+      {"yaml wrong type",
+       {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [big, 1, 1]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "must be a number"},
+      {"yaml not a mapping", {{"s.yaml", "- just\n- a list\n"}}, "info --scene {dir}/s.yaml", 2,
+       "must be a mapping"},
+      {"yaml NaN", {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [.nan, 1, 1]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "must be finite"},
+      {"yaml inf", {{"s.yaml", "obstacles:\n  - name: a\n    pose: {xyz: [.inf, 0, 0]}\n    box: {size: [1, 1, 1]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "must be finite"},
+      {"yaml huge box",
+       {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1e300, 1e300, 1e300]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "too large"},
+      {"yaml huge integer", {{"s.yaml", "sampling: {subdivisions: 99999999999999999999}\nobstacles:\n  - name: a\n    box: {size: [1, 1, 1]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "subdivisions must be an integer"},
+      {"yaml zero-volume box", {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 0]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "box size must be positive"},
+      {"yaml degenerate convex (flat)",
+       {{"s.yaml", "obstacles:\n  - name: a\n    convex: {vertices: [[0,0,0],[1,0,0],[0,1,0],[1,1,0]]}\n"}},
+       "info --scene {dir}/s.yaml", 2, "flat"},
+      {"yaml empty obstacle list", {{"s.yaml", "obstacles: []\n"}}, "info --scene {dir}/s.yaml",
+       2, "obstacles list is empty"},
+      {"yaml unknown link", {{"s.yaml", self_pairs + sceneFor("{assets}/robots/rv2fq/rv2fq.urdf")}},
+       "info --scene {dir}/s.yaml", 2, "unknown link 'nosuchlink'"},
+      {"yaml unknown key", {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1], colour: red}\n"}},
+       "info --scene {dir}/s.yaml", 2, "unknown key 'colour'"},
+      {"yaml 10M-point scene (subdivisions)",
+       {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1]}\n    sampling: {subdivisions: 1300}\n"}},
+       "info --scene {dir}/s.yaml", 2, "above the limit of 5000000"},
+      {"yaml 10M-point scene (uniform count)",
+       {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1]}\n    sampling: {count: 10000000}\n"}},
+       "info --scene {dir}/s.yaml", 2, "above the limit of 5000000"},
+      {"yaml 10M-point scene (tiny spacing)",
+       {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1]}\n    sampling: {spacing: 1e-300}\n"}},
+       "info --scene {dir}/s.yaml", 2, "above the limit of 5000000"},
+      {"yaml missing scene file", {}, "info --scene {dir}/nosuch.yaml", 2, "scene file not found"},
+      // ---- meshes through assimp ----
+      {"mesh missing file", {{"s.yaml", meshScene("gone.stl", false)}},
+       "info --scene {dir}/s.yaml", 2, "not found"},
+      {"mesh empty file", {{"s.yaml", meshScene("m.stl", false)}, {"m.stl", ""}},
+       "info --scene {dir}/s.yaml", 2, "cannot read mesh"},
+      {"mesh truncated binary STL",
+       {{"s.yaml", meshScene("m.stl", false)},
+        {"m.stl", stl_header + std::string("\x0c\x00\x00\x00", 4) + std::string(30, '\0')}},
+       "info --scene {dir}/s.yaml", 2, "m.stl"},
+      {"mesh garbage", {{"s.yaml", meshScene("m.obj", false)}, {"m.obj", "\x7f\x01garbage\xff\n"}},
+       "info --scene {dir}/s.yaml", 2, "m.obj"},
+      {"mesh face index out of range",
+       {{"s.yaml", meshScene("m.obj", false)}, {"m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n"}},
+       "info --scene {dir}/s.yaml", 2, "m.obj"},
+      {"mesh NaN vertex",
+       {{"s.yaml", meshScene("m.obj", false)},
+        {"m.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"}},
+       "info --scene {dir}/s.yaml", 2, "m.obj"},
+      {"mesh huge coordinates",
+       {{"s.yaml", meshScene("m.obj", false)},
+        {"m.obj", "v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nv 0 0 1e300\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"}},
+       "info --scene {dir}/s.yaml", 2, "non-finite vertex"},
+      {"mesh degenerate (flat)", {{"s.yaml", meshScene("m.obj", false)}, {"m.obj", kFlatObj}},
+       "info --scene {dir}/s.yaml", 2, "flat"},
+      {"mesh non-convex where convex is required",
+       {{"s.yaml", meshScene("m.obj", true)}, {"m.obj", kLShapeObj}},
+       "info --scene {dir}/s.yaml", 2, "declared convex but is not"},
+      // Regression (fuzz_mesh): assimp's PLY reader never returned on this header.
+      {"mesh PLY header without end_header",
+       {{"s.yaml", meshScene("m.ply", false)},
+        {"m.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float "
+                  "y\nproperty float z\nend_headeb\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"}},
+       "info --scene {dir}/s.yaml", 2, "no end_header"},
+      // Regression (fuzz_mesh): ... nor on one whose end_header line has trailing characters.
+      {"mesh PLY end_header with a suffix",
+       {{"s.yaml", meshScene("m.ply", false)},
+        {"m.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nend_headerp\n"
+                  "0 0 0\n"}},
+       "info --scene {dir}/s.yaml", 2, "no end_header"},
+      // Regression (fuzz_mesh): a malformed OFF vertex line made assimp abort in post-processing.
+      {"mesh malformed OFF",
+       {{"s.yaml", meshScene("m.off", false)},
+        {"m.off", "OFF\n4 4 6\n0 0 0\n\xc4" "1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n"
+                  "3 1 2 3\n"}},
+       "info --scene {dir}/s.yaml", 2, "m.off"},
+      // ---- trajectory / configuration CSV ----
+      {"csv truncated row", {{"t.csv", std::string(kCsvHeader) + "0,0,0.2,0,0,0\n0,0,0."}}, traj,
+       2, "{dir}/t.csv:3: row has 3 values"},
+      {"csv wrong type", {{"t.csv", std::string(kCsvHeader) + "0,0,abc,0,0,0\n"}}, traj, 2,
+       "'abc' in column 3 is not a number"},
+      {"csv NaN", {{"t.csv", std::string(kCsvHeader) + "nan,0,0.2,0,0,0\n"}}, traj, 2,
+       "not finite"},
+      {"csv inf", {{"t.csv", std::string(kCsvHeader) + "0,inf,0.2,0,0,0\n"}}, traj, 2,
+       "not finite"},
+      {"csv huge value", {{"t.csv", std::string(kCsvHeader) + "1e308,0,0.2,0,0,0\n"}}, traj, 2,
+       "is outside"},
+      {"csv out of range number", {{"t.csv", std::string(kCsvHeader) + "1e999,0,0.2,0,0,0\n"}},
+       traj, 2, "not a number"},
+      {"csv unknown joint", {{"t.csv", "j1,j2,j3,j4,j5,j7\n0,0,0.2,0,0,0\n"}}, traj, 2,
+       "'j7' is not an actuated joint"},
+      {"csv empty file", {{"t.csv", ""}}, traj, 2, "empty file"},
+      {"csv header only", {{"t.csv", kCsvHeader}}, traj, 2, "no configurations"},
+      {"csv missing file", {}, traj, 2, "cannot open trajectory file"},
+      {"csv configs and trajectory both", {{"t.csv", std::string(kCsvHeader) + "0,0,0.2,0,0,0\n"}},
+       traj + " --configs {dir}/t.csv", 2, "not both"},
+      // ---- command line values ----
+      {"cli NaN margin", {}, check + "--margin nan", 2, "margin"},
+      {"cli unknown method", {}, check + "--method magic", 2, "magic"},
+      {"cli repeat zero", {}, check + "--repeat 0", 2, "--repeat"},
+      // ---- outputs ----
+      {"output under a regular file", {}, "check --quiet --json /etc/passwd/out.json", 2,
+       "/etc/passwd/out.json: output directory is not a directory", {}},
+      {"output directory missing", {}, "check --quiet --json {dir}/no/such/dir/out.json", 2,
+       "output directory does not exist", {"no"}},
+      {"output unwritable (/proc)", {}, "check --quiet --json /proc/manipcd_out.json", 2,
+       "/proc/manipcd_out.json: cannot write", {}},
+      {"output path is a directory", {{"out.json/keep", "x"}}, "check --quiet --json {dir}/out.json",
+       2, "{dir}/out.json: cannot rename into place", {}},
+  };
+}
+
+class BadInputs : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(BadInputs, OneLineErrorExitCodeAndNoOutput) {
+  const Row row = rows()[GetParam()];
+  const fs::path dir = fs::temp_directory_path() /
+                       ("manipcd_bad_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [name, text] : row.files) {
+    const fs::path p = dir / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << substitute(text, dir);
+  }
+  const fs::path logs = dir / ".logs";
+  fs::create_directories(logs);
+  const CliRun r = runCli(substitute(row.args, dir), logs);
+  SCOPED_TRACE(std::string(row.name) + ": " + substitute(row.args, dir));
+  EXPECT_EQ(r.code, row.exit_code) << r.err;
+  const std::string message = substitute(row.message, dir);
+  EXPECT_NE(r.err.find(message), std::string::npos) << "expected '" << message << "' in: " << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not exactly one line: " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  // Bad input fails fast: no row may take long (the 10M-point rows must not build the points).
+  EXPECT_LT(r.seconds, 60.0);
+  for (const std::string& name : row.must_not_exist)
+    EXPECT_FALSE(fs::exists(dir / name)) << name << " was left behind";
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadInputs, ::testing::Range<std::size_t>(0, rows().size()),
+                         [](const ::testing::TestParamInfo<std::size_t>& param_info) {
+                           std::string name = std::to_string(param_info.param) + "_";
+                           for (const char* c = rows()[param_info.param].name; *c; ++c)
+                             name += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+                           return name;
+                         });
+
+fs::path freshDir(const std::string& tag) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("manipcd_out_" + std::to_string(::getpid()) + "_" + tag);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Rerunning over an existing output directory replaces the file whole and leaves nothing else.
+TEST(OutputFiles, RerunOverExistingOutputReplacesIt) {
+  const fs::path dir = freshDir("rerun");
+  const fs::path json = dir / "out.json";
+  std::ofstream(json) << std::string(1 << 20, 'x');  // longer than the real output
+  for (int run = 0; run < 2; ++run) {
+    const CliRun r = runCli("check --quiet --scene scene1 --json " + json.string(), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string text = slurp(json);
+    ASSERT_FALSE(text.empty());
+    EXPECT_EQ(text.front(), '{');
+    EXPECT_EQ(text.substr(text.size() - 2), "}\n");
+    EXPECT_EQ(text.find('x' + std::string(16, 'x')), std::string::npos);
+  }
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+    ++entries;
+  }
+  EXPECT_EQ(entries, 3u);  // out.json, stdout.txt, stderr.txt
+  fs::remove_all(dir);
+}
+
+// A run killed part-way leaves the previous output as it was: the file is only ever replaced by
+// a rename of a complete temporary.
+TEST(OutputFiles, KilledRunLeavesPreviousOutputIntact) {
+  const fs::path dir = freshDir("killed");
+  const fs::path json = dir / "out.json";
+  const std::string before = "{\"previous\": true}\n";
+  std::ofstream(json) << before;
+  // Long enough to be killed mid-run: every configuration timed many times.
+  const std::string cmd = std::string(MANIPCD_CLI) + " check --quiet --scene scene2 --repeat 100000 --json " +
+                          json.string() + " >/dev/null 2>&1 & pid=$!; sleep 1; kill -9 $pid; wait $pid";
+  std::system(cmd.c_str());
+  EXPECT_EQ(slurp(json), before);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace manipcd
