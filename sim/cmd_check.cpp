@@ -33,6 +33,8 @@ struct CheckOptions {
   bool clamp = false;
   int repeat = 1;
   bool quiet = false;
+  bool naive = false;
+  bool certified = false;
 };
 
 std::string pairLabel(const RobotModel& robot, const Scene& scene, const PairHit& p) {
@@ -66,6 +68,8 @@ void runCheck(const CheckOptions& o) {
   req.method = parseMethod(o.method);
   req.margin = o.margin;
   req.self_collision = !o.no_self;
+  req.use_index = !o.naive;
+  req.certified = o.certified;
   req.contacts = o.all_contacts ? ContactMode::kAll
                  : (o.contacts || !o.json.empty()) ? ContactMode::kPerPair
                                                    : ContactMode::kNone;
@@ -201,6 +205,9 @@ void addCheckCommand(CLI::App& app) {
   cmd->add_option("--repeat", o->repeat, "Time each configuration this many times (median)")
       ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print only the summary");
+  cmd->add_flag("--naive", o->naive, "points: run Algorithm 1 as written, without the point index");
+  cmd->add_flag("--certified", o->certified,
+                "points: certified mode, no contact of the exact geometry is missed");
   cmd->callback([o] { runCheck(*o); });
 }
 

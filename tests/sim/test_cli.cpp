@@ -90,6 +90,20 @@ TEST(Cli, CheckDefaultRunsSceneOneTrajectory) {
   EXPECT_NE(r.out.find("timing (points"), std::string::npos);
 }
 
+TEST(Cli, NaiveAndIndexedPathsPrintTheSameVerdicts) {
+  for (const char* scene : {"scene1", "scene2", "scene3"}) {
+    const CliRun fast = manipcd(std::string("check --scene ") + scene);
+    const CliRun naive = manipcd(std::string("check --naive --scene ") + scene);
+    ASSERT_EQ(fast.code, 0) << fast.err;
+    ASSERT_EQ(naive.code, 0) << naive.err;
+    // Everything but the timing line must be identical.
+    auto verdicts = [](const std::string& out) { return out.substr(0, out.find("timing (")); };
+    EXPECT_EQ(verdicts(fast.out), verdicts(naive.out)) << scene;
+    const CliRun certified = manipcd(std::string("check --quiet --certified --scene ") + scene);
+    EXPECT_EQ(certified.code, 0) << certified.err;
+  }
+}
+
 TEST(Cli, JsonAgreesWithTheLibrary) {
   for (const char* scene : {"scene1", "scene2", "scene3"}) {
     const fs::path json = scratch() / (std::string(scene) + ".json");
