@@ -66,13 +66,21 @@ class MeshBuilder {
     }
     // A mirroring scale (odd number of negative factors) would turn faces inside out.
     const bool flip = scale_.prod() < 0.0;
+    // Polygons are fanned here rather than by aiProcess_Triangulate: assimp 5.2's Triangulate
+    // and SortByPType steps abort or crash on some malformed files (found by fuzz/fuzz_mesh).
     for (unsigned f = 0; f < in.mNumFaces; ++f) {
       const aiFace& face = in.mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines left over by triangulation
-      int a = index[face.mIndices[0]], b = index[face.mIndices[1]], c = index[face.mIndices[2]];
-      if (a == b || b == c || a == c) continue;  // collapsed by joining
-      if (flip) std::swap(b, c);
-      mesh_.faces.push_back({a, b, c});
+      if (face.mNumIndices < 3) continue;  // points and lines
+      bool in_range = true;
+      for (unsigned k = 0; k < face.mNumIndices; ++k) in_range &= face.mIndices[k] < in.mNumVertices;
+      if (!in_range) continue;  // ValidateDataStructure rejects these; never index past the end
+      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
+        int a = index[face.mIndices[0]], b = index[face.mIndices[k]],
+            c = index[face.mIndices[k + 1]];
+        if (a == b || b == c || a == c) continue;  // collapsed by joining
+        if (flip) std::swap(b, c);
+        mesh_.faces.push_back({a, b, c});
+      }
     }
   }
 
@@ -126,8 +134,7 @@ PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
                                                           aiComponent_TEXCOORDS);
   const aiScene* scene =
       importer.ReadFile(what, aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
-                                  aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                  aiProcess_SortByPType);
+                                  aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     std::string reason = importer.GetErrorString();
     fail(what, "cannot read mesh" + (reason.empty() ? std::string() : ": " + reason));
