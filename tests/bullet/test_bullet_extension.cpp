@@ -221,7 +221,8 @@ TEST(BulletExtension, BothPairOrdersAndBothTablesReachOurAlgorithm) {
         const Vec3 sample = X_WO * cube->points_O()[static_cast<std::size_t>(cp.m_index1)];
         EXPECT_NEAR((sample - p_B).norm(), 0.0, 1e-15) << "m_index1 carries the sample index";
       }
-      ours->~btCollisionAlgorithm();
+      // Through the base type: the algorithm was placement-new-ed into the dispatcher pool.
+      static_cast<btCollisionAlgorithm*>(ours)->~btCollisionAlgorithm();
       u.dispatcher.freeCollisionAlgorithm(ours);
     }
   }
