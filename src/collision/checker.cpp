@@ -84,6 +84,42 @@ double distanceSqToBox(const raw::BoxW<double>& b, double px, double py, double 
 // Round-off slack of the certified tests (metres).
 constexpr double kCertifiedSlack = 1e-12;
 
+// One pair's contacts as the contact mode wants them: every one (kAll, capped) or only the
+// deepest (kPerPair). finish() records the pair in the result when anything was added.
+class PairContacts {
+ public:
+  PairContacts(const Request& req, Result& out) : req_(req), out_(out) {}
+  bool hit() const { return hit_; }
+  void add(const Contact& c) {
+    if (!hit_ || c.depth < deepest_.depth) deepest_ = c;
+    hit_ = true;
+    if (req_.contacts == ContactMode::kAll && out_.contacts.size() < req_.max_contacts)
+      out_.contacts.push_back(c);
+  }
+  void finish(int link, int obstacle) {
+    if (!hit_) return;
+    out_.colliding = true;
+    out_.pairs.push_back({link, obstacle, -1});
+    if (req_.contacts == ContactMode::kPerPair) out_.contacts.push_back(deepest_);
+  }
+
+ private:
+  const Request& req_;
+  Result& out_;
+  bool hit_ = false;
+  Contact deepest_;
+};
+
+// A link wholly inside an obstacle (certified mode's containment test) as a contact.
+Contact containmentContact(int link, int obstacle, const Vec3& centre_W, double centre_slack) {
+  Contact c;
+  c.link = link;
+  c.obstacle = obstacle;
+  c.p_W = centre_W;
+  c.depth = centre_slack;
+  return c;
+}
+
 }  // namespace
 
 struct Checker::Impl {
@@ -117,24 +153,16 @@ struct Checker::Impl {
   void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
   // Contacts of one pair from the samples in `inside` (obstacle sample indices, sorted), as the
   // naive loops produce them.
-  bool pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
-                    const std::vector<std::int64_t>& inside, const Request& req, Result& out,
-                    Contact& deepest) const;
+  void pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
+                    const std::vector<std::int64_t>& inside, PairContacts& pair) const;
 };
 
-bool Checker::Impl::pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
-                                 const std::vector<std::int64_t>& inside, const Request& req,
-                                 Result& out, Contact& deepest) const {
+void Checker::Impl::pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
+                                 const std::vector<std::int64_t>& inside,
+                                 PairContacts& pair) const {
   const PointsSoA& pts = scene.obstacles[obstacle].samples.points;
-  bool pair_hit = false;
-  for (std::int64_t i : inside) {
-    const Contact c = pointContact(b, pts, static_cast<std::size_t>(i), link, obstacle);
-    if (!pair_hit || c.depth < deepest.depth) deepest = c;
-    pair_hit = true;
-    if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-      out.contacts.push_back(c);
-  }
-  return pair_hit;
+  for (std::int64_t i : inside)
+    pair.add(pointContact(b, pts, static_cast<std::size_t>(i), link, obstacle));
 }
 
 namespace {
@@ -204,12 +232,9 @@ void Checker::Impl::checkPointsIndexed(const RawBoxes& box_W, const Request& req
         return false;
       });
       std::sort(inside.begin(), inside.end());
-      Contact deepest;
-      if (pairContacts(b, link, obstacle, inside, req, out, deepest)) {
-        out.colliding = true;
-        out.pairs.push_back({link, obstacle, -1});
-        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
-      }
+      PairContacts pair(req, out);
+      pairContacts(b, link, obstacle, inside, pair);
+      pair.finish(link, obstacle);
     }
   }
 }
@@ -263,22 +288,11 @@ void Checker::Impl::checkCertifiedIndexed(const RawBoxes& box_W, const Request& 
         return false;
       });
       std::sort(inside.begin(), inside.end());
-      Contact deepest;
-      bool pair_hit = pairContacts(b, link, obstacle, inside, req, out, deepest);
-      if (!pair_hit && contained) {
-        deepest.link = link;
-        deepest.obstacle = obstacle;
-        deepest.p_W = centre_W;
-        deepest.depth = centre_slack;
-        pair_hit = true;
-        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-          out.contacts.push_back(deepest);
-      }
-      if (pair_hit) {
-        out.colliding = true;
-        out.pairs.push_back({link, obstacle, -1});
-        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
-      }
+      PairContacts pair(req, out);
+      pairContacts(b, link, obstacle, inside, pair);
+      if (!pair.hit() && contained)
+        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
+      pair.finish(link, obstacle);
     }
   }
 }
@@ -328,21 +342,11 @@ void Checker::Impl::checkPoints(const std::vector<Obb>& box_W, const Request& re
         continue;
       }
       out.tests += n;
-      bool pair_hit = false;
-      Contact deepest;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!raw::pointInBox(b, pts.x[i], pts.y[i], pts.z[i])) continue;
-        const Contact c = pointContact(b, pts, i, link, obstacle);
-        if (!pair_hit || c.depth < deepest.depth) deepest = c;
-        pair_hit = true;
-        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-          out.contacts.push_back(c);
-      }
-      if (pair_hit) {
-        out.colliding = true;
-        out.pairs.push_back({link, obstacle, -1});
-        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
-      }
+      PairContacts pair(req, out);
+      for (std::size_t i = 0; i < n; ++i)
+        if (raw::pointInBox(b, pts.x[i], pts.y[i], pts.z[i]))
+          pair.add(pointContact(b, pts, i, link, obstacle));
+      pair.finish(link, obstacle);
     }
   }
 }
@@ -377,30 +381,13 @@ void Checker::Impl::checkCertified(const std::vector<Obb>& box_W, const Request&
         continue;
       }
       out.tests += n;
-      bool pair_hit = false;
-      Contact deepest;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) > reach2) continue;
-        const Contact c = pointContact(b, pts, i, link, obstacle);
-        if (!pair_hit || c.depth < deepest.depth) deepest = c;
-        pair_hit = true;
-        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-          out.contacts.push_back(c);
-      }
-      if (!pair_hit && contained) {
-        deepest.link = link;
-        deepest.obstacle = obstacle;
-        deepest.p_W = centre_W;
-        deepest.depth = centre_slack;
-        pair_hit = true;
-        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-          out.contacts.push_back(deepest);
-      }
-      if (pair_hit) {
-        out.colliding = true;
-        out.pairs.push_back({link, obstacle, -1});
-        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
-      }
+      PairContacts pair(req, out);
+      for (std::size_t i = 0; i < n; ++i)
+        if (distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) <= reach2)
+          pair.add(pointContact(b, pts, i, link, obstacle));
+      if (!pair.hit() && contained)
+        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
+      pair.finish(link, obstacle);
     }
   }
 }
@@ -418,8 +405,7 @@ void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request
     for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
       const Polyhedron& P = scene.obstacles[oi].polyhedron_W;
       const Eigen::Index planes = P.A.rows();
-      bool pair_hit = false;
-      Contact deepest;
+      PairContacts pair(req, out);
       for (std::size_t i = 0; i < p_W.size(); ++i) {
         ++out.tests;
         // The margin grows the link, which is the same as growing the obstacle for its points.
@@ -446,16 +432,9 @@ void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request
         c.normal_W = P.A.row(face).transpose();
         c.depth = slack;
         c.p_W = p_W[i] - c.normal_W * slack;
-        if (!pair_hit || c.depth < deepest.depth) deepest = c;
-        pair_hit = true;
-        if (req.contacts == ContactMode::kAll && out.contacts.size() < req.max_contacts)
-          out.contacts.push_back(c);
+        pair.add(c);
       }
-      if (pair_hit) {
-        out.colliding = true;
-        out.pairs.push_back({links[li], static_cast<int>(oi), -1});
-        if (req.contacts == ContactMode::kPerPair) out.contacts.push_back(deepest);
-      }
+      pair.finish(links[li], static_cast<int>(oi));
     }
   }
 }
