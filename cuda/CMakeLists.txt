@@ -5,7 +5,11 @@ if(MANIPCD_HAVE_CUDA)
   target_sources(manipcd PRIVATE
     gpu_checker.cpp
     device_model.cpp
-    check_kernels.cu)
+    check_kernels.cu
+    gpu_distance.cpp
+    distance_kernels.cu
+    point_set_query.cpp
+    pair_kernels.cu)
   target_include_directories(manipcd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Static runtime: the library needs only the driver on the target machine.
   target_link_libraries(manipcd PRIVATE CUDA::cudart_static)
@@ -17,5 +21,5 @@ if(MANIPCD_HAVE_CUDA)
   set_property(TARGET manipcd PROPERTY CUDA_STANDARD 17)
   add_subdirectory(bench)
 else()
-  target_sources(manipcd PRIVATE gpu_checker_stub.cpp)
+  target_sources(manipcd PRIVATE gpu_checker_stub.cpp point_set_query.cpp gpu_distance_stub.cpp)
 endif()

@@ -13,10 +13,12 @@
 #include <optional>
 
 #include "check_launch.h"
+#include "collision/candidate_check.h"
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
 #include "manipcd/core/error.h"
+#include "manipcd/gpu/point_set_query.h"
 
 namespace manipcd::gpu {
 
@@ -154,17 +156,29 @@ struct GpuChecker::Impl {
   mutable std::string status;
   mutable std::mutex mu;
   mutable std::unique_ptr<DeviceState> dev;
+  // The contact and certified paths: the same samples (double on the host, float on the device)
+  // as point sets, tested in one launch, confirmed by the CPU's exact code.
+  mutable std::unique_ptr<PointSetQuery> sets;
+  std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
+  double max_reach = 0.0;             // certified mode: largest obstacle reach
 
   Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {}
 
   void disable(const std::string& why) const {
     dev.reset();
+    sets.reset();
     status = why;
     std::cerr << "manipcd: GPU backend unavailable (" << why << "); using the CPU checker\n";
   }
-  bool gpuPath(const Request& r) const {
-    return dev && r.method == Method::kPoints && r.contacts == ContactMode::kNone && !r.certified;
+  /// The fused verdict kernel answers plain verdicts (any contact mode in a batch).
+  bool gpuPath(const Request& r, bool batch = false) const {
+    return dev && r.method == Method::kPoints && (batch || r.contacts == ContactMode::kNone) && !r.certified;
   }
+  /// Contacts or certified mode for one configuration: candidates on the device.
+  bool candidatePath(const Request& r) const {
+    return dev && sets && sets->usesGpu() && r.method == Method::kPoints;
+  }
+  Result checkCandidates(std::span<const double> q, const Request& r) const;
   detail::BatchLaunch baseLaunch(const Request& r, bool exact) const {
     detail::BatchLaunch a;
     a.model = dev->model.get();
@@ -331,9 +345,71 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     d->reserve(1024, m.chain.num_dof);
     m.status = describe(d->prop);
     m.dev = std::move(d);
+    auto sets = std::make_unique<PointSetQuery>();
+    for (const Obstacle& o : scene.obstacles) sets->addPointSet(o.samples.points);
+    if (!sets->usesGpu()) throw GpuError(cudaErrorUnknown, sets->status());
+    m.sets = std::move(sets);
   } catch (const GpuError& e) {
     m.disable(e.what());
   }
+  for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
+    const PointsSoA& p = scene.obstacles[o].samples.points;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double v[3] = {p.x[i], p.y[i], p.z[i]};
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], v[k]);
+        hi[k] = std::max(hi[k], v[k]);
+      }
+    }
+    m.obstacle_aabb.insert(m.obstacle_aabb.end(), {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]});
+    if (scene.obstacles[o].samples.covering_radius_is_bound)
+      m.max_reach = std::max(m.max_reach, manipcd::detail::CandidateAccess::reach(m.cpu, static_cast<int>(o), true));
+  }
+}
+
+Result GpuChecker::Impl::checkCandidates(std::span<const double> q, const Request& r) const {
+  thread_local std::vector<raw::BoxW<double>> boxes;
+  manipcd::detail::CandidateAccess::rawBoxes(cpu, q, boxes);
+  const std::size_t O = obstacle_aabb.size() / 6;
+  std::vector<BoxQuery> queries;
+  std::vector<int> slot_query(boxes.size() * O, -1);
+  for (std::size_t li = 0; li < boxes.size(); ++li) {
+    const raw::BoxW<double>& b = boxes[li];
+    for (std::size_t o = 0; o < O; ++o) {
+      const double reach = manipcd::detail::CandidateAccess::reach(cpu, static_cast<int>(o), r.certified);
+      // World bounds of the box grown by margin and reach against the samples' bounds: a pair
+      // apart has no candidate (certified containment is decided by the CPU for every pair).
+      bool apart = false;
+      for (int j = 0; j < 3 && !apart; ++j) {
+        double e = PointSetQuery::kPad;
+        for (int k = 0; k < 3; ++k) e += std::fabs(b.axis[k][j]) * (b.h[k] + r.margin + reach);
+        apart = b.c[j] + e < obstacle_aabb[6 * o + j] || b.c[j] - e > obstacle_aabb[6 * o + 3 + j];
+      }
+      if (apart) continue;
+      BoxQuery bq;
+      for (int k = 0; k < 3; ++k) {
+        bq.c[k] = b.c[k];
+        bq.h[k] = b.h[k] + r.margin;
+        for (int j = 0; j < 3; ++j) bq.axis[k][j] = b.axis[k][j];
+      }
+      bq.reach = reach;
+      bq.set = static_cast<int>(o);
+      slot_query[li * O + o] = static_cast<int>(queries.size());
+      queries.push_back(bq);
+    }
+  }
+  thread_local std::vector<std::vector<std::int64_t>> lists;
+  sets->candidates(queries, lists);
+  if (!sets->usesGpu()) throw GpuError(cudaErrorUnknown, sets->status());
+  Result out = manipcd::detail::CandidateAccess::completePoints(
+      cpu, q, r, [&](std::size_t slot, int obstacle) -> std::span<const std::int64_t> {
+        const int k = slot_query[slot * O + static_cast<std::size_t>(obstacle)];
+        if (k < 0) return {};
+        return lists[static_cast<std::size_t>(k)];
+      });
+  out.tests += sets->lastTests();
+  return out;
 }
 
 GpuChecker::~GpuChecker() = default;
@@ -356,6 +432,13 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
   const Impl& m = *impl_;
   std::unique_lock<std::mutex> lock(m.mu);
   if (!m.gpuPath(request)) {
+    if (m.candidatePath(request)) {
+      try {
+        return m.checkCandidates(q, request);
+      } catch (const GpuError& e) {
+        m.disable(e.what());
+      }
+    }
     lock.unlock();
     return m.cpu.check(q, request);
   }
@@ -397,6 +480,7 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
 
   auto cpuBatch = [&] {
     Request r = request;
+    r.contacts = ContactMode::kNone;
     for (std::size_t i = 0; i < n; ++i) {
       const Result res = m.cpu.check(q_rowmajor.subspan(i * dof, dof), r);
       verdicts[i] = res.colliding ? 1 : 0;
@@ -407,7 +491,39 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
     }
   };
   std::unique_lock<std::mutex> lock(m.mu);
-  if (!m.gpuPath(request)) {
+  if (request.certified && request.method == Method::kPoints && m.dev) {
+    manipcd::detail::CandidateAccess::validate(m.cpu, q_rowmajor.subspan(0, dof), request);
+    // The fused kernel as a conservative filter: every sample within reach of a link lies in
+    // the box grown by the largest reach plus the pad, so an unflagged configuration meets (a)
+    // nowhere; (b) is the CPU's containment test. Flagged ones get the CPU's certified answer.
+    Request g = request;
+    g.certified = false;
+    g.contacts = ContactMode::kNone;
+    g.margin = request.margin + m.max_reach + PointSetQuery::kPad;
+    try {
+      m.runBatch(q_rowmajor, n, g, false);
+    } catch (const GpuError& e) {
+      m.disable(e.what());
+      lock.unlock();
+      cpuBatch();
+      return;
+    }
+    const std::vector<std::uint64_t> keys(m.dev->keys_host.get(), m.dev->keys_host.get() + n);
+    lock.unlock();
+    Request r = request;
+    r.contacts = ContactMode::kNone;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::span<const double> qi = q_rowmajor.subspan(i * dof, dof);
+      verdicts[i] = 0;
+      if (!first_hits.empty()) first_hits[i] = BatchHit{};
+      if (keys[i] == detail::kNoHit && !manipcd::detail::CandidateAccess::anyCentreContained(m.cpu, qi)) continue;
+      const Result res = m.cpu.check(qi, r);
+      verdicts[i] = res.colliding ? 1 : 0;
+      if (!first_hits.empty() && !res.pairs.empty()) first_hits[i].pair = res.pairs.front();
+    }
+    return;
+  }
+  if (!m.gpuPath(request, true)) {
     lock.unlock();
     cpuBatch();
     return;

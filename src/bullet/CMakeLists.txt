@@ -8,6 +8,8 @@ add_library(manipcd_bullet_ext
   CollisionDispatch/btLinkPairCollisionAlgorithm.cpp
   CollisionDispatch/btManipcdCollisionConfiguration.cpp
   CollisionDispatch/btManipulatorWorld.cpp
+  Dynamics/btManipulatorDynamicsWorld.cpp
+  CollisionDispatch/btGpuCollisionDispatcher.cpp
   NarrowPhaseCollision/GjkReference.cpp)
 add_library(manipcd::bullet_ext ALIAS manipcd_bullet_ext)
 target_include_directories(manipcd_bullet_ext PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "collision/candidate_check.h"
 #include "collision/link_box_chain.h"
 #include "collision/point_box_kernel.h"
 #include "collision/point_index.h"
@@ -131,6 +132,7 @@ struct Checker::Impl {
   mutable std::once_flag link_points_once;
   mutable std::vector<PointsSoA> link_points_L;
 
+  void validate(std::span<const double> q, const Request& request) const;
   void buildLinkPoints() const;
   void checkPoints(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   void checkCertified(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
@@ -577,21 +579,25 @@ Checker& Checker::operator=(Checker&&) noexcept = default;
 const RobotModel& Checker::robot() const { return impl_->robot; }
 const Scene& Checker::scene() const { return impl_->scene; }
 
-Result Checker::check(std::span<const double> q, const Request& request) const {
-  const Impl& m = *impl_;
-  if (static_cast<int>(q.size()) != m.robot.numDof())
+void Checker::Impl::validate(std::span<const double> q, const Request& request) const {
+  if (static_cast<int>(q.size()) != robot.numDof())
     fail("Checker::check", "configuration has " + std::to_string(q.size()) + " values, robot has " +
-                               std::to_string(m.robot.numDof()) + " joints");
+                               std::to_string(robot.numDof()) + " joints");
   if (!(request.margin >= 0.0) || !std::isfinite(request.margin))
     fail("Checker::check", "margin must be a finite value >= 0");
   if (request.certified) {
     if (request.method != Method::kPoints)
       fail("Checker::check", std::string("certified mode needs method points, not ") +
                                  methodName(request.method));
-    if (!m.uncertifiable.empty())
-      fail("Checker::check", "certified mode: obstacle '" + m.uncertifiable +
+    if (!uncertifiable.empty())
+      fail("Checker::check", "certified mode: obstacle '" + uncertifiable +
                                  "' has no covering-radius bound (sample it by subdivision)");
   }
+}
+
+Result Checker::check(std::span<const double> q, const Request& request) const {
+  const Impl& m = *impl_;
+  m.validate(q, request);
   if (request.method == Method::kPoints) {
     // The points method takes its link boxes from the flattened chain (both paths, so that the
     // naive and the indexed path see bit-identical boxes).
@@ -679,3 +685,94 @@ std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor
 }
 
 }  // namespace manipcd
+
+namespace manipcd::detail {
+
+void CandidateAccess::rawBoxes(const Checker& c, std::span<const double> q,
+                               std::vector<raw::BoxW<double>>& out) {
+  out.resize(c.impl_->links.size());
+  c.impl_->chain.rawBoxes(q, out);
+}
+
+void CandidateAccess::validate(const Checker& c, std::span<const double> q, const Request& request) {
+  c.impl_->validate(q, request);
+}
+
+double CandidateAccess::reach(const Checker& c, int obstacle, bool certified) {
+  return certified ? c.impl_->obstacle_reach.at(static_cast<std::size_t>(obstacle)) : 0.0;
+}
+
+bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {
+  const Checker::Impl& m = *c.impl_;
+  thread_local Checker::Impl::RawBoxes box_W;
+  rawBoxes(c, q, box_W);
+  for (const raw::BoxW<double>& b : box_W) {
+    const Vec3 centre_W(b.c[0], b.c[1], b.c[2]);
+    for (const Obstacle& o : m.scene.obstacles)
+      if (o.polyhedron_W.maxSlack(centre_W) <= kCertifiedSlack) return true;
+  }
+  return false;
+}
+
+// The loops of checkPointsIndexed / checkCertifiedIndexed with the index's leaves replaced by
+// the candidate lists; the predicates, the order and the contact assembly are the same.
+Result CandidateAccess::completePoints(const Checker& c, std::span<const double> q,
+                                       const Request& req, const Candidates& candidates) {
+  const Checker::Impl& m = *c.impl_;
+  m.validate(q, req);
+  if (req.method != Method::kPoints)
+    fail("CandidateAccess::completePoints", std::string("method ") + methodName(req.method) + " has no sample candidates");
+  thread_local Checker::Impl::RawBoxes box_W;
+  rawBoxes(c, q, box_W);
+  Result out;
+  std::vector<std::int64_t> inside;
+  for (std::size_t li = 0; li < m.links.size(); ++li) {
+    const raw::BoxW<double> b = grown(box_W[li], req.margin);
+    const Vec3 centre_W(box_W[li].c[0], box_W[li].c[1], box_W[li].c[2]);
+    const int link = m.links[li];
+    for (std::size_t oi = 0, no = m.scene.obstacles.size(); oi < no; ++oi) {
+      const int obstacle = static_cast<int>(oi);
+      const std::span<const std::int64_t> cand = candidates(li, obstacle);
+      const PointsSoA& pts = m.scene.obstacles[oi].samples.points;
+      const double reach2 = m.obstacle_reach[oi] * m.obstacle_reach[oi];
+      bool contained = false;
+      double centre_slack = 0.0;
+      if (req.certified) {
+        centre_slack = m.scene.obstacles[oi].polyhedron_W.maxSlack(centre_W);
+        contained = centre_slack <= kCertifiedSlack;
+        ++out.tests;
+      }
+      auto meets = [&](std::int64_t i) {
+        const std::size_t k = static_cast<std::size_t>(i);
+        return req.certified ? distanceSqToBox(b, pts.x[k], pts.y[k], pts.z[k]) <= reach2
+                             : raw::pointInBox(b, pts.x[k], pts.y[k], pts.z[k]);
+      };
+      if (req.contacts == ContactMode::kNone) {
+        bool hit = contained;
+        for (std::size_t j = 0; j < cand.size() && !hit; ++j) {
+          ++out.tests;
+          hit = meets(cand[j]);
+        }
+        if (hit) {
+          out.colliding = true;
+          out.pairs.push_back({link, obstacle, -1});
+          return out;
+        }
+        continue;
+      }
+      inside.clear();
+      out.tests += cand.size();
+      for (std::int64_t i : cand)
+        if (meets(i)) inside.push_back(i);
+      PairContacts pair(req, out);
+      m.pairContacts(b, link, obstacle, inside, pair);
+      if (req.certified && !pair.hit() && contained)
+        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
+      pair.finish(link, obstacle);
+    }
+  }
+  if (req.self_collision) m.checkSelfIndexed(box_W, req, out);
+  return out;
+}
+
+}  // namespace manipcd::detail

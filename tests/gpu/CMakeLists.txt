@@ -6,3 +6,13 @@ if(MANIPCD_HAVE_CUDA)
 endif()
 # Only the shared libraries the tests really call (they are carried to the GPU machine).
 target_link_options(test_gpu PRIVATE -Wl,--as-needed)
+
+# Contact and certified paths (exact equality with the CPU) and the candidate completion, which
+# runs on the CPU too.
+manipcd_add_test(test_gpu_contacts test_gpu_contacts.cpp)
+target_include_directories(test_gpu_contacts PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_options(test_gpu_contacts PRIVATE -Wl,--as-needed)
+
+# Batched distances (issue 8) against the CPU DistanceQuery; device tests skip without a GPU.
+manipcd_add_test(test_gpu_distance test_gpu_distance.cpp)
+target_link_options(test_gpu_distance PRIVATE -Wl,--as-needed)

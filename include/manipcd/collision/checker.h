@@ -13,6 +13,10 @@
 
 namespace manipcd {
 
+namespace detail {
+struct CandidateAccess;
+}
+
 enum class Method {
   kLp,          ///< method 1: polyhedron vs polyhedron feasibility (Farkas), obstacles as polyhedra
   kPoints,      ///< method 2, IV-B: obstacle sample points vs link OBBs (the paper's choice)
@@ -123,6 +127,7 @@ class Checker {
   const Scene& scene() const;
 
  private:
+  friend struct detail::CandidateAccess;  // the GPU's candidate filter feeds the exact CPU tests
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

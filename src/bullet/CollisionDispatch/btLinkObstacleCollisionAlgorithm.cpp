@@ -8,30 +8,17 @@
 #include <new>
 #include <numeric>
 
+#include "bullet/CollisionDispatch/link_box.h"
 #include "bullet/CollisionDispatch/pool_check.h"
 #include "bullet/convert.h"
 #include "collision/point_box_kernel.h"
+#include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
 
 namespace manipcd {
 
-namespace {
-
-// Same construction as Checker's toRawBox (margin 0), so the verdicts agree bit for bit.
-raw::BoxW<double> rawBox(const Obb& box) {
-  raw::BoxW<double> b{};
-  const Vec3 c = box.X_FB.translation();
-  const Mat3 R = box.X_FB.linear();
-  for (int k = 0; k < 3; ++k) {
-    b.c[k] = c[k];
-    for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
-    b.h[k] = box.half_extents[k] + 0.0;
-  }
-  return b;
-}
-
-}  // namespace
+using bt_detail::rawBox;
 
 btLinkObstacleCollisionAlgorithm::btLinkObstacleCollisionAlgorithm(
     btPersistentManifold* manifold, const btCollisionAlgorithmConstructionInfo& ci,
@@ -74,9 +61,8 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
   const btTransform& X_WO_bt = obstacleWrap->getWorldTransform();
   const bool obstacle_at_origin = bt_convert::isIdentity(X_WO_bt);
   const Iso3 X_WO = bt_convert::toEigen(X_WO_bt);
-  const Iso3 X_WL = bt_convert::toEigen(linkWrap->getWorldTransform());
   // With O = W (scene obstacles) this is X_WL itself, so the box equals Checker's.
-  const Iso3 X_OL = obstacle_at_origin ? X_WL : Iso3(X_WO.inverse() * X_WL);
+  const Iso3 X_OL = bt_detail::linkInObstacle(linkWrap->getWorldTransform(), X_WO_bt);
   const Mat3 R_WO = X_WO.linear();
   const PointsSoA& pts = obstacle->points_O();
   const std::size_t n = pts.size();
@@ -85,7 +71,14 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
 
   if (const std::optional<Obb>& obb_L = link->obb_L()) {
     const raw::BoxW<double> b = rawBox(obb_L->transformed(X_OL));
-    for (std::size_t i = 0; i < n; ++i) {
+    // Inside btGpuCollisionDispatcher's step the GPU has already said which samples may be in
+    // the box (a superset); the exact test below decides, so the contacts are the same.
+    const auto* gpu = dynamic_cast<const btGpuCollisionDispatcher*>(m_dispatcher);
+    const std::vector<std::int64_t>* cand =
+        gpu ? gpu->stepCandidates(linkWrap->getCollisionObject(), obstacleWrap->getCollisionObject()) : nullptr;
+    const std::size_t m = cand ? cand->size() : n;
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t i = cand ? static_cast<std::size_t>((*cand)[j]) : j;
       if (!raw::pointInBox(b, pts.x[i], pts.y[i], pts.z[i])) continue;
       int face = 0;
       const double slack = raw::smallestSlack(b, pts.x[i], pts.y[i], pts.z[i], &face);

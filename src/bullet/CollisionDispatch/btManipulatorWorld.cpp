@@ -32,7 +32,13 @@ btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& sce
     : m_robot(robot) {
   m_configuration = std::make_unique<btManipcdCollisionConfiguration>(
       btDefaultCollisionConstructionInfo(), options.self_test);
-  m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
+  if (options.gpu_dispatch) {
+    auto gpu = std::make_unique<btGpuCollisionDispatcher>(m_configuration.get());
+    m_gpuDispatcher = gpu.get();
+    m_dispatcher = std::move(gpu);
+  } else {
+    m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
+  }
   m_broadphase = std::make_unique<btDbvtBroadphase>();
   m_filter = std::make_unique<Filter>();
   const std::size_t nlinks = robot.links().size();

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionDispatch/btManipcdCollisionConfiguration.h"
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
@@ -21,6 +22,10 @@ namespace manipcd {
 struct btManipulatorWorldOptions {
   bool self_collision = true;              ///< test the pairs of the robot's set I
   SelfPairTest self_test = SelfPairTest::kLp;
+  /// Use btGpuCollisionDispatcher: the link–obstacle pairs of each step are evaluated in one GPU
+  /// launch; same contacts as the CPU dispatcher. Without a usable GPU it is the CPU dispatcher
+  /// (btGpuCollisionDispatcher::usesGpu() says which; see gpuDispatcher()).
+  bool gpu_dispatch = false;
 };
 
 /// Robot links (those with an OBB) become kinematic collision objects (CF_KINEMATIC_OBJECT,
@@ -62,6 +67,8 @@ class btManipulatorWorld {
 
   btCollisionWorld& world() { return *m_world; }
   btCollisionDispatcher& dispatcher() { return *m_dispatcher; }
+  /// The dispatcher as btGpuCollisionDispatcher when options.gpu_dispatch, else nullptr.
+  btGpuCollisionDispatcher* gpuDispatcher() const { return m_gpuDispatcher; }
   btManipcdCollisionConfiguration& configuration() { return *m_configuration; }
   /// The object of a robot link (RobotModel::links index), or nullptr for a link without OBB.
   btCollisionObject* linkObject(int link) const;
@@ -72,6 +79,7 @@ class btManipulatorWorld {
   RobotModel m_robot;
   std::unique_ptr<btManipcdCollisionConfiguration> m_configuration;
   std::unique_ptr<btCollisionDispatcher> m_dispatcher;
+  btGpuCollisionDispatcher* m_gpuDispatcher = nullptr;  // m_dispatcher, when it is one
   std::unique_ptr<btDbvtBroadphase> m_broadphase;
   std::unique_ptr<Filter> m_filter;
   std::unique_ptr<btCollisionWorld> m_world;
