@@ -1,4 +1,5 @@
-target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp)
+target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
+                               swept.cpp)
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:
 # the AVX2 clone must evaluate the point predicate bit for bit like the scalar code elsewhere, so
 # that every path (naive, indexed, contacts) agrees on samples that lie on a box face.
