@@ -399,7 +399,123 @@ __global__ void __launch_bounds__(Tuning::kThreads, 2)
   finalize(a);
 }
 
+/// The resident kernel: the fused kernel's one-configuration path (inline boxes, points in
+/// registers, self pairs in the last block) in a loop that waits for the host's next query.
+/// Mailbox reads go through volatile loads of mapped host memory (never cached); only thread 0
+/// polls, the block follows through shared memory.
+__global__ void __launch_bounds__(Tuning::kThreads, 1)
+    residentKernel(const __grid_constant__ ResidentLaunch a, const __grid_constant__ DeviceScene s) {
+  constexpr int P = Tuning::kPointsPerThread;
+  __shared__ float4 box4[kMaxInlineBoxes * 3];
+  __shared__ raw::BoxW<float> sat[kMaxInlineBoxes];
+  __shared__ unsigned long long best;
+  __shared__ unsigned int s_seq;
+  __shared__ int s_stop, s_self;
+  const int S = a.num_boxes;
+  const int tile = blockIdx.x;
+  const bool pair_block = tile == s.num_tiles;
+  const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
+  const int warp_base = (pair_block ? 0 : tile) * Tuning::kTilePoints + warp * Tuning::kWarpPoints;
+  float px[P], py[P], pz[P];
+#pragma unroll
+  for (int k = 0; k < P; ++k) {
+    const float nan = __int_as_float(0x7fc00000);
+    px[k] = pair_block ? nan : __ldg(s.x + warp_base + k * 32 + lane);
+    py[k] = pair_block ? nan : __ldg(s.y + warp_base + k * 32 + lane);
+    pz[k] = pair_block ? nan : __ldg(s.z + warp_base + k * 32 + lane);
+  }
+  const volatile ResidentMailbox* mb = a.mailbox;
+  unsigned int last = 0;
+  for (;;) {
+    if (threadIdx.x == 0) {
+      unsigned int seq = last;
+      int stop = 0;
+      do {
+        seq = mb->seq;
+        stop = static_cast<int>(mb->stop);
+      } while (seq == last && !stop);
+      __threadfence_system();  // the boxes are read after the seq that published them
+      s_seq = seq;
+      s_stop = stop;
+      s_self = mb->self_collision;
+      best = kNoHit;
+    }
+    __syncthreads();
+    if (s_stop) return;
+    last = s_seq;
+    const volatile float* scaled_src = &mb->boxes.scaled[0][0];
+    for (int i = threadIdx.x; i < S * 12; i += blockDim.x)
+      reinterpret_cast<float*>(box4)[i] = scaled_src[(i / 12) * 12 + i % 12];
+    if (pair_block) {
+      const volatile float* sat_src = &mb->boxes.sat[0][0];
+      for (int i = threadIdx.x; i < S * 15; i += blockDim.x) {
+        const int b = i / 15, j = i % 15;
+        const float v = sat_src[b * 15 + j];
+        if (j < 3) sat[b].c[j] = v;
+        else if (j < 12) sat[b].axis[(j - 3) / 3][(j - 3) % 3] = v;
+        else sat[b].h[j - 12] = v;
+      }
+    }
+    __syncthreads();
+    if (pair_block) {
+      if (s_self) {
+        const ChainModel& m = *a.model;
+        for (int p = threadIdx.x; p < m.num_pairs; p += blockDim.x)
+          if (boxesOverlap(sat[m.pair_a[p]], sat[m.pair_b[p]], kSatEps))
+            atomicMin(&best, static_cast<unsigned long long>(selfKey(p, S, s.num_obstacles)));
+      }
+    } else if (s.num_points > 0) {
+      for (int b = 0; b < S; ++b) {
+        const float4 r0 = box4[3 * b], r1 = box4[3 * b + 1], r2 = box4[3 * b + 2];
+        const float mn = minScaledNorm<P>(r0, r1, r2, px, py, pz);
+        if (__any_sync(0xffffffffu, mn <= 1.0f)) {
+          if (mn <= 1.0f) {
+#pragma unroll
+            for (int k = 0; k < P; ++k) {
+              if (scaledNorm(r0, r1, r2, px[k], py[k], pz[k]) <= 1.0f) {
+                const int point = warp_base + k * 32 + lane;
+                const int o = obstacleOf(s.obstacle_begin, s.num_obstacles, point);
+                const std::uint64_t key =
+                    envKey(b, o, s.num_obstacles, static_cast<std::uint32_t>(point - __ldg(s.obstacle_begin + o)));
+                atomicMin(&best, static_cast<unsigned long long>(key));
+                break;
+              }
+            }
+          }
+          break;  // later boxes only give larger keys
+        }
+      }
+    }
+    __syncthreads();
+    if (threadIdx.x == 0) {
+      volatile ResidentSlot* slot = a.slots + tile;
+      slot->key = best;
+      __threadfence_system();  // the key reaches the host before the seq that vouches for it
+      slot->seq = last;
+    }
+  }
+}
+
 }  // namespace
+
+void launchResident(const ResidentLaunch& a, const DeviceScene& s, const Tuning& t, int sm_count,
+                    cudaStream_t stream) {
+  if (!a.model || !a.mailbox || !a.slots) throw GpuError(cudaErrorInvalidValue, "launchResident: null pointer");
+  if (a.num_boxes <= 0 || a.num_boxes > kMaxInlineBoxes)
+    throw GpuError(cudaErrorInvalidValue, "launchResident: the resident kernel carries at most " +
+                                              std::to_string(kMaxInlineBoxes) + " boxes");
+  int per_sm = 0;
+  MANIPCD_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, residentKernel, Tuning::kThreads, 0));
+  const int blocks = residentBlocks(s);
+  // Every block spins until the host stops it: a block that could not be scheduled beside the
+  // others would never run, and its slot would never answer.
+  if (blocks > per_sm * sm_count / 2)
+    throw GpuError(cudaErrorInvalidConfiguration, "launchResident: " + std::to_string(blocks) +
+                                                      " blocks would take more than half the GPU");
+  (void)t;
+  residentKernel<<<static_cast<unsigned>(blocks), Tuning::kThreads, 0, stream>>>(a, s);
+  MANIPCD_CUDA_CHECK(cudaGetLastError());
+}
 
 Tuning tuningFor(const cudaDeviceProp& prop) {
   Tuning t;

@@ -5,6 +5,7 @@
 
 #include <cuda_runtime_api.h>
 
+#include <algorithm>
 #include <cstdint>
 
 #include "chain_math.h"
@@ -105,6 +106,37 @@ struct BatchLaunch {
   /// ticket, no fence.
   std::uint64_t* host_slots = nullptr;
 };
+
+/// The resident single-check kernel (GpuChecker::setResident): it stays launched and polls a
+/// mailbox in mapped pinned host memory, so a check costs no launch. The host writes the boxes
+/// and the self flag, then (after a store fence) a new seq; each block answers in its own slot,
+/// key first, then (after a system fence) the seq it answered.
+struct ResidentMailbox {
+  unsigned int seq = 0;   ///< the host posts query n by writing n (starting at 1)
+  unsigned int stop = 0;  ///< 1: every block returns
+  int self_collision = 1;
+  int pad = 0;
+  InlineBoxes boxes{};
+};
+struct alignas(16) ResidentSlot {
+  unsigned long long key = ~0ull;
+  unsigned int seq = 0;
+  unsigned int pad = 0;
+};
+struct ResidentLaunch {
+  const ChainModel* model = nullptr;  ///< device copy (self pairs)
+  int num_boxes = 0;
+  ResidentMailbox* mailbox = nullptr;  ///< device address of the mapped mailbox
+  ResidentSlot* slots = nullptr;       ///< device address of the mapped slots, one per block
+};
+
+/// Blocks of the resident kernel: one per point tile plus one for the self pairs.
+inline int residentBlocks(const DeviceScene& s) { return std::max(1, s.num_tiles) + 1; }
+
+/// Launches the resident kernel (it returns only when mailbox->stop is set). Throws GpuError
+/// when its blocks could not all be resident at once (they would wait on each other forever).
+void launchResident(const ResidentLaunch& a, const DeviceScene& s, const Tuning& t, int sm_count,
+                    cudaStream_t stream);
 
 /// Grid and shared memory a launch would use (exposed for the benchmark's reports).
 struct LaunchShape {

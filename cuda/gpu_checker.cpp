@@ -5,6 +5,8 @@
 
 #include <cuda_runtime_api.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -120,6 +122,36 @@ struct DeviceState {
   detail::PinnedBuffer<unsigned int> done_host{1};
   std::uint64_t* keys_host_dev = nullptr;
   double* q_host_dev = nullptr;
+  // Resident mode (setResident): the kernel on its own stream, so the other paths' syncs never
+  // wait on it; mailbox and slots in mapped pinned memory.
+  detail::Stream resident_stream;
+  detail::PinnedBuffer<detail::ResidentMailbox> mailbox{1};
+  detail::PinnedBuffer<detail::ResidentSlot> slots;
+  bool resident_running = false;
+  unsigned int resident_seq = 0;
+  int resident_blocks = 0;
+
+  ~DeviceState() {
+    try {
+      stopResident();
+    } catch (const GpuError&) {
+      // Nothing to recover in a destructor; the buffers go with the context.
+    }
+  }
+  /// Ends the resident kernel, if running, and waits for it (at most ~5 s).
+  void stopResident() {
+    if (!resident_running) return;
+    resident_running = false;
+    *reinterpret_cast<volatile unsigned int*>(&mailbox.get()->stop) = 1u;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+      const cudaError_t e = cudaStreamQuery(resident_stream.get());
+      if (e == cudaSuccess) return;
+      if (e != cudaErrorNotReady) detail::throwCudaError(e, "resident kernel", __FILE__, __LINE__);
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(5))
+        throw GpuError(cudaErrorLaunchTimeout, "the resident check kernel did not stop");
+    }
+  }
   // The captured batch graph and what it was captured for.
   detail::GraphExec graph;
   struct GraphKey {
@@ -179,6 +211,8 @@ struct GpuChecker::Impl {
     return dev && sets && sets->usesGpu() && r.method == Method::kPoints;
   }
   Result checkCandidates(std::span<const double> q, const Request& r) const;
+  mutable bool resident_wanted = false;
+  std::uint64_t checkResident(std::span<const double> q, const Request& r) const;
   detail::BatchLaunch baseLaunch(const Request& r, bool exact) const {
     detail::BatchLaunch a;
     a.model = dev->model.get();
@@ -220,8 +254,55 @@ struct GpuChecker::Impl {
   void runBatch(std::span<const double> q, std::size_t n, const Request& r, bool exact) const;
 };
 
+std::uint64_t GpuChecker::Impl::checkResident(std::span<const double> q, const Request& r) const {
+  DeviceState& d = *dev;
+  detail::ResidentMailbox* mb = d.mailbox.get();
+  volatile detail::ResidentSlot* slots = nullptr;
+  if (!d.resident_running) {
+    d.resident_blocks = detail::residentBlocks(d.scene);
+    d.slots.resize(static_cast<std::size_t>(d.resident_blocks));
+    for (int t = 0; t < d.resident_blocks; ++t) d.slots.get()[t] = detail::ResidentSlot{};
+    *mb = detail::ResidentMailbox{};
+    d.resident_seq = 0;
+    detail::ResidentLaunch a;
+    a.model = d.model.get();
+    a.num_boxes = chain.num_boxes;
+    a.mailbox = d.mailbox.device();
+    a.slots = d.slots.device();
+    detail::launchResident(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.resident_stream.get());
+    d.resident_running = true;
+  }
+  slots = d.slots.get();
+  // Boxes first (host FK in double, as checkOne), then the seq that publishes them.
+  detail::hostBoxes(chain, q.data(), r.margin, mb->boxes);
+  mb->self_collision = r.self_collision ? 1 : 0;
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  const unsigned int seq = ++d.resident_seq;
+  *reinterpret_cast<volatile unsigned int*>(&mb->seq) = seq;
+  std::uint64_t key = detail::kNoHit;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int t = 0; t < d.resident_blocks; ++t) {
+    for (unsigned spins = 1; slots[t].seq != seq; ++spins) {
+      if ((spins & 4095u) == 0) {
+        const cudaError_t e = cudaStreamQuery(d.resident_stream.get());
+        if (e == cudaSuccess) {
+          d.resident_running = false;
+          throw GpuError(cudaErrorUnknown, "the resident check kernel ended without answering");
+        }
+        if (e != cudaErrorNotReady) detail::throwCudaError(e, "resident kernel", __FILE__, __LINE__);
+        if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(2))
+          throw GpuError(cudaErrorLaunchTimeout, "the resident check kernel did not answer within 2 s");
+      }
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    key = std::min<std::uint64_t>(key, slots[t].key);
+  }
+  return key;
+}
+
 std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Request& r) const {
   DeviceState& d = *dev;
+  d.stopResident();
   d.reserve(1, chain.num_dof);
   detail::BatchLaunch a = baseLaunch(r, true);
   for (int i = 0; i < chain.num_dof; ++i) a.q_inline.v[i] = q[i];
@@ -261,6 +342,7 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
 void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const Request& r,
                                 bool exact) const {
   DeviceState& d = *dev;
+  d.stopResident();
   d.reserve(n, chain.num_dof);
   const bool in_kernel = n <= static_cast<std::size_t>(d.tuning.max_in_kernel_finalize);
   const DeviceState::GraphKey key{static_cast<int>(n), r.margin, r.self_collision, exact, cull};
@@ -369,6 +451,7 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
 }
 
 Result GpuChecker::Impl::checkCandidates(std::span<const double> q, const Request& r) const {
+  dev->stopResident();  // PointSetQuery may free pinned memory, which waits for every kernel
   thread_local std::vector<raw::BoxW<double>> boxes;
   manipcd::detail::CandidateAccess::rawBoxes(cpu, q, boxes);
   const std::size_t O = obstacle_aabb.size() / 6;
@@ -426,6 +509,18 @@ void GpuChecker::setCulling(bool on) {
   impl_->cull = on;
 }
 bool GpuChecker::culling() const { return impl_->cull; }
+void GpuChecker::setResident(bool on) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->resident_wanted = on;
+  if (!on && impl_->dev) {
+    try {
+      impl_->dev->stopResident();
+    } catch (const GpuError& e) {
+      impl_->disable(e.what());
+    }
+  }
+}
+bool GpuChecker::resident() const { return impl_->resident_wanted; }
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {
@@ -446,7 +541,19 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
   Impl::checkMargin(request, "GpuChecker::check");
   std::uint64_t key = detail::kNoHit;
   try {
-    key = m.checkOne(q, request);
+    if (m.resident_wanted) {
+      try {
+        key = m.checkResident(q, request);
+      } catch (const GpuError& e) {
+        if (e.code() != cudaErrorInvalidConfiguration && e.code() != cudaErrorInvalidValue) throw;
+        // This scene's tiles would take too much of the GPU: launches per check, as without.
+        m.resident_wanted = false;
+        m.status += std::string("; resident mode off: ") + e.what();
+        key = m.checkOne(q, request);
+      }
+    } else {
+      key = m.checkOne(q, request);
+    }
   } catch (const GpuError& e) {
     m.disable(e.what());
     lock.unlock();

@@ -23,6 +23,7 @@ struct GpuChecker::Impl {
   int num_dof;
   std::string status = kNoCuda;
   bool cull = true;
+  bool resident = false;
   Impl(const RobotModel& r, const Scene& s) : cpu(r, s), num_dof(r.numDof()) {}
 };
 
@@ -38,6 +39,8 @@ bool GpuChecker::usesGpu() const { return false; }
 const std::string& GpuChecker::status() const { return impl_->status; }
 void GpuChecker::setCulling(bool on) { impl_->cull = on; }
 bool GpuChecker::culling() const { return impl_->cull; }
+void GpuChecker::setResident(bool on) { impl_->resident = on; }
+bool GpuChecker::resident() const { return impl_->resident; }
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {

@@ -14,13 +14,21 @@ grep -qx '/.device-bundle/' .git/info/exclude 2>/dev/null || echo '/.device-bund
 if [ ! -f "$build/build.ninja" ]; then
   cmake -S . -B "$build" -G Ninja -DMANIPCD_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release
 fi
-read -r -a targets <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench test_gpu}"
+# Every GPU test binary (tests/*/test_gpu*) and the benchmark; targets this tree lacks are skipped.
+read -r -a wanted <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench manipcd_cli test_gpu test_gpu_contacts test_gpu_dispatcher test_gpu_distance}"
+known=$(ninja -C "$build" -t targets all 2>/dev/null | cut -d: -f1)
+targets=()
+for t in "${wanted[@]}"; do
+  if grep -qx "$t" <<< "$known"; then targets+=("$t"); else echo "bundle: no target $t here, skipped"; fi
+done
 cmake --build "$build" --target "${targets[@]}" -j"${MANIPCD_BUILD_JOBS:-2}"
 
 rm -rf "$bundle"
 mkdir -p "$bundle/bin" "$bundle/lib" "$bundle/lib-fallback"
-for f in "$build/cuda/bench/manipcd_gpu_bench" "$build/tests/gpu/test_gpu"; do
-  [ -f "$f" ] && cp "$f" "$bundle/bin/"
+for t in "${targets[@]}"; do
+  f=$(find "$build" -type f -name "$t" -perm -u+x | head -1)
+  [ "$t" = manipcd_cli ] && f="$build/sim/manipcd"
+  [ -n "$f" ] && [ -f "$f" ] && cp "$f" "$bundle/bin/"
 done
 
 # Libraries of the C runtime and the driver come from the device's own image; everything else

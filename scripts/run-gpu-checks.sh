@@ -5,8 +5,11 @@
 #   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
 set -uo pipefail
 root=$(pwd)
-out=${OUT:-$root/out}
-mkdir -p "$out"
+# At most 8 files come back from the device: logs are written to a scratch folder and shipped as
+# one logs.tgz, beside env.txt, bench.md and summary.txt.
+final=${OUT:-$root/out}
+mkdir -p "$final"
+out=$(mktemp -d)
 bundle=$root/.device-bundle
 export LD_LIBRARY_PATH=$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 sysstd=$(ldconfig -p 2>/dev/null | awk '/libstdc\+\+\.so\.6 / {print $NF; exit}')
@@ -36,12 +39,17 @@ san=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2
 cat "$out/env.txt"
 
 summary=()
-if [ -x "$bundle/bin/test_gpu" ] && [ -z "${SKIP_TESTS:-}" ]; then
+tests=()
+for t in "$bundle"/bin/test_gpu*; do [ -x "$t" ] && tests+=("$t"); done
+if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
   echo "== tests =="
-  timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu" --gtest_output=xml:"$out/tests.xml" > "$out/tests.log" 2>&1
-  rc=$?
-  summary+=("tests rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/tests.log" | tr '\n' ' ')")
-  grep -E "^\[ +(OK|FAILED|SKIPPED) +\]|flips|PASSED|FAILED" "$out/tests.log" | tail -60
+  for t in "${tests[@]}"; do
+    n=$(basename "$t")
+    timeout "${T_TESTS:-150}" "$t" --gtest_output=xml:"$out/$n.xml" > "$out/$n.log" 2>&1
+    rc=$?
+    summary+=("$n rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/$n.log" | tr '\n' ' ')")
+    grep -E "^\[ +(FAILED|SKIPPED) +\]|flips|contacts \]|certified\]|dispatch \]|PASSED|FAILED" "$out/$n.log" | tail -30
+  done
 fi
 
 echo "== bench =="
@@ -49,15 +57,18 @@ args=("$@")
 [ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
 timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
 summary+=("bench rc=$?")
-if [ -x "$bundle/bin/test_gpu" ] && [ -z "${SKIP_TESTS:-}" ]; then
-  if [ -n "$san" ]; then
-    # Large batches are left to the plain run: instrumentation makes them minutes long.
-    filt='-*B100000*'
-    echo "== memcheck =="
-    timeout "${T_MEMCHECK:-150}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$bundle/bin/test_gpu" \
-      --gtest_filter="$filt" > "$out/memcheck.log" 2>&1
-    rc=$?
-    summary+=("memcheck rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY' "$out/memcheck.log" | tr '\n' ' ')")
+if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
+  if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
+    for t in "${tests[@]}"; do
+      n=$(basename "$t")
+      # Large batches are left to the plain run: instrumentation makes them minutes long.
+      filt='-*B100000*:*MovedObstacle*'
+      echo "== memcheck $n =="
+      timeout "${T_MEMCHECK:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$t" \
+        --gtest_filter="$filt" > "$out/memcheck-$n.log" 2>&1
+      rc=$?
+      summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY' "$out/memcheck-$n.log" | tr '\n' ' ')")
+    done
     echo "== racecheck =="
     timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 "$bundle/bin/test_gpu" \
       --gtest_filter='*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*' > "$out/racecheck.log" 2>&1
@@ -74,3 +85,7 @@ fi
 echo "== summary =="
 printf '%s\n' "${summary[@]}"
 cat "$out/bench.md" 2>/dev/null || tail -30 "$out/bench.log"
+printf '%s\n' "${summary[@]}" > "$final/summary.txt"
+cp "$out/env.txt" "$final/" 2>/dev/null
+cp "$out/bench.md" "$final/" 2>/dev/null
+tar czf "$final/logs.tgz" -C "$out" .

@@ -31,12 +31,14 @@
 #include "device_model.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
+#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/gpu/gpu_checker.h"
 
 namespace {
 
 using namespace manipcd;
 using namespace manipcd::gpu;
+namespace detail = manipcd::gpu::detail;
 using detail::ChainModel;
 using detail::DeviceBuffer;
 using detail::HostPoints;
@@ -561,6 +563,28 @@ int runScene(const std::string& name, bool quick) {
     }
     row(name + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
         "p99 " + fmt(percentile(us, 0.99), 3) + " us");
+    // Resident mode: no launch per check.
+    const_cast<GpuChecker&>(gpu).setResident(true);
+    std::vector<double> ur;
+    bool same = true;
+    for (int c = 0; c < 5010; ++c) {
+      const auto t0 = Clock::now();
+      const Result r = gpu.check(q_free, req);
+      if (c >= 10) ur.push_back(usSince(t0));
+      same = same && !r.colliding;
+    }
+    const std::vector<double> q_hit = [&] {
+      for (int i = 0; i < pool_n; ++i)
+        if (cpu_verdict[i]) return std::vector<double>(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
+      return q_free;
+    }();
+    const Result rh = gpu.check(q_hit, req), ch = cpu.check(q_hit, req);
+    same = same && rh.colliding == ch.colliding;
+    const_cast<GpuChecker&>(gpu).setResident(false);
+    row(name + " check(), one free configuration, end to end, resident kernel (setResident)",
+        fmt(median(ur), 3) + " us median",
+        "p99 " + fmt(percentile(ur, 0.99), 3) + " us; " + fmt(median(us) / median(ur), 3) + "x the launched check; verdicts " +
+            (same ? "as the CPU" : "DIFFER") + (gpu.resident() ? "" : "") + "; " + gpu.status());
   }
   const_cast<GpuChecker&>(gpu).setCulling(true);
   for (int kind = 0; kind < 2; ++kind) {
@@ -581,6 +605,98 @@ int runScene(const std::string& name, bool quick) {
     }
   }
   const_cast<GpuChecker&>(gpu).setCulling(true);
+
+  // Contacts and certified mode: the device filters, the CPU decides (results equal the CPU's).
+  {
+    std::vector<double> hit_q;
+    for (int i = 0; i < pool_n && hit_q.empty(); ++i)
+      if (cpu_verdict[i]) hit_q.assign(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
+    if (hit_q.empty()) hit_q = q_free;
+    for (int mode = 0; mode < 3; ++mode) {
+      Request r = req;
+      r.contacts = mode == 0 ? ContactMode::kAll : ContactMode::kNone;
+      r.certified = mode >= 1;
+      if (mode == 2) r.contacts = ContactMode::kAll;
+      const std::vector<double>& qq = mode == 1 ? q_free : hit_q;
+      std::vector<double> tg, tc;
+      bool same = true;
+      for (int c = 0; c < 510; ++c) {
+        auto t0 = Clock::now();
+        const Result a = gpu.check(qq, r);
+        const double ug = usSince(t0);
+        t0 = Clock::now();
+        const Result b = cpu.check(qq, r);
+        const double uc = usSince(t0);
+        if (c >= 10) {
+          tg.push_back(ug);
+          tc.push_back(uc);
+        }
+        same = same && a.colliding == b.colliding && a.pairs.size() == b.pairs.size() && a.contacts.size() == b.contacts.size();
+      }
+      const char* what[] = {"colliding config, all contacts", "free config, certified verdict",
+                            "colliding config, certified, all contacts"};
+      row(name + " check(), " + what[mode] + ", GPU filter + CPU decision", fmt(median(tg), 3) + " us median",
+          "CPU indexed " + fmt(median(tc), 3) + " us (" + fmt(median(tc) / median(tg), 3) + "x); results " +
+              (same ? "equal" : "DIFFER"));
+    }
+    Request r = req;
+    r.certified = true;
+    const int nb = quick ? 2048 : 8192;
+    const std::vector<double> qb(pool.begin(), pool.begin() + static_cast<long>(std::min(nb, pool_n)) * dof);
+    const int n = static_cast<int>(qb.size() / dof);
+    std::vector<std::uint8_t> v(n);
+    std::vector<double> tg;
+    for (int c = 0; c < 6; ++c) {
+      const auto t0 = Clock::now();
+      gpu.checkBatch(qb, v, r);
+      if (c >= 1) tg.push_back(usSince(t0));
+    }
+    auto t0 = Clock::now();
+    const std::vector<std::uint8_t> vc = cpu.checkBatch(qb, r, 1);
+    const double uc = usSince(t0);
+    int agree = 0, hits = 0;
+    for (int i = 0; i < n; ++i) {
+      agree += v[i] == vc[i];
+      hits += vc[i];
+    }
+    row(name + " checkBatch(" + std::to_string(n) + "), random, certified", fmt(median(tg) / 1e3, 4) + " ms",
+        "CPU indexed, one thread: " + fmt(uc / 1e3, 4) + " ms (" + fmt(uc / median(tg), 3) + "x); verdicts equal " +
+            std::to_string(agree) + "/" + std::to_string(n) + ", " + std::to_string(hits) + " colliding (CPU confirms those)");
+  }
+
+  // Bullet: one collision step of btManipulatorWorld, plain vs batched GPU dispatcher.
+  {
+    btManipulatorWorld w_cpu(robot, sc.scene);
+    btManipulatorWorldOptions o;
+    o.gpu_dispatch = true;
+    btManipulatorWorld w_gpu(robot, sc.scene, o);
+    std::vector<double> tc, tg;
+    int same = 0, steps = 0;
+    std::size_t pairs = 0;
+    for (int i = 0; i < std::min(pool_n, 400); ++i) {
+      const std::span<const double> qi(&pool[static_cast<std::size_t>(i) * dof], dof);
+      w_cpu.setConfiguration(qi);
+      w_gpu.setConfiguration(qi);
+      auto t0 = Clock::now();
+      w_cpu.step();
+      const double uc = usSince(t0);
+      t0 = Clock::now();
+      w_gpu.step();
+      const double ug = usSince(t0);
+      if (i >= 20) {
+        tc.push_back(uc);
+        tg.push_back(ug);
+      }
+      pairs += w_gpu.gpuDispatcher()->lastStep().pairs;
+      ++steps;
+      same += w_cpu.contacts().size() == w_gpu.contacts().size() && w_cpu.collidingPairs().size() == w_gpu.collidingPairs().size();
+    }
+    row(name + " btManipulatorWorld::step(), btGpuCollisionDispatcher (one launch per step)",
+        fmt(median(tg), 3) + " us median",
+        "plain dispatcher " + fmt(median(tc), 3) + " us (" + fmt(median(tc) / median(tg), 3) + "x); " +
+            fmt(static_cast<double>(pairs) / steps, 3) + " pairs/step on the GPU; contacts equal " + std::to_string(same) +
+            "/" + std::to_string(steps) + (w_gpu.gpuDispatcher()->usesGpu() ? "" : "; GPU NOT USED"));
+  }
 
   // The paper's loop: 100 iterations over the scene's trajectory (or random configurations).
   std::vector<double> loop;

@@ -295,6 +295,39 @@ TEST_P(GpuContacts, CertifiedBatchEqualsCpu) {
   }
 }
 
+TEST_P(GpuContacts, ResidentModeGivesTheLaunchedKernelsAnswers) {
+  // The resident kernel runs the same tests as the one-configuration launch: identical first
+  // pairs, and interleaving other calls (a batch, a contact check) stops and restarts it.
+  SKIP_WITHOUT_GPU();
+  const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
+  gpu::GpuChecker g(w.robot, w.scene);
+  g.setResident(true);
+  EXPECT_TRUE(g.resident());
+  test::Random rng(test::testSeed());
+  const gpu::GpuChecker plain(w.robot, w.scene);
+  for (int n = 0; n < 400; ++n) {
+    const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+    Request req;
+    req.self_collision = n % 3 != 0;
+    req.margin = n % 5 == 0 ? 0.02 : 0.0;
+    const Result a = g.check(q, req), b = plain.check(q, req);
+    expectSameResult(a, b, std::string(GetParam()) + " resident config " + std::to_string(n));
+    if (HasFatalFailure()) return;
+    if (n % 50 == 7) {
+      std::vector<std::uint8_t> v(3);
+      std::vector<double> q3;
+      for (int k = 0; k < 3; ++k) q3.insert(q3.end(), q.begin(), q.end());
+      g.checkBatch(q3, v);
+      Request c;
+      c.contacts = ContactMode::kAll;
+      expectSameResult(g.check(q, c), plain.check(q, c), "contacts between resident checks");
+    }
+  }
+  EXPECT_EQ(g.usesGpu(), gpu::gpuAvailable()) << g.status();
+  g.setResident(false);
+  EXPECT_FALSE(g.resident());
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, GpuContacts, ::testing::Values("scene1", "scene2", "scene3"),
                          [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
 

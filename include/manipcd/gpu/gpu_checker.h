@@ -81,6 +81,18 @@ class GpuChecker {
   void setCulling(bool on);
   bool culling() const;
 
+  /// Resident mode for check() (off by default). A kernel stays launched between calls and
+  /// polls pinned host memory for the next configuration, so one check costs no kernel launch
+  /// (the launch is most of a check's latency: docs/gpu-notes.md). Same verdicts and pairs as
+  /// without. While on, it keeps one block per 2048 samples plus one busy and spins until
+  /// setResident(false) or destruction; every other call of this checker stops it first, and the
+  /// next check() starts it again. Caution: a cudaFree or cudaFreeHost anywhere else in the
+  /// process waits for every running kernel, so it would wait for this one: use resident mode
+  /// where this checker owns the GPU (a control or planning loop). A scene whose blocks would
+  /// take more than half the GPU keeps the launch per check (status() says so).
+  void setResident(bool on);
+  bool resident() const;
+
   /// The CPU checker used for fallbacks.
   const Checker& cpu() const;
 
