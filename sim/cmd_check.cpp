@@ -1,8 +1,10 @@
 // `manipcd check`: per-step verdicts for a trajectory or a list of configurations.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "manipcd/collision/checker.h"
+#include "manipcd/collision/distance.h"
 #include "manipcd/core/error.h"
 #include "sim/commands.h"
 #include "sim/output_file.h"
@@ -35,6 +38,7 @@ struct CheckOptions {
   bool quiet = false;
   bool naive = false;
   bool certified = false;
+  bool distance = false;
 };
 
 std::string pairLabel(const RobotModel& robot, const Scene& scene, const PairHit& p) {
@@ -44,6 +48,24 @@ std::string pairLabel(const RobotModel& robot, const Scene& scene, const PairHit
 }
 
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// JSON has no infinity: a distance that was not computed (no sample, no pair) is null.
+nlohmann::json finiteOrNull(double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(); }
+
+nlohmann::json sampleDistanceJson(const RobotModel& robot, const Scene& scene, const SampleDistance& d) {
+  if (d.obstacle < 0) return nullptr;
+  return {{"link", robot.links()[d.link].name}, {"obstacle", scene.obstacles[d.obstacle].name},
+          {"sample", d.point},      {"distance", d.distance},
+          {"point", vec(d.p_W)},    {"point_on_link", vec(d.p_link_W)},
+          {"normal", vec(d.normal_W)}};
+}
+
+nlohmann::json pairDistanceJson(const RobotModel& robot, const LinkPairDistance& d) {
+  if (d.link < 0) return nullptr;
+  return {{"link", robot.links()[d.link].name}, {"other_link", robot.links()[d.other_link].name},
+          {"distance", d.distance},           {"point", vec(d.p_W)},
+          {"point_on_link", vec(d.p_link_W)}, {"normal", vec(d.normal_W)}};
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -85,6 +107,14 @@ void runCheck(const CheckOptions& o) {
   const Checker checker(world.robot, world.scene);
   const RobotModel& robot = checker.robot();
   const Scene& scene = checker.scene();
+  std::unique_ptr<DistanceQuery> distances;
+  DistanceRequest dreq;
+  dreq.margin = req.margin;
+  dreq.self_collision = req.self_collision;
+  if (o.distance) distances = std::make_unique<DistanceQuery>(robot, scene);
+  double min_distance = std::numeric_limits<double>::infinity();
+  long min_distance_step = -1;
+  std::string min_distance_what;
 
   if (!o.quiet)
     std::printf("scene %s (%zu obstacles, %zu points), %zu configurations from %s, method %s\n",
@@ -110,6 +140,22 @@ void runCheck(const CheckOptions& o) {
       ++colliding;
       if (first_contact < 0) first_contact = static_cast<long>(s);
     }
+    DistanceResult dist;
+    SampleDistance dist_obs;
+    LinkPairDistance dist_self;
+    if (distances) {
+      dist = distances->compute(traj.q[s], dreq);
+      dist_obs = dist.minObstacle();
+      dist_self = dist.minSelf();
+      const double m = std::min(dist_obs.distance, dist_self.distance);
+      if (m < min_distance) {
+        min_distance = m;
+        min_distance_step = static_cast<long>(s);
+        min_distance_what = dist_obs.distance <= dist_self.distance
+                                ? pairLabel(robot, scene, {dist_obs.link, dist_obs.obstacle, -1})
+                                : pairLabel(robot, scene, {dist_self.link, -1, dist_self.other_link});
+      }
+    }
     if (!o.quiet) {
       std::string what;
       for (const PairHit& p : r.pairs) what += (what.empty() ? "" : ", ") + pairLabel(robot, scene, p);
@@ -120,6 +166,22 @@ void runCheck(const CheckOptions& o) {
                       pairLabel(robot, scene, {c.link, c.obstacle, c.other_link}).c_str(),
                       c.p_W.x(), c.p_W.y(), c.p_W.z(), c.depth, c.normal_W.x(), c.normal_W.y(),
                       c.normal_W.z());
+      }
+      if (distances) {
+        std::string line = "           min distance";
+        char buf[64];
+        if (dist_obs.obstacle >= 0) {
+          std::snprintf(buf, sizeof buf, " %.6f m ", dist_obs.distance);
+          line += buf + pairLabel(robot, scene, {dist_obs.link, dist_obs.obstacle, -1}) +
+                  " (sample " + std::to_string(dist_obs.point) + ")";
+        } else {
+          line += " (no obstacle samples)";
+        }
+        if (dist_self.link >= 0) {
+          std::snprintf(buf, sizeof buf, "; self %.6f m ", dist_self.distance);
+          line += buf + pairLabel(robot, scene, {dist_self.link, -1, dist_self.other_link});
+        }
+        std::printf("%s\n", line.c_str());
       }
     }
     if (!o.json.empty()) {
@@ -150,6 +212,22 @@ void runCheck(const CheckOptions& o) {
                        {"pairs", pairs},
                        {"contacts", contacts},
                        {"time_us", times_us.back()}});
+      if (distances) {
+        nlohmann::json links = nlohmann::json::array();
+        for (const SampleDistance& d : dist.per_link) {
+          nlohmann::json jl = {{"link", robot.links()[d.link].name}, {"distance", finiteOrNull(d.distance)}};
+          if (d.obstacle >= 0) {
+            jl["obstacle"] = scene.obstacles[d.obstacle].name;
+            jl["sample"] = d.point;
+          }
+          links.push_back(jl);
+        }
+        steps.back()["distance"] = {
+            {"min", finiteOrNull(std::min(dist_obs.distance, dist_self.distance))},
+            {"obstacle", sampleDistanceJson(robot, scene, dist_obs)},
+            {"self", pairDistanceJson(robot, dist_self)},
+            {"links", links}};
+      }
     }
   }
 
@@ -164,6 +242,13 @@ void runCheck(const CheckOptions& o) {
               "p99 %.2f us, max %.2f us, total %.3f ms\n",
               methodName(req.method), o.repeat, o.repeat == 1 ? "" : "s, median of repeats", mean,
               median, p99, worst, total_us / 1000.0);
+  if (distances) {
+    if (min_distance_step >= 0)
+      std::printf("distance: minimum %.6f m at step %ld (%s)\n", min_distance, min_distance_step,
+                  min_distance_what.c_str());
+    else
+      std::printf("distance: nothing to measure (no obstacle samples, no self pairs)\n");
+  }
 
   if (!o.json.empty()) {
     const nlohmann::json doc = {
@@ -179,7 +264,12 @@ void runCheck(const CheckOptions& o) {
           {"colliding_steps", colliding},
           {"first_contact_step", first_contact},
           {"time_us", {{"mean", mean}, {"median", median}, {"p99", p99}, {"max", worst}}}}}};
-    writeFileAtomic(o.json, doc.dump(1) + "\n");
+    nlohmann::json out = doc;
+    if (distances)
+      out["summary"]["min_distance"] = {{"distance", finiteOrNull(min_distance)},
+                                        {"step", min_distance_step},
+                                        {"pair", min_distance_what}};
+    writeFileAtomic(o.json, out.dump(1) + "\n");
     if (!o.quiet) std::printf("wrote %s\n", o.json.c_str());
   }
 }
@@ -208,6 +298,9 @@ void addCheckCommand(CLI::App& app) {
   cmd->add_flag("--naive", o->naive, "points: run Algorithm 1 as written, without the point index");
   cmd->add_flag("--certified", o->certified,
                 "points: certified mode, no contact of the exact geometry is missed");
+  cmd->add_flag("--distance", o->distance,
+                "Per step: minimum signed distance of the link boxes to the obstacle samples and "
+                "between the link pairs of I (JSON: a distance record per step)");
   cmd->callback([o] { runCheck(*o); });
 }
 

@@ -1,5 +1,5 @@
 target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
-                               swept.cpp)
+                               distance.cpp swept.cpp)
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:
 # the AVX2 clone must evaluate the point predicate bit for bit like the scalar code elsewhere, so
 # that every path (naive, indexed, contacts) agrees on samples that lie on a box face.
@@ -7,3 +7,7 @@ set_source_files_properties(points_in_box_cpu.cpp point_index.cpp TARGET_DIRECTO
                             PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-ffp-contract=off")
 set_source_files_properties(link_box_chain.cpp TARGET_DIRECTORY manipcd
                             PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
+# Distance queries: inside tests and slacks must round like the checker's (distance <= 0 exactly
+# where the points path reports a sample).
+set_source_files_properties(distance.cpp TARGET_DIRECTORY manipcd
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

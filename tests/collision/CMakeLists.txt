@@ -3,3 +3,8 @@ manipcd_add_test(test_fast_path test_fast_path.cpp)
 # The fast path's private stages (index, flattened chain) are tested directly.
 target_include_directories(test_fast_path PRIVATE ${PROJECT_SOURCE_DIR}/src)
 manipcd_add_test(test_swept test_swept.cpp)
+# Distance queries (issue 8); the CLI part runs the built tool.
+manipcd_add_test(test_distance test_distance.cpp)
+target_link_libraries(test_distance PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_distance PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
+add_dependencies(test_distance manipcd_cli)
