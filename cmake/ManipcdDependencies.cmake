@@ -66,3 +66,15 @@ if(NOT MANIPCD_WITH_FCL STREQUAL "OFF")
     message(STATUS "FCL not found: manipcd bench without FCL baselines")
   endif()
 endif()
+
+# OMPL 1.5 (Debian libompl-dev, required): the planner adapters in src/ompl and `manipcd plan`.
+# Its config (/usr/share/ompl/cmake) sets variables only, no target; it lists /usr/include among
+# its include directories (a system directory ahead of the compiler's own breaks #include_next)
+# and, in OMPL_LIBRARIES, Boost's unversioned .so links, which only libboost-*-dev packages that
+# libompl-dev does not pull in provide. libompl.so names its Boost libraries itself, so we wrap
+# just libompl and OMPL's own header directory in one target.
+find_package(ompl 1.5 REQUIRED CONFIG)
+find_library(MANIPCD_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIR} REQUIRED)
+add_library(manipcd_ompl_thirdparty INTERFACE)
+target_include_directories(manipcd_ompl_thirdparty SYSTEM INTERFACE ${OMPL_INCLUDE_DIR})
+target_link_libraries(manipcd_ompl_thirdparty INTERFACE ${MANIPCD_OMPL_LIBRARY})

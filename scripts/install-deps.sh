@@ -9,5 +9,6 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev
   libosmesa6-dev libpng-dev
   libfcl-dev
+  libompl-dev
 )
 exec "$(dirname "$0")/apt-install-missing.sh" install-deps "${packages[@]}"

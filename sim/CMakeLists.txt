@@ -29,5 +29,8 @@ if(MANIPCD_HAVE_FCL)
 else()
   target_sources(manipcd_cli PRIVATE bench_fcl_stub.cpp)
 endif()
+# manipcd plan: OMPL RRTConnect through the adapters in src/ompl.
+target_sources(manipcd_cli PRIVATE cmd_plan.cpp)
+target_link_libraries(manipcd_cli PRIVATE manipcd_ompl)
 add_subdirectory(examples)
 install(TARGETS manipcd_cli RUNTIME DESTINATION bin)

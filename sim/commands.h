@@ -10,6 +10,7 @@ void addInfoCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addValidateCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addPlanCommand(CLI::App& app);
 
 /// Thrown by a subcommand that finished its work but must end with a non-zero status (e.g.
 /// validate finding a certified false negative); main() prints nothing more and returns code.

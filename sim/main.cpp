@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   manipcd::sim::addRunCommand(app);
   manipcd::sim::addValidateCommand(app);
   manipcd::sim::addBenchCommand(app);
+  manipcd::sim::addPlanCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
