@@ -40,7 +40,7 @@ cat "$out/env.txt"
 
 summary=()
 tests=()
-for t in "$bundle"/bin/test_gpu*; do [ -x "$t" ] && tests+=("$t"); done
+for t in "$bundle"/bin/test_*; do [ -x "$t" ] && tests+=("$t"); done
 if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
   echo "== tests =="
   for t in "${tests[@]}"; do

@@ -1,8 +1,8 @@
 # The command-line tool and the replay/scenario code around it.
-add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp)
+add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp dynamics.cpp)
 target_include_directories(manipcd_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render PRIVATE manipcd_warnings
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render manipcd_bullet_ext
+                      PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)
 target_compile_definitions(manipcd_sim PRIVATE
   MANIPCD_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MANIPCD_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/share/manipcd/assets")
@@ -22,6 +22,10 @@ target_sources(manipcd_cli PRIVATE cmd_validate.cpp)
 target_link_libraries(manipcd_cli PRIVATE manipcd_validation manipcd_plot)
 # manipcd bench: our methods beside Bullet's pipeline and (optional) FCL 0.7.
 target_sources(manipcd_cli PRIVATE cmd_bench.cpp bench_bullet.cpp)
+if(TARGET manipcd_gpu_bench_lib)  # manipcd bench --gpu
+  target_link_libraries(manipcd_cli PRIVATE manipcd_gpu_bench_lib)
+  target_compile_definitions(manipcd_cli PRIVATE MANIPCD_HAVE_GPU_BENCH=1)
+endif()
 target_link_libraries(manipcd_cli PRIVATE manipcd_bullet)
 if(MANIPCD_HAVE_FCL)
   target_sources(manipcd_cli PRIVATE bench_fcl.cpp)

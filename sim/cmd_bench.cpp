@@ -22,6 +22,9 @@
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
+#if defined(MANIPCD_HAVE_GPU_BENCH)
+#include "gpu_bench.h"
+#endif
 #include "render/plot/line_plot.h"
 #include "sim/bench_baselines.h"
 #include "sim/commands.h"
@@ -43,6 +46,7 @@ struct BenchOptions {
   std::string out = "bench-out";
   bool short_mode = false;
   bool no_scaling = false;
+  bool gpu = false;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -697,7 +701,36 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
   return out;
 }
 
+// The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.
+void runGpuBenchFor(const BenchOptions& o) {
+#if defined(MANIPCD_HAVE_GPU_BENCH)
+  std::string why;
+  if (!gpu::gpuAvailable(&why)) fail("manipcd bench --gpu", "no usable GPU: " + why);
+  std::vector<std::string> args = {"--synthetic"};
+  std::stringstream list(o.scenes);
+  for (std::string item; std::getline(list, item, ',');) {
+    if (item.empty()) continue;
+    const std::filesystem::path p = resolveScene(item);
+    if (p.parent_path() != assetsDir() / "scenes")
+      fail("manipcd bench --gpu", "'" + item + "': the GPU benchmark runs the built-in scenes only");
+    args.insert(args.end(), {"--scene", p.stem().string()});
+  }
+  if (o.short_mode) args.push_back("--quick");
+  std::filesystem::create_directories(o.out);
+  args.insert(args.end(), {"--out", (std::filesystem::path(o.out) / "gpu.md").string()});
+  const int rc = gpu::runGpuBench(args);
+  if (rc != 0) throw ExitStatus{rc};
+#else
+  (void)o;
+  fail("manipcd bench --gpu", "this manipcd was built without CUDA (MANIPCD_WITH_CUDA)");
+#endif
+}
+
 void runBench(BenchOptions o) {
+  if (o.gpu) {
+    runGpuBenchFor(o);
+    return;
+  }
   if (o.short_mode) {
     o.configs = std::min(o.configs, 200);
     o.iterations = std::min(o.iterations, 20);
@@ -782,6 +815,9 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory (CSV, JSON, PNG)")->capture_default_str();
   cmd->add_flag("--short", o->short_mode, "Smoke mode: 200 configurations, 20 iterations");
   cmd->add_flag("--no-scaling", o->no_scaling, "Skip the points scaling study");
+  cmd->add_flag("--gpu", o->gpu,
+                "The GPU benchmark instead (ceilings, kernels, latencies, Bullet dispatch, paper loop "
+                "vs the CPU); writes <out>/gpu.md. Needs a CUDA build and a GPU");
   cmd->callback([o] { runBench(*o); });
 }
 

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "ceiling_kernels.h"
+#include "gpu_bench.h"
 #include "check_launch.h"
 #include "cuda_check.h"
 #include "device_buffer.h"
@@ -753,7 +754,14 @@ int runScene(const std::string& name, bool quick) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
+  std::vector<std::string> owned = {"manipcd_gpu_bench"};
+  owned.insert(owned.end(), args.begin(), args.end());
+  std::vector<char*> argv_v;
+  for (std::string& a : owned) argv_v.push_back(a.data());
+  const int argc = static_cast<int>(argv_v.size());
+  char** argv = argv_v.data();
+
   bool synthetic = false, quick = false;
   std::vector<std::string> scenes;
   std::string out;
