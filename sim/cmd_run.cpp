@@ -12,6 +12,7 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "sim/commands.h"
+#include "sim/dynamics.h"
 #include "sim/replay.h"
 #include "sim/scenario.h"
 #include "sim/trajectory.h"
@@ -25,6 +26,8 @@ struct RunOptions {
   std::string trajectory;
   std::string out = "out";
   std::string backend = "auto";
+  std::string engine = "bullet";
+  bool dynamics = false;
   int every = 1;
   std::string size = "640x480";
   std::string camera;
@@ -84,9 +87,13 @@ void runRun(const RunOptions& o) {
   if (!(o.waypoint_dt > 0.0)) fail("--waypoint-dt", "must be positive");
   if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto")
     fail("--backend", "'" + o.backend + "' is not cpu, gpu or auto");
-  if (o.backend == "gpu")
-    fail("--backend gpu",
-         "replay needs every contact, which the GPU path does not produce yet; use cpu or auto");
+  if (o.engine != "checker" && o.engine != "bullet")
+    fail("--engine", "'" + o.engine + "' is not checker or bullet");
+  if (o.dynamics && o.engine != "bullet")
+    fail("--dynamics", "the physics replay runs in Bullet; drop --engine checker");
+  const Backend requested = o.backend == "cpu"   ? Backend::kCpu
+                            : o.backend == "gpu" ? Backend::kGpu
+                                                 : Backend::kAuto;
 
   const Scenario world = loadScenario(o.scene);
   std::string traj_file = o.trajectory;
@@ -97,8 +104,20 @@ void runRun(const RunOptions& o) {
   }
   const Trajectory waypoints = loadTrajectoryCsv(traj_file, world.robot, o.clamp);
   const Trajectory traj = resampleTrajectory(waypoints, o.rate, o.waypoint_dt);
-  const Checker checker(world.robot, world.scene);
-  CheckerStepEngine engine(checker);
+  std::unique_ptr<Checker> checker;
+  std::unique_ptr<StepEngine> engine_ptr;
+  if (o.dynamics) {
+    engine_ptr = std::make_unique<DynamicsStepEngine>(world.robot, world.scene);
+  } else if (o.engine == "checker") {
+    checker = std::make_unique<Checker>(world.robot, world.scene);
+    engine_ptr = std::make_unique<CheckerStepEngine>(*checker);
+  } else {
+    std::string warning;
+    const Backend backend = resolveBackend(requested, &warning);
+    if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+    engine_ptr = std::make_unique<BulletStepEngine>(world.robot, world.scene, backend);
+  }
+  StepEngine& engine = *engine_ptr;
 
   ReplayOptions ro;
   ro.out_dir = o.out;
@@ -161,8 +180,16 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--scene", o->scene, "Scene YAML or built-in name (scene1, scene2, scene3)");
   cmd->add_option("--trajectory", o->trajectory, "Trajectory CSV (default: the scene's own)");
   cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
-  cmd->add_option("--backend", o->backend, "cpu, gpu or auto (auto uses the CPU checker for now)")
+  cmd->add_option("--engine", o->engine,
+                  "bullet (our narrow phase in a btCollisionWorld) or checker (the Checker facade)")
       ->capture_default_str();
+  cmd->add_option("--backend", o->backend,
+                  "Bullet engine's narrow phase: cpu, gpu or auto (gpu without a GPU warns and "
+                  "uses the CPU)")
+      ->capture_default_str();
+  cmd->add_flag("--dynamics", o->dynamics,
+                "Physics replay: the arm as a btMultiBody whose joint motors track the "
+                "trajectory (240 Hz), obstacles with a scene mass are dynamic");
   cmd->add_option("--every", o->every, "Render every K-th step")->capture_default_str();
   cmd->add_option("--size", o->size, "Frame size WIDTHxHEIGHT")->capture_default_str();
   cmd->add_option("--camera", o->camera, "Camera YAML (eye, target, fov; optional up, near, far)");

@@ -10,8 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <tuple>
 
+#include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
+#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 #include "render/bitmap_font.h"
 #include "render/image.h"
@@ -41,12 +45,66 @@ std::string CheckerStepEngine::describe() const {
   return std::string("checker (") + methodName(request_.method) + ", " + contacts + ")";
 }
 
-StepOutcome CheckerStepEngine::step(std::span<const double> q) {
+StepOutcome CheckerStepEngine::step(std::span<const double> q, double) {
   StepOutcome out;
   const auto t0 = Clock::now();
   out.X_WL = forwardKinematics(checker_.robot(), q);
   out.result = checker_.check(q, request_);
   out.check_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  return out;
+}
+
+Backend resolveBackend(Backend requested, std::string* warning) {
+  if (requested == Backend::kCpu) return Backend::kCpu;
+  std::string why;
+  if (gpu::gpuAvailable(&why)) return Backend::kGpu;
+  if (requested == Backend::kGpu && warning)
+    *warning = "warning: --backend gpu: no usable GPU (" + why + "), using the CPU";
+  return Backend::kCpu;
+}
+
+namespace {
+btManipulatorWorldOptions bulletWorldOptions(Backend backend) {
+  btManipulatorWorldOptions o;
+  o.self_collision = true;
+  // Checker's method kPoints decides box-box self pairs by separating axes: the same test here
+  // keeps the two engines' verdicts identical.
+  o.self_test = SelfPairTest::kSat;
+  // The batched dispatcher: each step's link–obstacle pairs in one GPU launch.
+  o.gpu_dispatch = backend == Backend::kGpu;
+  return o;
+}
+}  // namespace
+
+BulletStepEngine::BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend)
+    : robot_(robot),
+      backend_(backend),
+      world_(std::make_unique<btManipulatorWorld>(robot, scene, bulletWorldOptions(backend))) {}
+
+BulletStepEngine::~BulletStepEngine() = default;
+
+std::string BulletStepEngine::describe() const {
+  std::string where = "cpu";
+  if (const btGpuCollisionDispatcher* d = world_->gpuDispatcher())
+    where = d->usesGpu() ? "gpu: " + d->status() : "cpu, gpu unusable: " + d->status();
+  return "bullet (btManipulatorWorld, points, all contacts, " + where + ")";
+}
+
+StepOutcome BulletStepEngine::step(std::span<const double> q, double) {
+  StepOutcome out;
+  const auto t0 = Clock::now();
+  out.X_WL = forwardKinematics(robot_, q);
+  world_->setConfiguration(q, /*teleport=*/true);
+  world_->step();
+  out.result.pairs = world_->collidingPairs();
+  out.result.contacts = world_->contacts();
+  out.result.colliding = !out.result.pairs.empty();
+  out.check_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  std::sort(out.result.contacts.begin(), out.result.contacts.end(),
+            [](const Contact& a, const Contact& b) {
+              return std::tie(a.link, a.obstacle, a.other_link, a.point) <
+                     std::tie(b.link, b.obstacle, b.other_link, b.point);
+            });
   return out;
 }
 
@@ -150,7 +208,7 @@ nlohmann::json stepJson(const Scenario& w, std::size_t s, double time_s, std::sp
   }
   return {{"step", s},
           {"time", time_s},
-          {"q", std::vector<double>(q.begin(), q.end())},
+          {"q", o.q_measured.empty() ? std::vector<double>(q.begin(), q.end()) : o.q_measured},
           {"colliding", o.result.colliding},
           {"pairs", pairs},
           {"contacts", contacts},
@@ -212,6 +270,30 @@ std::string shellQuote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
+}
+
+// The scene with obstacle o's world-frame geometry moved by X[o] (dynamic obstacles), for drawing.
+Scene movedScene(const Scene& scene, const std::vector<Iso3>& X) {
+  Scene out = scene;
+  for (std::size_t o = 0; o < out.obstacles.size() && o < X.size(); ++o) {
+    Obstacle& ob = out.obstacles[o];
+    if (X[o].matrix() == Iso3::Identity().matrix()) continue;
+    ob.polyhedron_W = ob.polyhedron_W.transformed(X[o]);
+    ob.surface_W = ob.surface_W.transformed(X[o]);
+    PointsSoA& p = ob.samples.points;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec3 v = X[o] * p[i];
+      p.x[i] = v.x();
+      p.y[i] = v.y();
+      p.z[i] = v.z();
+    }
+    ob.aabb_min_W = ob.aabb_max_W = ob.surface_W.vertices.front();
+    for (const Vec3& v : ob.surface_W.vertices) {
+      ob.aabb_min_W = ob.aabb_min_W.cwiseMin(v);
+      ob.aabb_max_W = ob.aabb_max_W.cwiseMax(v);
+    }
+  }
+  return out;
 }
 
 struct KeyFrame {
@@ -294,7 +376,8 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
   std::string jsonl;
   Progress check_progress("checking", traj.q.size(), o.progress && traj.q.size() >= 10000);
   for (std::size_t s = 0; s < traj.q.size() && !stopRequested(o); ++s) {
-    outcomes.push_back(engine.step(traj.q[s]));
+    const double t_s = s < traj.time.size() ? traj.time[s] : double(s);
+    outcomes.push_back(engine.step(traj.q[s], t_s));
     const StepOutcome& so = outcomes.back();
     check_us.push_back(so.check_us);
     rep.verdicts.push_back(so.result.colliding);
@@ -307,8 +390,7 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
         rep.deepest_depth = c.depth;
         rep.deepest_contact_step = static_cast<long>(s);
       }
-    const double t = s < traj.time.size() ? traj.time[s] : double(s);
-    jsonl += stepJson(world, s, t, traj.q[s], so).dump() + "\n";
+    jsonl += stepJson(world, s, t_s, traj.q[s], so).dump() + "\n";
     check_progress.update(s + 1);
   }
   check_progress.finish();
@@ -358,7 +440,10 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
       render::FrameContent fc;
       fc.robot = &world.robot;
       fc.meshes = &meshes;
-      fc.scene = &world.scene;
+      std::optional<Scene> moved;
+      if (!outcomes[s].obstacle_poses.empty())
+        moved = movedScene(world.scene, outcomes[s].obstacle_poses);
+      fc.scene = moved ? &*moved : &world.scene;
       fc.X_WL = outcomes[s].X_WL;
       fc.result = &outcomes[s].result;
       fc.step = static_cast<long>(s);

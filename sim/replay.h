@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +15,10 @@
 #include "sim/scenario.h"
 #include "sim/trajectory.h"
 
+namespace manipcd {
+class btManipulatorWorld;
+}
+
 namespace manipcd::sim {
 
 /// What one replay step produced: the pose of every link (world frame, as forwardKinematics
@@ -22,18 +27,27 @@ struct StepOutcome {
   std::vector<Iso3> X_WL;
   Result result;
   double check_us = 0.0;  ///< wall time of the check alone (poses included), microseconds
+  /// The configuration the links were actually at (a physics engine's measured joint positions);
+  /// empty when it is the commanded one.
+  std::vector<double> q_measured;
+  /// World pose of each obstacle (index as in Scene::obstacles) where it differs from the
+  /// scene's (a dynamic obstacle moved): obstacle_poses[o] = X_WO, the motion of the obstacle's
+  /// world-frame geometry. Empty when every obstacle is where the scene put it.
+  std::vector<Iso3> obstacle_poses;
 };
 
-/// The seam between replay and collision checking. Today CheckerStepEngine answers through the
-/// Checker facade; a Bullet collision world that moves its link objects to X_WL and reads back
-/// its manifolds plugs in here and leaves the rest of the replay (outputs, rendering) unchanged.
+/// The seam between replay and collision checking: CheckerStepEngine answers through the Checker
+/// facade, BulletStepEngine through a btManipulatorWorld (our narrow phase inside Bullet's
+/// pipeline), DynamicsStepEngine (sim/dynamics.h) through a physics simulation; the rest of the
+/// replay (outputs, rendering) is the same for all.
 class StepEngine {
  public:
   virtual ~StepEngine() = default;
   /// One line for logs and summary.json, e.g. "checker (points, all contacts)".
   virtual std::string describe() const = 0;
-  /// Poses and result for configuration q (validated by the caller).
-  virtual StepOutcome step(std::span<const double> q) = 0;
+  /// Poses and result for configuration q (validated by the caller) at trajectory time time_s
+  /// (seconds; steps come in increasing time). Kinematic engines ignore the time.
+  virtual StepOutcome step(std::span<const double> q, double time_s) = 0;
 };
 
 /// FK, then Checker::check with the given request (replay uses method kPoints, ContactMode::kAll).
@@ -42,11 +56,39 @@ class CheckerStepEngine : public StepEngine {
   explicit CheckerStepEngine(const Checker& checker, Request request = defaultRequest());
   static Request defaultRequest();
   std::string describe() const override;
-  StepOutcome step(std::span<const double> q) override;
+  StepOutcome step(std::span<const double> q, double time_s = 0.0) override;
 
  private:
   const Checker& checker_;
   Request request_;
+};
+
+/// Which hardware a Bullet world's narrow phase runs on. kGpu and kAuto fall back to the CPU
+/// when no GPU is available (resolveBackend says so).
+enum class Backend { kCpu, kGpu, kAuto };
+
+/// The backend a run actually uses: kCpu or kGpu. kGpu without a usable GPU gives kCpu and a
+/// one-line warning in *warning; kAuto without one gives kCpu silently.
+Backend resolveBackend(Backend requested, std::string* warning = nullptr);
+
+/// The kinematic replay through Bullet: a btManipulatorWorld (links as kinematic objects with
+/// btLinkPolyhedronShape, obstacles with btSampledObstacleShape, self pairs of I by separating
+/// axes as the Checker's method kPoints does) whose links are moved to the forward kinematics of
+/// q and teleported (manifolds cleared) at every step; pairs and contacts are read back from our
+/// algorithms after btCollisionWorld::performDiscreteCollisionDetection. Contacts are sorted by
+/// (link, obstacle, other link, sample).
+class BulletStepEngine : public StepEngine {
+ public:
+  BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend = Backend::kCpu);
+  ~BulletStepEngine() override;
+  std::string describe() const override;
+  StepOutcome step(std::span<const double> q, double time_s = 0.0) override;
+  Backend backend() const { return backend_; }
+
+ private:
+  const RobotModel& robot_;
+  Backend backend_;
+  std::unique_ptr<btManipulatorWorld> world_;
 };
 
 /// Linear interpolation in joint space between waypoints, sampled at `rate_hz` from the first

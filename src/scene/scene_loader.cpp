@@ -339,10 +339,11 @@ void checkMeshIsConvex(const Reader& r, const YAML::Node& at, const PolygonMesh&
 
 Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOptions& defaults,
                       const fs::path& scene_dir) {
-  r.checkKeys(node, "obstacle", {"name", "pose", "box", "convex", "mesh", "sampling"});
+  r.checkKeys(node, "obstacle", {"name", "pose", "box", "convex", "mesh", "sampling", "mass"});
   Obstacle obstacle;
   obstacle.name = r.string(r.required(node, "name", "obstacle"), "obstacle name");
   const std::string what = "obstacle '" + obstacle.name + "'";
+  if (const YAML::Node m = node["mass"]) obstacle.mass = r.positive(m, what + ": mass (kg)");
   const Iso3 X_WO = readPose(r, node["pose"], what);
 
   const int shapes = (node["box"] ? 1 : 0) + (node["convex"] ? 1 : 0) + (node["mesh"] ? 1 : 0);

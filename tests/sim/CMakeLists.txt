@@ -11,3 +11,7 @@ manipcd_add_test(test_bench test_bench.cpp)
 target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_bench PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
 add_dependencies(test_bench manipcd_cli)
+
+# The physics replay (manipcd run --dynamics): multibody vs FK, pushing, blocking, bad masses.
+manipcd_add_test(test_dynamics test_dynamics.cpp)
+target_link_libraries(test_dynamics PRIVATE manipcd_bullet_ext)

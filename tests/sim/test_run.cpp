@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/geometry/polyhedron.h"
@@ -97,7 +99,7 @@ TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
     if (points.colliding && first_points < 0) first_points = static_cast<long>(s);
 
     // Every obstacle contact of the replay lies inside its link box, and p + n * depth on it.
-    const sim::StepOutcome so = engine.step(t.q[s]);
+    const sim::StepOutcome so = engine.step(t.q[s], t.time.empty() ? 0.0 : t.time[s]);
     const std::vector<Iso3> X_WL = forwardKinematics(w.robot, t.q[s]);
     for (std::size_t l = 0; l < X_WL.size(); ++l)
       EXPECT_TRUE(so.X_WL[l].matrix() == X_WL[l].matrix()) << "step " << s;
@@ -117,6 +119,42 @@ TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
   std::cout << GetParam() << ": first contact at step " << first_points << " (method 1: step "
             << first_lp << "), " << misses << " step(s) missed by the sampled method\n";
   EXPECT_LE(first_points - first_lp, misses);
+}
+
+// The Bullet engine (our algorithms inside btCollisionWorld's pipeline) gives, step by step, the
+// checker engine's verdicts, colliding pairs and obstacle contacts (same samples, same depths).
+TEST_P(ReplayOnScene, BulletEngineEqualsCheckerEngine) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
+  const sim::Trajectory t = sim::loadTrajectoryCsv(*w.scene.trajectory, w.robot, false);
+  const Checker checker(w.robot, w.scene);
+  sim::CheckerStepEngine reference(checker);
+  sim::BulletStepEngine bullet(w.robot, w.scene, sim::Backend::kCpu);
+  EXPECT_EQ(bullet.describe().rfind("bullet", 0), 0u) << bullet.describe();
+  auto key = [](const PairHit& p) { return std::tuple(p.link, p.obstacle, p.other_link); };
+  int colliding = 0;
+  for (std::size_t s = 0; s < t.q.size(); ++s) {
+    const sim::StepOutcome a = reference.step(t.q[s], 0.0);
+    const sim::StepOutcome b = bullet.step(t.q[s], 0.0);
+    ASSERT_EQ(a.result.colliding, b.result.colliding) << "step " << s;
+    colliding += b.result.colliding ? 1 : 0;
+    std::set<std::tuple<int, int, int>> pa, pb;
+    for (const PairHit& p : a.result.pairs) pa.insert(key(p));
+    for (const PairHit& p : b.result.pairs) pb.insert(key(p));
+    EXPECT_EQ(pa, pb) << "step " << s;
+    std::map<std::tuple<int, int, std::int64_t>, double> ca, cb;
+    for (const Contact& c : a.result.contacts)
+      if (c.obstacle >= 0) ca[{c.link, c.obstacle, c.point}] = c.depth;
+    for (const Contact& c : b.result.contacts)
+      if (c.obstacle >= 0) cb[{c.link, c.obstacle, c.point}] = c.depth;
+    ASSERT_EQ(ca.size(), cb.size()) << "step " << s;
+    for (const auto& [k, depth] : ca) {
+      ASSERT_TRUE(cb.count(k)) << "step " << s;
+      EXPECT_NEAR(cb[k], depth, 1e-12) << "step " << s;
+    }
+    for (std::size_t l = 0; l < a.X_WL.size(); ++l)
+      EXPECT_TRUE(a.X_WL[l].matrix() == b.X_WL[l].matrix()) << "step " << s;
+  }
+  EXPECT_GT(colliding, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ReplayOnScene, ::testing::Values("scene1", "scene2", "scene3"));
@@ -226,6 +264,89 @@ TEST(RunCommand, BadArgumentsAreOneLineErrors) {
                    (bad_cam / "out").string()),
             2);
   EXPECT_FALSE(fs::exists(bad_cam / "out" / "summary.json"));
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// --engine picks the engine (bullet by default) and says so in summary.json; --backend gpu
+// without a GPU warns on one line and runs on the CPU; bad choices are exit code 2.
+TEST(RunCommand, EngineAndBackendOptions) {
+  const fs::path dir = freshDir("engines");
+  ASSERT_EQ(runCli("run --no-render --quiet --out " + (dir / "bullet").string()), 0);
+  ASSERT_EQ(runCli("run --no-render --quiet --engine checker --out " + (dir / "checker").string()),
+            0);
+  const json sb = readJson(dir / "bullet" / "summary.json");
+  const json sc = readJson(dir / "checker" / "summary.json");
+  EXPECT_EQ(sb["engine"].get<std::string>().rfind("bullet", 0), 0u) << sb["engine"];
+  EXPECT_EQ(sc["engine"].get<std::string>().rfind("checker", 0), 0u) << sc["engine"];
+  EXPECT_EQ(sb["verdicts"], sc["verdicts"]);
+  EXPECT_EQ(sb["first_contact_step"], sc["first_contact_step"]);
+
+  const std::string cmd = std::string(MANIPCD_CLI) + " run --no-render --quiet --backend gpu --out " +
+                          (dir / "gpu").string() + " >/dev/null 2>" + (dir / "gpu.err").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const std::string err = slurp(dir / "gpu.err");
+  const json sg = readJson(dir / "gpu" / "summary.json");
+  EXPECT_EQ(sg["verdicts"], sb["verdicts"]);
+  if (sg["engine"].get<std::string>().find("gpu") == std::string::npos) {
+    // No GPU here: exactly one warning line.
+    EXPECT_NE(err.find("warning: --backend gpu"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+
+  EXPECT_EQ(runCli("run --engine lp --out " + (dir / "bad").string()), 2);
+  EXPECT_EQ(runCli("run --dynamics --engine checker --out " + (dir / "bad").string()), 2);
+  EXPECT_FALSE(fs::exists(dir / "bad" / "summary.json"));
+}
+
+// --dynamics writes the same files; q is the measured one (close to, not equal to, the command).
+TEST(RunCommand, DynamicsWritesTheSameOutputs) {
+  const fs::path dir = freshDir("dynamics");
+  ASSERT_EQ(runCli("run --dynamics --no-render --quiet --out " + dir.string()), 0);
+  const json summary = readJson(dir / "summary.json");
+  EXPECT_TRUE(summary["complete"].get<bool>());
+  EXPECT_NE(summary["engine"].get<std::string>().find("dynamics"), std::string::npos);
+  const std::vector<json> lines = readJsonl(dir / "contacts.jsonl");
+  ASSERT_EQ(lines.size(), 100u);
+  for (const json& l : lines) {
+    ASSERT_EQ(l["q"].size(), 6u);
+    EXPECT_EQ(l["colliding"].get<bool>(), !l["contacts"].empty());
+    for (const json& c : l["contacts"]) {
+      EXPECT_LE(c["depth"].get<double>(), 0.0);
+      EXPECT_TRUE(c.contains("obstacle"));  // no self-collision in the physics replay
+    }
+  }
+  // Step 0 starts at the commanded pose exactly.
+  const sim::Trajectory t = sim::loadTrajectoryCsv(
+      *test::loadBuiltinScenario("scene1").scene.trajectory, test::loadBuiltinScenario("scene1").robot,
+      false);
+  for (std::size_t j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ(lines[0]["q"][j].get<double>(), t.q[0][j]);
+}
+
+// A bad mass in a scene is a one-line error naming the file, exit code 2, no output.
+TEST(RunCommand, BadMassIsRejected) {
+  const fs::path dir = freshDir("badmass");
+  std::ofstream(dir / "s.yaml") << "robot: " << MANIPCD_TEST_ASSETS_DIR
+                                << "/robots/rv2fq/rv2fq.urdf\nobstacles:\n  - name: b\n    box: "
+                                   "{size: [0.1, 0.1, 0.1]}\n    mass: -2\n";
+  const std::string cmd = std::string(MANIPCD_CLI) + " run --dynamics --no-render --scene " +
+                          (dir / "s.yaml").string() + " --out " + (dir / "out").string() +
+                          " >/dev/null 2>" + (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string err = slurp(dir / "err");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("s.yaml"), std::string::npos) << err;
+  EXPECT_NE(err.find("mass"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
 }
 
 TEST(RunCommand, CameraFileIsUsed) {

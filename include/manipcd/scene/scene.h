@@ -65,7 +65,7 @@ inline constexpr double kMaxCoordinate = 1e6;
 SurfaceSamples sampleSurface(const PolygonMesh& mesh, const SamplingOptions& options,
                              const std::string& what);
 
-/// One static obstacle, everything in the world frame W.
+/// One obstacle, everything in the world frame W (static unless it has a mass).
 struct Obstacle {
   std::string name;
   /// The exact solid when `convex`; otherwise the convex hull of the mesh (method 1 is then
@@ -75,6 +75,10 @@ struct Obstacle {
   PolygonMesh surface_W;
   SurfaceSamples samples;  ///< the paper's mesh points M^(j)
   Vec3 aabb_min_W = Vec3::Zero(), aabb_max_W = Vec3::Zero();
+  /// Mass in kg when the scene makes this obstacle a dynamic body (`mass:` key, > 0); absent:
+  /// static. Only physics (manipcd run --dynamics) reads it; the geometry above is its pose at
+  /// the start.
+  std::optional<double> mass;
 };
 
 /// A scene file: obstacles plus the robot and trajectory it was made for.
