@@ -27,6 +27,14 @@ if(NOT _manipcd_sanitize STREQUAL "")
   add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=${_manipcd_sanitize};-fno-omit-frame-pointer;-g>")
   if(_manipcd_sanitize MATCHES "undefined")
     add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fno-sanitize-recover=all>")
+    # UBSan puts a check (null, alignment, pointer overflow) on every load, which clang's
+    # vectoriser cannot keep: `#pragma omp simd` loops (src/collision/points_in_box_cpu.cpp) then
+    # run scalar, with the same results, and clang says so with -Wpass-failed. Expected here, so
+    # silenced in sanitizer builds only; normal clang builds still report a loop that stops
+    # vectorising.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wno-pass-failed>")
+    endif()
   endif()
   string(REPLACE "fuzzer-no-link," "" _manipcd_link_sanitize "${_manipcd_sanitize}")
   add_link_options(-fsanitize=${_manipcd_link_sanitize})

@@ -3,11 +3,14 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <system_error>
 #include <unordered_map>
@@ -109,6 +112,53 @@ void checkPlyHeader(const std::filesystem::path& file, const std::string& what) 
   fail(what, "cannot read mesh: PLY header has no end_header line");
 }
 
+/// Collada (.dae) stays supported: ROS robot descriptions commonly ship their meshes as .dae, and
+/// a URDF that names one must load. But assimp 5.2's Collada reader never returns on an index
+/// list (<p>, <h>) holding a character other than a digit, a sign or white space: it parses no
+/// number there, does not advance, and appends zeros until memory runs out (found by
+/// fuzz/fuzz_mesh). Such a file is rejected before assimp sees it. Entities, comments and CDATA
+/// inside an index list are rejected too (they would hide the same characters); no exporter
+/// writes them. Zipped Collada (.zae) cannot be checked this way and is refused.
+void checkColladaIndexLists(const std::filesystem::path& file, const std::string& what) {
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".zae") {
+    fail(what, "unsupported mesh format: zipped Collada (.zae); unzip it and name the .dae file");
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // assimp recognises Collada by extension or by a <collada tag near the start, whatever the
+  // extension; so does this check.
+  std::string head = text.substr(0, 4096);
+  for (char& c : head) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".dae" && head.find("<collada") == std::string::npos) return;
+  const auto isSpace = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f';
+  };
+  for (std::size_t at = text.find('<'); at != std::string::npos; at = text.find('<', at + 1)) {
+    if (at + 2 >= text.size() || (text[at + 1] != 'p' && text[at + 1] != 'h')) continue;
+    const char after = text[at + 2];
+    if (after != '>' && after != '/' && !isSpace(after)) continue;  // <param>, <polylist>, ...
+    const char tag = text[at + 1];
+    const std::size_t open_end = text.find('>', at);
+    if (open_end == std::string::npos || text[open_end - 1] == '/') continue;  // <p/>
+    const std::string close = std::string("</") + tag;
+    std::size_t i = open_end + 1;
+    for (; i < text.size() && text[i] != '<'; ++i) {
+      const char c = text[i];
+      if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || isSpace(c))) break;
+    }
+    if (i < text.size() && text.compare(i, close.size(), close) == 0) {
+      at = i;
+      continue;
+    }
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + i, '\n'));
+    fail(what, line,
+         std::string("cannot read mesh: Collada <") + tag +
+             "> index list holds something other than integers");
+  }
+}
+
 }  // namespace
 
 PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
@@ -121,6 +171,7 @@ PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
   }
 
   checkPlyHeader(file, what);
+  checkColladaIndexLists(file, what);
 
   // ValidateDataStructure runs first and rejects what an importer built wrong (face indices out of
   // range, ...) before the other steps use it: without it, a malformed OFF file made assimp abort

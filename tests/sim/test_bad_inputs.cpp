@@ -104,6 +104,24 @@ const char* kFlatObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
 
 const char* kCsvHeader = "j1,j2,j3,j4,j5,j6\n";
 
+// A Collada file around one <triangles> element whose index list follows (kColladaHead + "<p>...
+// </p>" + kColladaTail); the <p> element is on line 7.
+const char* kColladaHead =
+    "<?xml version=\"1.0\"?>\n"
+    "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
+    "<library_geometries><geometry id=\"g\"><mesh>\n"
+    "<source id=\"p\"><float_array id=\"pa\" count=\"12\">0 0 0 1 0 0 0 1 0 0 0 1</float_array>\n"
+    "<technique_common><accessor source=\"#pa\" count=\"4\" stride=\"3\"><param name=\"X\" "
+    "type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>"
+    "</accessor></technique_common></source>\n"
+    "<vertices id=\"v\"><input semantic=\"POSITION\" source=\"#p\"/></vertices>\n"
+    "<triangles count=\"4\"><input semantic=\"VERTEX\" source=\"#v\" offset=\"0\"/>";
+const char* kColladaTail =
+    "</triangles>\n</mesh></geometry></library_geometries>\n"
+    "<library_visual_scenes><visual_scene id=\"s\"><node><instance_geometry url=\"#g\"/></node>"
+    "</visual_scene></library_visual_scenes>\n"
+    "<scene><instance_visual_scene url=\"#s\"/></scene>\n</COLLADA>\n";
+
 std::vector<Row> rows() {
   const std::string check = "check --quiet --json {dir}/out.json ";
   const std::string traj = check + "--scene scene1 --trajectory {dir}/t.csv";
@@ -266,6 +284,26 @@ std::vector<Row> rows() {
         {"m.off", "OFF\n4 4 6\n0 0 0\n\xc4" "1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n"
                   "3 1 2 3\n"}},
        "info --scene {dir}/s.yaml", 2, "m.off"},
+      // Regression (fuzz_mesh): a PLY whose z property is misspelt, with junk faces after the
+      // data, made assimp 5.2's Triangulate/SortByPType steps abort (the loader now fans
+      // polygons itself): what is left of it is three distinct points, no solid.
+      {"mesh PLY with a broken property (assimp post-processing abort)",
+       {{"s.yaml", meshScene("m.ply", false)},
+        {"m.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float "
+                  "y\nprope`ty float z\nelement face 4\nproperty list uchar int vertex_indices\n"
+                  "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\nt ascii "
+                  "1.0\nelement vertex 4\nproperty float x\nproperty float y\nprope`ty float "
+                  "z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 "
+                  "0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 1 2 3\n"}},
+       "info --scene {dir}/s.yaml", 2, "obstacle 'm': a convex solid needs at least 4 vertices"},
+      // Regression (fuzz_mesh): a non-digit in a Collada index list made assimp 5.2 append
+      // indices forever (memory exhausted); rejected before assimp reads the file.
+      {"mesh Collada index list with a non-integer",
+       {{"s.yaml", meshScene("m.dae", false)},
+        {"m.dae", std::string(kColladaHead) + "<p>0 2 1 \xda 1 3 0 3 2 1 2 3</p>" + kColladaTail}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/m.dae:7: cannot read mesh: Collada <p> index list"},
+      {"mesh zipped Collada (.zae)", {{"s.yaml", meshScene("m.zae", false)}, {"m.zae", "PK"}},
+       "info --scene {dir}/s.yaml", 2, "unsupported mesh format: zipped Collada"},
       // ---- trajectory / configuration CSV ----
       {"csv truncated row", {{"t.csv", std::string(kCsvHeader) + "0,0,0.2,0,0,0\n0,0,0."}}, traj,
        2, "{dir}/t.csv:3: row has 3 values"},
@@ -348,6 +386,21 @@ fs::path freshDir(const std::string& tag) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
+}
+
+// Collada stays supported (robot descriptions ship .dae meshes): the same file as the Collada row
+// above with a well-formed index list loads, so that row's rejection is the index check alone.
+TEST(BadInputsContrast, WellFormedColladaLoads) {
+  const fs::path dir = freshDir("collada");
+  std::ofstream(dir / "m.dae") << kColladaHead << "<p>0 2 1 0 1 3 0 3 2 1 2 3</p>" << kColladaTail;
+  std::ofstream(dir / "s.yaml") << "robot: " MANIPCD_TEST_ASSETS_DIR "/robots/rv2fq/rv2fq.urdf\n"
+                                << meshScene("m.dae", true);
+  const CliRun r = runCli("info --scene " + (dir / "s.yaml").string(), dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  // A tetrahedron: declared convex, and its hull has four planes.
+  const std::string out = slurp(dir / "stdout.txt");
+  EXPECT_NE(out.find("convex    4 planes"), std::string::npos) << out;
+  fs::remove_all(dir);
 }
 
 // Rerunning over an existing output directory replaces the file whole and leaves nothing else.
