@@ -16,6 +16,7 @@
 #include "manipcd/core/error.h"
 #include "manipcd/robot/kinematics.h"
 #include "sim/dynamics.h"
+#include "sim/trajectory.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
 
@@ -251,5 +252,31 @@ TEST(Dynamics, BadMassIsAOneLineError) {
   EXPECT_DOUBLE_EQ(*boxScene("goodmass", Vec3(0.5, 0, 0.05), 0.1, "2.5").obstacles[0].mass, 2.5);
 }
 
+}  // namespace
+}  // namespace manipcd
+
+namespace manipcd {
+namespace {
+// Scene 1 with its block made dynamic: the default trajectory presses into it; the block may be
+// pushed, tipped or carried off (obstacles do not collide with one another) but never sinks
+// through the ground plane.
+TEST(Dynamics, PushedBlockStaysOnTheGround) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene1");
+  Scene scene = w.scene;
+  scene.obstacles[0].mass = 0.5;
+  const sim::Trajectory t = sim::loadTrajectoryCsv(*w.scene.trajectory, w.robot, false);
+  sim::DynamicsStepEngine engine(w.robot, scene);
+  const Polyhedron& block_W = scene.obstacles[0].polyhedron_W;
+  for (std::size_t s = 0; s < t.q.size(); ++s) {
+    const sim::StepOutcome o = engine.step(t.q[s], 0.1 * double(s));
+    double lowest = 1e9;
+    for (const Vec3& v : block_W.vertices) lowest = std::min(lowest, (o.obstacle_poses[0] * v).z());
+    if (s % 10 == 0)
+      std::cout << "step " << s << " block centre "
+                << (o.obstacle_poses[0] * Vec3(0.45, 0, 0.1)).transpose() << " lowest corner "
+                << lowest << "\n";
+    EXPECT_GT(lowest, -0.01) << "step " << s;
+  }
+}
 }  // namespace
 }  // namespace manipcd
