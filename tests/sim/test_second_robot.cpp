@@ -7,10 +7,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -228,6 +230,61 @@ TEST(SecondRobot, RunReplaysTheTrajectory) {
     EXPECT_TRUE(fs::is_regular_file(dir / "out" / "contact_sheet.png"));
   } else {
     std::printf("[ note     ] frames not rendered: %s\n", why.c_str());
+  }
+  fs::remove_all(dir);
+}
+
+// `manipcd plan` on arm7: from the hand in the shelf's middle compartment to the top one. The
+// straight joint-space line between them goes through the board (checked here first, so the
+// test cannot pass by planning a trivial path); the plan must go around it. Its edges are then
+// re-checked by the exact LP method, densely, independently of the planner's swept check.
+TEST(SecondRobot, PlanGoesAroundTheBoard) {
+  const fs::path dir = freshDir("plan");
+  const RobotModel& robot = arm7().robot;
+  const Checker checker(robot, arm7().scene);
+  Request lp;
+  lp.method = Method::kLp;
+  const double kDeg = std::numbers::pi / 180.0;
+  const std::vector<double> start_deg = {0, 22.9824, 0, 77.3644, 0, -10.3468, 90};
+  const std::vector<double> goal_deg = {0, 22.6120, 0, 33.7048, 0, 33.6832, 90};
+  std::vector<double> start(7), goal(7);
+  for (int j = 0; j < 7; ++j) start[j] = start_deg[j] * kDeg, goal[j] = goal_deg[j] * kDeg;
+  const auto lerp = [](const std::vector<double>& a, const std::vector<double>& b, double w) {
+    std::vector<double> q(a.size());
+    for (std::size_t j = 0; j < a.size(); ++j) q[j] = a[j] + w * (b[j] - a[j]);
+    return q;
+  };
+  const auto maxDiff = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0.0;
+    for (std::size_t j = 0; j < a.size(); ++j) d = std::max(d, std::abs(a[j] - b[j]));
+    return d;
+  };
+  ASSERT_FALSE(checker.check(start, lp).colliding);
+  ASSERT_FALSE(checker.check(goal, lp).colliding);
+  int direct_hits = 0;
+  for (int k = 0; k <= 100; ++k) direct_hits += checker.check(lerp(start, goal, k / 100.0), lp).colliding;
+  ASSERT_GT(direct_hits, 0) << "the straight line is free: the test would prove nothing";
+
+  auto list = [](const std::vector<double>& v) {
+    std::string s;
+    for (double x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+    return s;
+  };
+  const fs::path csv = dir / "plan.csv";
+  const CliRun r = manipcd("plan --scene " + kScene.string() + " --deg --start " +
+                               list(start_deg) + " --goal " + list(goal_deg) + " --seed 3 --out " +
+                               csv.string(),
+                           dir);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const sim::Trajectory t = sim::loadTrajectoryCsv(csv, robot, false);
+  ASSERT_GE(t.q.size(), 3u);  // at least one waypoint besides the two ends
+  ASSERT_EQ(t.q.front().size(), 7u);
+  EXPECT_LT(maxDiff(t.q.front(), start), 1e-6);
+  EXPECT_LT(maxDiff(t.q.back(), goal), 1e-6);
+  for (std::size_t e = 0; e + 1 < t.q.size(); ++e) {
+    for (int k = 0; k <= 200; ++k) {
+      ASSERT_FALSE(checker.check(lerp(t.q[e], t.q[e + 1], k / 200.0), lp).colliding) << "edge " << e << " at " << k << "/200";
+    }
   }
   fs::remove_all(dir);
 }
