@@ -21,6 +21,8 @@ using test::testSeed;
 constexpr double kCertTol = 1e-9;
 // Method 1 and the SAT may disagree only when |t*| is below this (the documented band).
 constexpr double kBand = 1e-9;
+// ... except where the SAT says overlapping and method 1 certifies separation (see below).
+constexpr double kSatConservativeBand = 1e-6;
 
 struct Stacked {
   MatX3 M;
@@ -174,7 +176,15 @@ TEST(LpIntersection, RandomObbPairsAgreeWithSat) {
     if (r.intersecting != obbsOverlapSat(a, b)) {
       ++disagreements;
       worst_disagreement = std::max(worst_disagreement, std::abs(r.depth));
-      EXPECT_LT(std::abs(r.depth), kBand) << "method 1 and SAT disagree outside the band";
+      // SAT overlapping where method 1 proves separation (its Farkas certificate was checked
+      // above) is the SAT's conservative side: kParallelEps (1e-12) added to |R_ij| grows the
+      // radii on an edge-edge axis by ~1e-12 (ea + eb) / |a_i x b_j|, nanometres and more for
+      // edges within 1e-3 rad of parallel (case 3). That side gets kSatConservativeBand; the
+      // other (SAT separated, method 1 intersecting) must stay inside kBand.
+      const double band = r.intersecting ? kBand : kSatConservativeBand;
+      EXPECT_LT(std::abs(r.depth), band) << "method 1 and SAT disagree outside the band (method 1: "
+                                          << (r.intersecting ? "intersecting" : "separated") << ", case "
+                                          << trial % 4 << ")";
     }
     if (::testing::Test::HasFailure()) break;
   }
