@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <utility>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -216,14 +217,47 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
   parseXml(doc, text, urdf);
   std::map<std::string, int> joint_file_order;
   bool has_collision = false;
+  // The joint graph must be a tree. urdfdom 3 accepts a joint whose parent is its own child (or
+  // a longer cycle): the links past it silently vanish from the tree (a 6-joint arm loaded as a
+  // 1-joint one), and the cycle of shared pointers it builds is leaked (found by
+  // fuzz/fuzz_urdf). So cycles, and links with two parents, are refused here, before urdfdom
+  // sees the file.
+  std::map<std::string, std::pair<std::string, int>> parent_of;  // child -> (parent, row)
   for (const TiXmlElement* e = doc.RootElement()->FirstChildElement(); e != nullptr;
        e = e->NextSiblingElement()) {
     const char* name = e->Attribute("name");
     if (e->ValueStr() == "joint" && name != nullptr) {
       joint_file_order.emplace(name, static_cast<int>(joint_file_order.size()));
+      const TiXmlElement* parent = e->FirstChildElement("parent");
+      const TiXmlElement* child = e->FirstChildElement("child");
+      const char* p = parent != nullptr ? parent->Attribute("link") : nullptr;
+      const char* c = child != nullptr ? child->Attribute("link") : nullptr;
+      if (p != nullptr && c != nullptr) {
+        if (std::string(p) == c) {
+          fail(source, e->Row(), "joint '" + std::string(name) + "': link '" + c +
+                                     "' is both its parent and its child");
+        }
+        // A link with two parent joints made urdfdom 3 crash (stack overflow).
+        if (!parent_of.emplace(c, std::make_pair(std::string(p), e->Row())).second) {
+          fail(source, e->Row(), "joint '" + std::string(name) + "': link '" + c +
+                                     "' is already the child of another joint");
+        }
+      }
     }
     if (e->ValueStr() == "link" && e->FirstChildElement("collision") != nullptr) {
       has_collision = true;
+    }
+  }
+
+  for (const auto& [start, first] : parent_of) {
+    std::string link = first.first;
+    for (std::size_t steps = 0; steps <= parent_of.size(); ++steps) {
+      if (link == start) {
+        fail(source, first.second, "joints form a cycle through link '" + start + "'");
+      }
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.first;
     }
   }
 

@@ -179,6 +179,31 @@ std::vector<Row> rows() {
                        "link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"1\" upper=\"-1\" "
                        "effort=\"1\" velocity=\"1\"/></joint></robot>"}},
        "info --scene {dir}/s.yaml", 2, "not an interval"},
+      // Regression (fuzz_urdf): urdfdom accepted a joint whose parent is its child; the links
+      // past it vanished from the robot (and leaked).
+      {"urdf joint whose parent is its child",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<joint name=\"j\" type=\"revolute\"><parent link=\"b\"/><child "
+                       "link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" "
+                       "effort=\"1\" velocity=\"1\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "joint 'j': link 'b' is both its parent and its child"},
+      // ... and crashed (stack overflow) on a link that is the child of two joints.
+      {"urdf link with two parent joints (a cycle)",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<link name=\"c\"/><joint name=\"j\" type=\"fixed\"><parent link=\"a\"/>"
+                       "<child link=\"b\"/></joint><joint name=\"k\" type=\"fixed\"><parent "
+                       "link=\"b\"/><child link=\"c\"/></joint><joint name=\"l\" type=\"fixed\">"
+                       "<parent link=\"c\"/><child link=\"b\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "joint 'l': link 'b' is already the child of another joint"},
+      {"urdf joint cycle without a root",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", std::string(kUrdfHead) +
+                       "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child "
+                       "link=\"b\"/></joint><joint name=\"k\" type=\"fixed\"><parent "
+                       "link=\"b\"/><child link=\"a\"/></joint></robot>"}},
+       "info --scene {dir}/s.yaml", 2, "joints form a cycle through link 'a'"},
       {"urdf empty file", {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", ""}},
        "info --scene {dir}/s.yaml", 2, "r.urdf"},
       // ---- SRDF ----
