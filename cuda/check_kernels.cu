@@ -425,28 +425,42 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
     pz[k] = pair_block ? nan : __ldg(s.z + warp_base + k * 32 + lane);
   }
   const volatile ResidentMailbox* mb = a.mailbox;
+  volatile ResidentShared* sh = a.shared;
   unsigned int last = 0;
   for (;;) {
     if (threadIdx.x == 0) {
       unsigned int seq = last;
       int stop = 0;
-      do {
-        seq = mb->seq;
-        stop = static_cast<int>(mb->stop);
-      } while (seq == last && !stop);
-      __threadfence_system();  // the boxes are read after the seq that published them
+      if (pair_block) {
+        do {
+          seq = mb->seq;
+          stop = static_cast<int>(mb->stop);
+        } while (seq == last && !stop);
+        __threadfence_system();  // the boxes are read after the seq that published them
+        s_self = mb->self_collision;
+      } else {
+        do {
+          seq = sh->gen;
+          stop = static_cast<int>(sh->stop);
+        } while (seq == last && !stop);
+        __threadfence();
+        s_self = sh->self_collision;
+      }
       s_seq = seq;
       s_stop = stop;
-      s_self = mb->self_collision;
       best = kNoHit;
     }
     __syncthreads();
-    if (s_stop) return;
+    if (s_stop) {
+      if (pair_block && threadIdx.x == 0) sh->stop = 1u;
+      return;
+    }
     last = s_seq;
-    const volatile float* scaled_src = &mb->boxes.scaled[0][0];
-    for (int i = threadIdx.x; i < S * 12; i += blockDim.x)
-      reinterpret_cast<float*>(box4)[i] = scaled_src[(i / 12) * 12 + i % 12];
     if (pair_block) {
+      // The poller takes the query from host memory, hands the point blocks their copy in
+      // device memory, then runs the self pairs.
+      const volatile float* scaled_src = &mb->boxes.scaled[0][0];
+      for (int i = threadIdx.x; i < S * 12; i += blockDim.x) sh->scaled[i / 12][i % 12] = scaled_src[i];
       const volatile float* sat_src = &mb->boxes.sat[0][0];
       for (int i = threadIdx.x; i < S * 15; i += blockDim.x) {
         const int b = i / 15, j = i % 15;
@@ -455,6 +469,15 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
         else if (j < 12) sat[b].axis[(j - 3) / 3][(j - 3) % 3] = v;
         else sat[b].h[j - 12] = v;
       }
+      __syncthreads();
+      if (threadIdx.x == 0) {
+        sh->self_collision = s_self;
+        __threadfence();  // the boxes before the generation that announces them
+        sh->gen = last;
+      }
+    } else {
+      for (int i = threadIdx.x; i < S * 12; i += blockDim.x)
+        reinterpret_cast<float*>(box4)[i] = sh->scaled[i / 12][i % 12];
     }
     __syncthreads();
     if (pair_block) {
@@ -500,7 +523,8 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
 
 void launchResident(const ResidentLaunch& a, const DeviceScene& s, const Tuning& t, int sm_count,
                     cudaStream_t stream) {
-  if (!a.model || !a.mailbox || !a.slots) throw GpuError(cudaErrorInvalidValue, "launchResident: null pointer");
+  if (!a.model || !a.mailbox || !a.slots || !a.shared)
+    throw GpuError(cudaErrorInvalidValue, "launchResident: null pointer");
   if (a.num_boxes <= 0 || a.num_boxes > kMaxInlineBoxes)
     throw GpuError(cudaErrorInvalidValue, "launchResident: the resident kernel carries at most " +
                                               std::to_string(kMaxInlineBoxes) + " boxes");

@@ -123,9 +123,19 @@ struct alignas(16) ResidentSlot {
   unsigned int seq = 0;
   unsigned int pad = 0;
 };
+/// Device-memory copy of the current query: only the self-pair block reads host memory (one
+/// poller: many blocks polling across PCIe slowed every check), the point blocks poll this.
+struct ResidentShared {
+  unsigned int gen = 0;   ///< seq of the query whose boxes are below
+  unsigned int stop = 0;
+  int self_collision = 1;
+  int pad = 0;
+  float scaled[kMaxInlineBoxes][12];
+};
 struct ResidentLaunch {
   const ChainModel* model = nullptr;  ///< device copy (self pairs)
   int num_boxes = 0;
+  ResidentShared* shared = nullptr;  ///< device memory, zeroed before the launch
   ResidentMailbox* mailbox = nullptr;  ///< device address of the mapped mailbox
   ResidentSlot* slots = nullptr;       ///< device address of the mapped slots, one per block
 };

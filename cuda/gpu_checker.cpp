@@ -127,6 +127,7 @@ struct DeviceState {
   detail::Stream resident_stream;
   detail::PinnedBuffer<detail::ResidentMailbox> mailbox{1};
   detail::PinnedBuffer<detail::ResidentSlot> slots;
+  detail::DeviceBuffer<detail::ResidentShared> resident_shared;
   bool resident_running = false;
   unsigned int resident_seq = 0;
   int resident_blocks = 0;
@@ -264,7 +265,10 @@ std::uint64_t GpuChecker::Impl::checkResident(std::span<const double> q, const R
     for (int t = 0; t < d.resident_blocks; ++t) d.slots.get()[t] = detail::ResidentSlot{};
     *mb = detail::ResidentMailbox{};
     d.resident_seq = 0;
+    d.resident_shared.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemset(d.resident_shared.get(), 0, sizeof(detail::ResidentShared)));
     detail::ResidentLaunch a;
+    a.shared = d.resident_shared.get();
     a.model = d.model.get();
     a.num_boxes = chain.num_boxes;
     a.mailbox = d.mailbox.device();

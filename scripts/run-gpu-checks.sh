@@ -24,7 +24,8 @@ if [ ! -e "$built_assets" ]; then
 fi
 export MANIPCD_ASSETS_DIR=$root/assets
 export PATH=$PATH:/usr/local/cuda/bin
-san=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null || true)
+san=$(command -v compute-sanitizer || ls /usr/local/cuda*/bin/compute-sanitizer /usr/local/cuda*/compute-sanitizer/compute-sanitizer 2>/dev/null | head -1 || true)
+[ -n "$san" ] || san=$(find /usr /opt -name compute-sanitizer -type f -perm -u+x 2>/dev/null | head -1)
 
 {
   date -u
@@ -59,7 +60,12 @@ timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$o
 summary+=("bench rc=$?")
 if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
   if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
-    for t in "${tests[@]}"; do
+    san_tests=("${tests[@]}")
+    if [ -n "${SAN_TESTS:-}" ]; then  # e.g. SAN_TESTS="test_gpu_contacts test_gpu_distance"
+      san_tests=()
+      for n in $SAN_TESTS; do san_tests+=("$bundle/bin/$n"); done
+    fi
+    for t in "${san_tests[@]}"; do
       n=$(basename "$t")
       # Large batches are left to the plain run: instrumentation makes them minutes long.
       filt='-*B100000*:*MovedObstacle*'
@@ -74,6 +80,8 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
       --gtest_filter='*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*' > "$out/racecheck.log" 2>&1
     rc=$?
     summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
+  elif [ -n "${SKIP_SAN:-}" ]; then
+    summary+=("sanitizers skipped (SKIP_SAN)")
   else
     summary+=("compute-sanitizer not found")
   fi

@@ -243,6 +243,9 @@ TEST_P(GpuContacts, CheckEqualsCpuInEveryModeAndMargin) {
   for (int n = 0; n < 60; ++n) {
     const std::vector<double> q = n % 2 ? nearContact(w.robot, cpu, rng) : test::randomConfiguration(w.robot, rng);
     for (Request req : contactRequests()) {
+      // Plain verdicts (no contacts, not certified) take the float kernel, whose 1e-5 m band
+      // test_gpu measures; every other request takes the filter + exact path tested here.
+      if (!req.certified && req.contacts == ContactMode::kNone) continue;
       req.self_collision = n % 4 != 0;
       const Result a = g.check(q, req), b = cpu.check(q, req);
       expectSameResult(a, b, std::string(GetParam()) + " config " + std::to_string(n) + " " + requestText(req));
@@ -268,10 +271,14 @@ TEST_P(GpuContacts, CertifiedBatchEqualsCpu) {
       const std::vector<double> r = i % 2 ? nearContact(w.robot, cpu, rng) : test::randomConfiguration(w.robot, rng);
       q.insert(q.end(), r.begin(), r.end());
     }
-    for (double margin : {0.0, 0.02}) {
+    // 2 cm of margin makes every RV-2F-Q configuration self-collide (forearm and flange are
+    // always closer than that), so the second variant is 3 mm with self-collision, 2 cm without.
+    for (int variant = 0; variant < 3; ++variant) {
+      const double margin = variant == 0 ? 0.0 : variant == 1 ? 0.003 : 0.02;
       Request req;
       req.certified = true;
       req.margin = margin;
+      req.self_collision = variant != 2;
       std::vector<std::uint8_t> v(B, 0xab);
       std::vector<gpu::BatchHit> h(B, gpu::BatchHit{{-7, -7, -7}, -7});
       g.checkBatch(q, v, req, h);
@@ -287,7 +294,8 @@ TEST_P(GpuContacts, CertifiedBatchEqualsCpu) {
         hits += r.colliding;
       }
       if (B == 5000) {
-        std::cout << "[ certified] " << GetParam() << " margin " << margin << ": " << hits << " of " << B << " colliding\n";
+        std::cout << "[ certified] " << GetParam() << " margin " << margin << (req.self_collision ? "" : " no self")
+                  << ": " << hits << " of " << B << " colliding\n";
         EXPECT_GT(hits, 0u);
         EXPECT_LT(hits, B);
       }
