@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <limits>
@@ -74,6 +75,17 @@ void waitForFlag(const volatile unsigned int* flag, cudaStream_t stream) {
       if (e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
     }
   }
+}
+
+/// Test hook: MANIPCD_GPU_FAULT=upload|launch|batch makes the named step throw the GpuError a
+/// failed CUDA call there would throw (out of memory at upload, a failed launch), so the tests
+/// can watch the fallback on a machine whose GPU works. Read once per GpuChecker.
+enum class Fault { kNone, kUpload, kLaunch, kBatch };
+Fault injectedFault() {
+  const char* v = std::getenv("MANIPCD_GPU_FAULT");
+  if (!v) return Fault::kNone;
+  const std::string s(v);
+  return s == "upload" ? Fault::kUpload : s == "launch" ? Fault::kLaunch : s == "batch" ? Fault::kBatch : Fault::kNone;
 }
 
 std::string describe(const cudaDeviceProp& prop) {
@@ -192,6 +204,7 @@ struct GpuChecker::Impl {
   // The contact and certified paths: the same samples (double on the host, float on the device)
   // as point sets, tested in one launch, confirmed by the CPU's exact code.
   mutable std::unique_ptr<PointSetQuery> sets;
+  Fault fault = injectedFault();
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
   double max_reach = 0.0;             // certified mode: largest obstacle reach
 
@@ -307,6 +320,8 @@ std::uint64_t GpuChecker::Impl::checkResident(std::span<const double> q, const R
 std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Request& r) const {
   DeviceState& d = *dev;
   d.stopResident();
+  if (fault == Fault::kLaunch)
+    throw GpuError(cudaErrorLaunchFailure, "check kernel failed: unspecified launch failure (injected by MANIPCD_GPU_FAULT)");
   d.reserve(1, chain.num_dof);
   detail::BatchLaunch a = baseLaunch(r, true);
   for (int i = 0; i < chain.num_dof; ++i) a.q_inline.v[i] = q[i];
@@ -347,6 +362,8 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
                                 bool exact) const {
   DeviceState& d = *dev;
   d.stopResident();
+  if (fault == Fault::kBatch)
+    throw GpuError(cudaErrorMemoryAllocation, "batch buffers: out of memory (injected by MANIPCD_GPU_FAULT)");
   d.reserve(n, chain.num_dof);
   const bool in_kernel = n <= static_cast<std::size_t>(d.tuning.max_in_kernel_finalize);
   const DeviceState::GraphKey key{static_cast<int>(n), r.margin, r.self_collision, exact, cull};
@@ -408,6 +425,8 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     auto d = std::make_unique<DeviceState>();
     d->prop = selectDevice();
     d->tuning = detail::tuningFor(d->prop);
+    if (m.fault == Fault::kUpload)
+      throw GpuError(cudaErrorMemoryAllocation, "cudaMalloc failed: out of memory (injected by MANIPCD_GPU_FAULT)");
     d->model.resize(1);
     MANIPCD_CUDA_CHECK(cudaMemcpy(d->model.get(), &m.chain, sizeof(m.chain), cudaMemcpyHostToDevice));
     auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "collision/candidate_check.h"
@@ -335,6 +336,48 @@ TEST_P(GpuContacts, ResidentModeGivesTheLaunchedKernelsAnswers) {
   g.setResident(false);
   EXPECT_FALSE(g.resident());
 }
+
+class GpuFaults : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GpuFaults, EachIsReportedOnceAndTheCpuAnswersUnchanged) {
+  // MANIPCD_GPU_FAULT makes a step throw the error a failed CUDA call there throws (out of
+  // memory at upload or for batch buffers, a failed launch); the real device is needed so that
+  // the fault is the only thing that goes wrong.
+  SKIP_WITHOUT_GPU();
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const Checker cpu(w.robot, w.scene);
+  ASSERT_EQ(setenv("MANIPCD_GPU_FAULT", GetParam(), 1), 0);
+  testing::internal::CaptureStderr();
+  std::string log;
+  {
+    const gpu::GpuChecker g(w.robot, w.scene);
+    unsetenv("MANIPCD_GPU_FAULT");
+    test::Random rng(test::testSeed());
+    std::vector<double> rows;
+    for (int n = 0; n < 200; ++n) {
+      const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+      rows.insert(rows.end(), q.begin(), q.end());
+      Request req;
+      if (n % 2) req.contacts = ContactMode::kPerPair;
+      expectSameResult(g.check(q, req), cpu.check(q, req), std::string(GetParam()) + " check " + std::to_string(n));
+    }
+    std::vector<std::uint8_t> v(200, 0xab);
+    g.checkBatch(rows, v);
+    const std::vector<std::uint8_t> vc = cpu.checkBatch(rows);
+    for (std::size_t i = 0; i < v.size(); ++i) ASSERT_EQ(v[i], vc[i]) << "batch row " << i;
+    log = testing::internal::GetCapturedStderr();
+    EXPECT_FALSE(g.usesGpu()) << "the fault should have moved every call to the CPU";
+    EXPECT_NE(g.status().find("injected"), std::string::npos) << g.status();
+  }
+  std::size_t lines = 0;
+  for (std::size_t p = log.find("GPU backend unavailable"); p != std::string::npos; p = log.find("GPU backend unavailable", p + 1))
+    ++lines;
+  EXPECT_EQ(lines, 1u) << "stderr:\n" << log;
+  EXPECT_NE(log.find("injected by MANIPCD_GPU_FAULT"), std::string::npos) << log;
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, GpuFaults, ::testing::Values("upload", "launch", "batch"),
+                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
 
 INSTANTIATE_TEST_SUITE_P(Scenes, GpuContacts, ::testing::Values("scene1", "scene2", "scene3"),
                          [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
