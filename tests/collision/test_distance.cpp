@@ -4,13 +4,9 @@
 #include "manipcd/collision/distance.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -18,6 +14,7 @@
 #include "manipcd/core/error.h"
 #include "manipcd/robot/kinematics.h"
 #include "sim/trajectory.h"
+#include "util/cli.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
 
@@ -363,30 +360,11 @@ TEST(DistanceQuery, RejectsBadInput) {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
+using test::slurp;
 
 CliRun manipcd(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path() / ("manipcd_dist_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd =
-      std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return test::runCli(MANIPCD_CLI, args, test::scratchDir("dist"));
 }
 
 std::string withoutLines(const std::string& text, const std::string& marker) {
@@ -401,8 +379,7 @@ std::string withoutLines(const std::string& text, const std::string& marker) {
 
 TEST(CheckDistanceCli, PrintsAndWritesTheLibrarysDistances) {
   for (const char* name : kScenes) {
-    const fs::path dir = fs::temp_directory_path() / ("manipcd_dist_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const fs::path dir = test::scratchDir("dist");
     const fs::path json = dir / (std::string(name) + ".json");
     const fs::path plain_json = dir / (std::string(name) + "_plain.json");
     const CliRun plain = manipcd(std::string("check --scene ") + name + " --json " + plain_json.string());

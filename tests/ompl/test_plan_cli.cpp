@@ -1,20 +1,17 @@
 // `manipcd plan` as a user runs it: the CSV it writes parses and replays collision-free; bad
 // input gives one line and exit code 2 with no file; no plan in time gives exit code 1.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/collision/swept.h"
 #include "plan_fixtures.h"
 #include "sim/trajectory.h"
+#include "util/cli.h"
 #include "util/scenario.h"
 
 namespace manipcd {
@@ -22,35 +19,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
+using test::slurp;
 
-fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / ("manipcd_plan_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-CliRun manipcd(const std::string& args) {
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" +
-                          err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+fs::path scratch() { return test::scratchDir("plan_cli"); }
+CliRun manipcd(const std::string& args) { return test::runCli(MANIPCD_CLI, args, scratch()); }
 
 std::string list(const std::vector<double>& q, double scale = 1.0) {
   std::string s;

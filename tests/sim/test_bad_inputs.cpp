@@ -2,17 +2,15 @@
 // tool as a user would. Every row must end with the expected exit code and exactly one line on
 // stderr containing the expected text, no crash, and no output file or temporary left behind.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "util/cli.h"
 
 namespace manipcd {
 namespace {
@@ -38,30 +36,11 @@ std::string substitute(std::string s, const fs::path& dir) {
   return s;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliRun {
-  int code = -1;  ///< exit code, or -signal when killed by a signal
-  std::string err;
-  double seconds = 0.0;
-};
+using test::CliRun;
+using test::slurp;
 
 CliRun runCli(const std::string& args, const fs::path& log_dir) {
-  const fs::path out = log_dir / "stdout.txt", err = log_dir / "stderr.txt";
-  const std::string cmd =
-      std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  r.err = slurp(err);
-  return r;
+  return test::runCli(MANIPCD_CLI, args, log_dir);
 }
 
 // Scene YAML around one URDF (and SRDF) with a single box obstacle.
@@ -369,10 +348,7 @@ class BadInputs : public ::testing::TestWithParam<std::size_t> {};
 
 TEST_P(BadInputs, OneLineErrorExitCodeAndNoOutput) {
   const Row row = rows()[GetParam()];
-  const fs::path dir = fs::temp_directory_path() /
-                       ("manipcd_bad_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = test::freshDir("bad_" + std::to_string(GetParam()));
   for (const auto& [name, text] : row.files) {
     const fs::path p = dir / name;
     fs::create_directories(p.parent_path());
@@ -405,13 +381,7 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, BadInputs, ::testing::Range<std::size_t>(0, 
                            return name;
                          });
 
-fs::path freshDir(const std::string& tag) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("manipcd_out_" + std::to_string(::getpid()) + "_" + tag);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path freshDir(const std::string& tag) { return test::freshDir("out_" + tag); }
 
 // Collada stays supported (robot descriptions ship .dae meshes): the same file as the Collada row
 // above with a well-formed index list loads, so that row's rejection is the index check alone.

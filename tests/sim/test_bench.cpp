@@ -12,16 +12,13 @@
 #include <sstream>
 #include <string>
 
+#include "util/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using manipcd::test::slurp;
 
 TEST(Bench, ShortModeRunsAndEveryVerdictAgrees) {
   const fs::path dir = fs::temp_directory_path() / ("manipcd_bench_" + std::to_string(::getpid()));

@@ -1,15 +1,13 @@
 // The manipcd tool as a user runs it: exit codes, one-line errors, no partial outputs.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "manipcd/collision/checker.h"
 #include "sim/trajectory.h"
+#include "util/cli.h"
 #include "util/scenario.h"
 
 namespace manipcd {
@@ -17,35 +15,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
+using test::slurp;
 
-fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / ("manipcd_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-CliRun manipcd(const std::string& args) {
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" +
-                          err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+fs::path scratch() { return test::scratchDir("cli"); }
+CliRun manipcd(const std::string& args) { return test::runCli(MANIPCD_CLI, args, scratch()); }
 
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path p = scratch() / name;

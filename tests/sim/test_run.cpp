@@ -23,6 +23,7 @@
 #include "render/osmesa_renderer.h"
 #include "sim/replay.h"
 #include "sim/trajectory.h"
+#include "util/cli.h"
 #include "util/scenario.h"
 
 namespace manipcd {
@@ -266,12 +267,7 @@ TEST(RunCommand, BadArgumentsAreOneLineErrors) {
   EXPECT_FALSE(fs::exists(bad_cam / "out" / "summary.json"));
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 // --engine picks the engine (bullet by default) and says so in summary.json; --backend gpu
 // without a GPU warns on one line and runs on the CPU; bad choices are exit code 2.

@@ -3,18 +3,13 @@
 // as a user runs it. Nothing here knows the RV-2F-Q: joint counts, link names and pair sets come
 // from the arm7 files themselves.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,6 +18,7 @@
 #include "manipcd/scene/scene.h"
 #include "render/osmesa_renderer.h"
 #include "sim/trajectory.h"
+#include "util/cli.h"
 
 namespace manipcd {
 namespace {
@@ -35,36 +31,12 @@ const fs::path kScene = kAssets / "scenes" / "arm7_shelf.yaml";
 const fs::path kUrdf = kAssets / "robots" / "arm7" / "arm7.urdf";
 const fs::path kSrdf = kAssets / "robots" / "arm7" / "arm7.srdf";
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
+using test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path freshDir(const std::string& tag) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("manipcd_arm7_" + std::to_string(::getpid()) + "_" + tag);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
+fs::path freshDir(const std::string& tag) { return test::freshDir("arm7_" + tag); }
 CliRun manipcd(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string(MANIPCD_CLI) + " " + args + " >" + out.string() + " 2>" +
-                          err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return test::runCli(MANIPCD_CLI, args, dir);
 }
 
 std::vector<bool> checkVerdicts(const std::string& extra, const fs::path& dir,
