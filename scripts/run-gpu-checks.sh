@@ -76,8 +76,9 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
       summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY' "$out/memcheck-$n.log" | tr '\n' ' ')")
     done
     echo "== racecheck =="
-    timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 "$bundle/bin/test_gpu" \
-      --gtest_filter='*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*' > "$out/racecheck.log" 2>&1
+    timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 \
+      "$bundle/bin/${RACE_TEST:-test_gpu}" \
+      --gtest_filter="${RACE_FILTER:-*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*}" > "$out/racecheck.log" 2>&1
     rc=$?
     summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
   elif [ -n "${SKIP_SAN:-}" ]; then
