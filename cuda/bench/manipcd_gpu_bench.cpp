@@ -655,14 +655,15 @@ int runScene(const std::string& name, bool quick) {
     auto t0 = Clock::now();
     const std::vector<std::uint8_t> vc = cpu.checkBatch(qb, r, 1);
     const double uc = usSince(t0);
-    int agree = 0, hits = 0;
+    int cert_agree = 0, cert_hits = 0;
     for (int i = 0; i < n; ++i) {
-      agree += v[i] == vc[i];
-      hits += vc[i];
+      cert_agree += v[i] == vc[i];
+      cert_hits += vc[i];
     }
     row(name + " checkBatch(" + std::to_string(n) + "), random, certified", fmt(median(tg) / 1e3, 4) + " ms",
         "CPU indexed, one thread: " + fmt(uc / 1e3, 4) + " ms (" + fmt(uc / median(tg), 3) + "x); verdicts equal " +
-            std::to_string(agree) + "/" + std::to_string(n) + ", " + std::to_string(hits) + " colliding (CPU confirms those)");
+            std::to_string(cert_agree) + "/" + std::to_string(n) + ", " + std::to_string(cert_hits) +
+            " colliding (CPU confirms those)");
   }
 
   // Bullet: one collision step of btManipulatorWorld, plain vs batched GPU dispatcher.

@@ -37,18 +37,6 @@ Method parseMethod(const std::string& name) {
 
 namespace {
 
-raw::BoxW<double> toRawBox(const Obb& box_W, double margin) {
-  raw::BoxW<double> b{};
-  const Vec3 c = box_W.X_FB.translation();
-  const Mat3 R = box_W.X_FB.linear();
-  for (int k = 0; k < 3; ++k) {
-    b.c[k] = c[k];
-    for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
-    b.h[k] = box_W.half_extents[k] + margin;
-  }
-  return b;
-}
-
 Obb inflated(Obb box, double margin) {
   box.half_extents.array() += margin;
   return box;
@@ -121,6 +109,31 @@ Contact containmentContact(int link, int obstacle, const Vec3& centre_W, double 
   return c;
 }
 
+// One self pair, decided and recorded: the LP when its witness is wanted (contacts, or method
+// 1), else separating axes. Returns true when the scan should stop (a hit with kNone).
+bool recordSelfPair(const Obb& A, const Obb& B, int la, int lb, bool use_lp, const Request& req,
+                    Result& out) {
+  bool hit = false;
+  IntersectionResult r;
+  if (use_lp) {
+    r = intersectPolyhedra(Polyhedron::fromObb(A), Polyhedron::fromObb(B));
+    hit = r.intersecting;
+  } else {
+    hit = obbsOverlapSat(A, B);
+  }
+  if (!hit) return false;
+  out.colliding = true;
+  out.pairs.push_back({la, -1, lb});
+  if (req.contacts == ContactMode::kNone) return true;
+  Contact c;
+  c.link = la;
+  c.other_link = lb;
+  c.p_W = r.witness;
+  c.depth = r.depth;
+  out.contacts.push_back(c);
+  return false;
+}
+
 }  // namespace
 
 struct Checker::Impl {
@@ -181,11 +194,6 @@ IndexScratch& indexScratch(std::size_t words) {
   return s;
 }
 
-// The link box grown by the margin, as toRawBox(toObb(box), margin) gives it.
-raw::BoxW<double> grown(raw::BoxW<double> b, double margin) {
-  for (double& h : b.h) h += margin;
-  return b;
-}
 
 }  // namespace
 
@@ -471,24 +479,8 @@ void Checker::Impl::checkSelf(const std::vector<Obb>& box_W, const Request& req,
   for (const auto& [a, b] : robot.selfCollisionPairs()) {
     const Obb A = inflated(box_W[slot(a)], req.margin), B = inflated(box_W[slot(b)], req.margin);
     ++out.tests;
-    bool hit = false;
-    IntersectionResult r;
-    if (req.method == Method::kLp || req.contacts != ContactMode::kNone) {
-      r = intersectPolyhedra(Polyhedron::fromObb(A), Polyhedron::fromObb(B));
-      hit = r.intersecting;
-    } else {
-      hit = obbsOverlapSat(A, B);
-    }
-    if (!hit) continue;
-    out.colliding = true;
-    out.pairs.push_back({a, -1, b});
-    if (req.contacts == ContactMode::kNone) return;
-    Contact c;
-    c.link = a;
-    c.other_link = b;
-    c.p_W = r.witness;
-    c.depth = r.depth;
-    out.contacts.push_back(c);
+    const bool use_lp = req.method == Method::kLp || req.contacts != ContactMode::kNone;
+    if (recordSelfPair(A, B, a, b, use_lp, req, out)) return;
   }
 }
 
@@ -518,25 +510,7 @@ void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
     if (!boxesMayOverlap(grown(a0, req.margin), grown(b0, req.margin), 1e-6)) continue;
     // The same boxes and the same test as the naive path from here on.
     const Obb A = inflated(toObb(a0), req.margin), B = inflated(toObb(b0), req.margin);
-    const int la = links[sa], lb = links[sb];
-    bool hit = false;
-    IntersectionResult r;
-    if (req.contacts != ContactMode::kNone) {
-      r = intersectPolyhedra(Polyhedron::fromObb(A), Polyhedron::fromObb(B));
-      hit = r.intersecting;
-    } else {
-      hit = obbsOverlapSat(A, B);
-    }
-    if (!hit) continue;
-    out.colliding = true;
-    out.pairs.push_back({la, -1, lb});
-    if (req.contacts == ContactMode::kNone) return;
-    Contact c;
-    c.link = la;
-    c.other_link = lb;
-    c.p_W = r.witness;
-    c.depth = r.depth;
-    out.contacts.push_back(c);
+    if (recordSelfPair(A, B, links[sa], links[sb], req.contacts != ContactMode::kNone, req, out)) return;
   }
 }
 

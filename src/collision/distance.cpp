@@ -16,22 +16,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-raw::BoxW<double> rawOf(const Obb& box_W) {
-  raw::BoxW<double> b{};
-  const Vec3 c = box_W.X_FB.translation();
-  const Mat3 R = box_W.X_FB.linear();
-  for (int k = 0; k < 3; ++k) {
-    b.c[k] = c[k];
-    for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
-    b.h[k] = box_W.half_extents[k];
-  }
-  return b;
-}
-
-raw::BoxW<double> grown(raw::BoxW<double> b, double margin) {
-  for (double& h : b.h) h += margin;
-  return b;
-}
 
 Vec3 axisOf(const raw::BoxW<double>& b, int k) { return {b.axis[k][0], b.axis[k][1], b.axis[k][2]}; }
 Vec3 centreOf(const raw::BoxW<double>& b) { return {b.c[0], b.c[1], b.c[2]}; }
@@ -271,11 +255,11 @@ double aabbGap(const raw::BoxW<double>& b, const Obstacle& o) {
 }  // namespace
 
 double pointBoxSignedDistance(const Obb& box_W, const Vec3& p_W, Vec3* p_box_W, Vec3* normal_W) {
-  return signedDistanceWitness(rawOf(box_W), p_W, p_box_W, normal_W);
+  return signedDistanceWitness(toRawBox(box_W), p_W, p_box_W, normal_W);
 }
 
 LinkPairDistance boxBoxSignedDistance(const Obb& a_W, const Obb& b_W) {
-  return boxBox(rawOf(a_W), rawOf(b_W));
+  return boxBox(toRawBox(a_W), toRawBox(b_W));
 }
 
 SampleDistance DistanceResult::minObstacle() const {

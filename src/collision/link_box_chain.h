@@ -29,6 +29,26 @@ inline Obb toObb(const raw::BoxW<double>& r) {
   return out;
 }
 
+/// The raw form of an Obb with every half extent grown by `margin`: the one construction the
+/// checker, the distance queries and the Bullet algorithm share, so their boxes agree bit for bit.
+inline raw::BoxW<double> toRawBox(const Obb& box, double margin = 0.0) {
+  raw::BoxW<double> b{};
+  const Vec3 c = box.X_FB.translation();
+  const Mat3 R = box.X_FB.linear();
+  for (int k = 0; k < 3; ++k) {
+    b.c[k] = c[k];
+    for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
+    b.h[k] = box.half_extents[k] + margin;
+  }
+  return b;
+}
+
+/// A raw box with every half extent grown by `margin` (toRawBox(toObb(b), margin)).
+inline raw::BoxW<double> grown(raw::BoxW<double> b, double margin) {
+  for (double& h : b.h) h += margin;
+  return b;
+}
+
 class LinkBoxChain {
  public:
   LinkBoxChain() = default;

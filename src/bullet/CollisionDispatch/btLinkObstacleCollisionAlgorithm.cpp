@@ -18,8 +18,6 @@
 
 namespace manipcd {
 
-using bt_detail::rawBox;
-
 btLinkObstacleCollisionAlgorithm::btLinkObstacleCollisionAlgorithm(
     btPersistentManifold* manifold, const btCollisionAlgorithmConstructionInfo& ci,
     const btCollisionObjectWrapper* body0Wrap, const btCollisionObjectWrapper* body1Wrap,
@@ -70,7 +68,7 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
   auto worldDir = [&](const Vec3& v_O) { return obstacle_at_origin ? v_O : Vec3(R_WO * v_O); };
 
   if (const std::optional<Obb>& obb_L = link->obb_L()) {
-    const raw::BoxW<double> b = rawBox(obb_L->transformed(X_OL));
+    const raw::BoxW<double> b = toRawBox(obb_L->transformed(X_OL));
     // Inside btGpuCollisionDispatcher's step the GPU has already said which samples may be in
     // the box (a superset); the exact test below decides, so the contacts are the same.
     const auto* gpu = dynamic_cast<const btGpuCollisionDispatcher*>(m_dispatcher);

@@ -1,27 +1,16 @@
-// The link box in an obstacle's frame, as btLinkObstacleCollisionAlgorithm tests it and as
-// btGpuCollisionDispatcher sends it to the GPU.
+// The link frame in an obstacle's frame, as btLinkObstacleCollisionAlgorithm tests the link box
+// and as btGpuCollisionDispatcher sends it to the GPU (the box itself: toRawBox, the checker's
+// own construction, so the verdicts agree bit for bit).
 #pragma once
 
 #include <LinearMath/btTransform.h>
 
 #include "bullet/convert.h"
+#include "collision/link_box_chain.h"
 #include "collision/point_box_kernel.h"
 #include "manipcd/geometry/obb.h"
 
 namespace manipcd::bt_detail {
-
-/// Same construction as Checker's toRawBox (margin 0), so the verdicts agree bit for bit.
-inline raw::BoxW<double> rawBox(const Obb& box) {
-  raw::BoxW<double> b{};
-  const Vec3 c = box.X_FB.translation();
-  const Mat3 R = box.X_FB.linear();
-  for (int k = 0; k < 3; ++k) {
-    b.c[k] = c[k];
-    for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
-    b.h[k] = box.half_extents[k] + 0.0;
-  }
-  return b;
-}
 
 /// X_OL: the link frame in the obstacle frame. With O = W (scene obstacles) it is X_WL itself,
 /// so the box equals Checker's.
