@@ -72,7 +72,7 @@ TEST_F(Plan, AroundSceneTwoShelf) {
 
   PlanOptions o;
   o.seed = static_cast<std::uint32_t>(test::testSeed() % 1000000007u) + 1;
-  o.time_s = 20.0;
+  o.time_s = 120.0;  // a ceiling, not a goal: RRTConnect stops at its first path
   const PlanResult r = planning::planPath(checker, start, goal, o);
   ASSERT_TRUE(r.solved);
   EXPECT_EQ(r.path.front(), start);
@@ -91,7 +91,7 @@ TEST_F(Plan, KeepsTheMarginAndCertifiedMode) {
   const std::vector<double> start = test::planStart(), goal = test::planGoal();
   PlanOptions o;
   o.seed = static_cast<std::uint32_t>(test::testSeed() % 1000000007u) + 1;
-  o.time_s = 20.0;
+  o.time_s = 120.0;  // a ceiling, not a goal: RRTConnect stops at its first path
   o.request.margin = 0.003;
   const PlanResult r = planning::planPath(checker, start, goal, o);
   ASSERT_TRUE(r.solved);

@@ -41,7 +41,7 @@ TEST(PlanCli, WritesATrajectoryThatReplaysCollisionFree) {
   const fs::path csv = scratch() / "traj.csv";
   fs::remove(csv);
   const CliRun r = manipcd("plan --scene " + kScene + " --start " + list(test::planStart()) +
-                           " --goal " + list(test::planGoal()) + " --seed 7 --time 20 --out " +
+                           " --goal " + list(test::planGoal()) + " --seed 7 --time 120 --out " +
                            csv.string());
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("every edge free by the swept check"), std::string::npos) << r.out;
@@ -83,7 +83,7 @@ TEST(PlanCli, DegreesAndMargin) {
   const CliRun r = manipcd("plan --scene " + kScene + " --deg --start " +
                            list(test::planStart(), 180.0 / std::numbers::pi) + " --goal " +
                            list(test::planGoal(), 180.0 / std::numbers::pi) +
-                           " --margin 0.003 --seed 3 --time 20 --out " + csv.string());
+                           " --margin 0.003 --seed 3 --time 120 --out " + csv.string());
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const test::LoadedScenario& sc = test::loadBuiltinScenario("scene2");
   const Checker checker(sc.robot, sc.scene);

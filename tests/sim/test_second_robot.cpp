@@ -242,9 +242,11 @@ TEST(SecondRobot, PlanGoesAroundTheBoard) {
     for (double x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
     return s;
   };
+  // --time is a ceiling (the seeded search stops at its first path): sanitizer builds on a
+  // loaded 2-core CI machine ran out of the default 5 s.
   const fs::path csv = dir / "plan.csv";
   const CliRun r = manipcd("plan --scene " + kScene.string() + " --deg --start " +
-                               list(start_deg) + " --goal " + list(goal_deg) + " --seed 3 --out " +
+                               list(start_deg) + " --goal " + list(goal_deg) + " --seed 3 --time 120 --out " +
                                csv.string(),
                            dir);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
