@@ -157,8 +157,9 @@ __global__ void __launch_bounds__(Tuning::kThreads, 2)
 
   // Phase A.
   if (a.use_inline_boxes) {
+    const InlineBoxes& in = a.boxes_dev ? *a.boxes_dev : a.boxes;
     for (int i = threadIdx.x; i < S; i += blockDim.x)
-      packInline(a.boxes, i, scaled + i * kScaledFloats, sat + i * kSatFloats,
+      packInline(in, i, scaled + i * kScaledFloats, sat + i * kSatFloats,
                  kCull ? bounds + i * kBoundsFloats : nullptr);
   } else {
     if (!a.q && threadIdx.x < a.num_dof) q_one[threadIdx.x] = a.q_inline.v[threadIdx.x];
@@ -319,8 +320,9 @@ __global__ void __launch_bounds__(Tuning::kThreads, 2)
     float* sat = scaled + S * kScaledFloats;
     float* bounds = sat + S * kSatFloats;
     if (a.use_inline_boxes) {
+      const InlineBoxes& in = a.boxes_dev ? *a.boxes_dev : a.boxes;
       for (int b = lane; b < S; b += 32)
-        packInline(a.boxes, b, scaled + b * kScaledFloats, sat + b * kSatFloats, bounds + b * kBoundsFloats);
+        packInline(in, b, scaled + b * kScaledFloats, sat + b * kSatFloats, bounds + b * kBoundsFloats);
     } else {
       // Lane i computes step i's own transform (the sincos in parallel), lane 0 chains them in
       // shared memory, then each of the first S lanes packs one box.
@@ -401,8 +403,8 @@ __global__ void __launch_bounds__(Tuning::kThreads, 2)
 
 /// The resident kernel: the fused kernel's one-configuration path (inline boxes, points in
 /// registers, self pairs in the last block) in a loop that waits for the host's next query.
-/// Mailbox reads go through volatile loads of mapped host memory (never cached); only thread 0
-/// polls, the block follows through shared memory.
+/// Thread 0 of each block polls the device mailbox's seq with volatile loads (served by L2, which
+/// the host's copies write through), the block follows through shared memory.
 __global__ void __launch_bounds__(Tuning::kThreads, 1)
     residentKernel(const __grid_constant__ ResidentLaunch a, const __grid_constant__ DeviceScene s) {
   constexpr int P = Tuning::kPointsPerThread;
@@ -425,43 +427,26 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
     pz[k] = pair_block ? nan : __ldg(s.z + warp_base + k * 32 + lane);
   }
   const volatile ResidentMailbox* mb = a.mailbox;
-  volatile ResidentShared* sh = a.shared;
   unsigned int last = 0;
   for (;;) {
     if (threadIdx.x == 0) {
       unsigned int seq = last;
       int stop = 0;
-      if (pair_block) {
-        do {
-          seq = mb->seq;
-          stop = static_cast<int>(mb->stop);
-        } while (seq == last && !stop);
-        __threadfence_system();  // the boxes are read after the seq that published them
-        s_self = mb->self_collision;
-      } else {
-        do {
-          seq = sh->gen;
-          stop = static_cast<int>(sh->stop);
-        } while (seq == last && !stop);
-        __threadfence();
-        s_self = sh->self_collision;
-      }
+      do {
+        seq = mb->seq;
+        stop = static_cast<int>(mb->stop);
+      } while (seq == last && !stop);
+      __threadfence();  // the body is read after the seq that published it
+      s_self = mb->self_collision;
       s_seq = seq;
       s_stop = stop;
       best = kNoHit;
     }
     __syncthreads();
-    if (s_stop) {
-      if (pair_block && threadIdx.x == 0) sh->stop = 1u;
-      return;
-    }
+    if (s_stop) return;
     last = s_seq;
     if (pair_block) {
-      // The poller takes the query from host memory, hands the point blocks their copy in
-      // device memory, then runs the self pairs.
-      const volatile float* scaled_src = &mb->boxes.scaled[0][0];
-      for (int i = threadIdx.x; i < S * 12; i += blockDim.x) sh->scaled[i / 12][i % 12] = scaled_src[i];
-      const volatile float* sat_src = &mb->boxes.sat[0][0];
+      const volatile float* sat_src = &mb->sat[0][0];
       for (int i = threadIdx.x; i < S * 15; i += blockDim.x) {
         const int b = i / 15, j = i % 15;
         const float v = sat_src[b * 15 + j];
@@ -469,15 +454,9 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
         else if (j < 12) sat[b].axis[(j - 3) / 3][(j - 3) % 3] = v;
         else sat[b].h[j - 12] = v;
       }
-      __syncthreads();
-      if (threadIdx.x == 0) {
-        sh->self_collision = s_self;
-        __threadfence();  // the boxes before the generation that announces them
-        sh->gen = last;
-      }
     } else {
-      for (int i = threadIdx.x; i < S * 12; i += blockDim.x)
-        reinterpret_cast<float*>(box4)[i] = sh->scaled[i / 12][i % 12];
+      const volatile float* scaled_src = &mb->scaled[0][0];
+      for (int i = threadIdx.x; i < S * 12; i += blockDim.x) reinterpret_cast<float*>(box4)[i] = scaled_src[i];
     }
     __syncthreads();
     if (pair_block) {
@@ -523,7 +502,7 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
 
 void launchResident(const ResidentLaunch& a, const DeviceScene& s, const Tuning& t, int sm_count,
                     cudaStream_t stream) {
-  if (!a.model || !a.mailbox || !a.slots || !a.shared)
+  if (!a.model || !a.mailbox || !a.slots)
     throw GpuError(cudaErrorInvalidValue, "launchResident: null pointer");
   if (a.num_boxes <= 0 || a.num_boxes > kMaxInlineBoxes)
     throw GpuError(cudaErrorInvalidValue, "launchResident: the resident kernel carries at most " +
@@ -614,6 +593,7 @@ void launchCheckBatch(const BatchLaunch& a, const DeviceScene& s, const Tuning& 
   if (a.host_done && !a.ticket) bad("host_done needs a ticket");
   if (a.host_slots && (a.num_configs != 1 || a.ticket || a.obstacle_cull))
     bad("host slots are for one configuration on the fused kernel, without a ticket");
+  if (a.boxes_dev && !a.use_inline_boxes) bad("boxes_dev needs use_inline_boxes");
   if (a.use_inline_boxes && (a.num_configs != 1 || a.num_boxes > kMaxInlineBoxes))
     bad("inline boxes carry one configuration of at most " + std::to_string(kMaxInlineBoxes) + " boxes");
   if (!s.x || !s.y || !s.z || !s.obstacle_begin || (a.cull && !s.warp_bounds))

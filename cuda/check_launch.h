@@ -6,6 +6,7 @@
 #include <cuda_runtime_api.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 
 #include "chain_math.h"
@@ -80,6 +81,9 @@ struct BatchLaunch {
   InlineQ q_inline{};
   bool use_inline_boxes = false;  ///< one configuration whose boxes are in `boxes`
   InlineBoxes boxes{};
+  /// With use_inline_boxes: read the boxes from this device copy instead of `boxes`, so that a
+  /// captured graph (a copy node, then this kernel) serves every single check unchanged.
+  const InlineBoxes* boxes_dev = nullptr;
   int num_configs = 0;
   double margin = 0.0;
   bool self_collision = true;
@@ -108,42 +112,41 @@ struct BatchLaunch {
 };
 
 /// The resident single-check kernel (GpuChecker::setResident): it stays launched and polls a
-/// mailbox in mapped pinned host memory, so a check costs no launch. The host writes the boxes
-/// and the self flag, then (after a store fence) a new seq; each block answers in its own slot,
-/// key first, then (after a system fence) the seq it answered.
+/// mailbox in device memory, so a check costs no launch. The host posts a query with two
+/// stream-ordered copies from a pinned staging ResidentMailbox: the body (self flag and boxes),
+/// then the seq that publishes it, so a block that sees the new seq finds the body already
+/// written. Each block answers in its own slot in mapped pinned memory, key first, then (after a
+/// system fence) the seq it answered. A device read of host memory costs more on the lent VMs
+/// than the launch it would save (v8 in docs/gpu-notes.md); a host-to-device copy does not.
 struct ResidentMailbox {
-  unsigned int seq = 0;   ///< the host posts query n by writing n (starting at 1)
+  unsigned int seq = 0;   ///< query n is posted by writing n (starting at 1)
   unsigned int stop = 0;  ///< 1: every block returns
   int self_collision = 1;
   int pad = 0;
-  InlineBoxes boxes{};
+  float scaled[kMaxInlineBoxes][12];  ///< InlineBoxes::scaled of the query
+  float sat[kMaxInlineBoxes][15];     ///< InlineBoxes::sat of the query
 };
+/// Bytes of a query's body (self flag and boxes, after seq and stop) for `num_boxes` boxes.
+inline std::size_t residentBodyBytes(int num_boxes) {
+  return offsetof(ResidentMailbox, sat) - offsetof(ResidentMailbox, self_collision) +
+         sizeof(float) * 15 * static_cast<std::size_t>(num_boxes);
+}
 struct alignas(16) ResidentSlot {
   unsigned long long key = ~0ull;
   unsigned int seq = 0;
   unsigned int pad = 0;
 };
-/// Device-memory copy of the current query: only the self-pair block reads host memory (one
-/// poller: many blocks polling across PCIe slowed every check), the point blocks poll this.
-struct ResidentShared {
-  unsigned int gen = 0;   ///< seq of the query whose boxes are below
-  unsigned int stop = 0;
-  int self_collision = 1;
-  int pad = 0;
-  float scaled[kMaxInlineBoxes][12];
-};
 struct ResidentLaunch {
   const ChainModel* model = nullptr;  ///< device copy (self pairs)
   int num_boxes = 0;
-  ResidentShared* shared = nullptr;  ///< device memory, zeroed before the launch
-  ResidentMailbox* mailbox = nullptr;  ///< device address of the mapped mailbox
+  ResidentMailbox* mailbox = nullptr;  ///< device memory, zeroed before the launch
   ResidentSlot* slots = nullptr;       ///< device address of the mapped slots, one per block
 };
 
 /// Blocks of the resident kernel: one per point tile plus one for the self pairs.
 inline int residentBlocks(const DeviceScene& s) { return std::max(1, s.num_tiles) + 1; }
 
-/// Launches the resident kernel (it returns only when mailbox->stop is set). Throws GpuError
+/// Launches the resident kernel (it returns only when the device mailbox's stop is set). Throws GpuError
 /// when its blocks could not all be resident at once (they would wait on each other forever).
 void launchResident(const ResidentLaunch& a, const DeviceScene& s, const Tuning& t, int sm_count,
                     cudaStream_t stream);

@@ -77,6 +77,14 @@ void waitForFlag(const volatile unsigned int* flag, cudaStream_t stream) {
   }
 }
 
+/// Benchmark knob: MANIPCD_GPU_SINGLE_CHECK=launch makes check() launch the kernel with the
+/// boxes in its arguments instead of launching the captured graph (the default), so that
+/// manipcd_gpu_bench can time both in one run. Read once per GpuChecker.
+bool singleCheckByGraph() {
+  const char* v = std::getenv("MANIPCD_GPU_SINGLE_CHECK");
+  return !(v && std::string(v) == "launch");
+}
+
 /// Test hook: MANIPCD_GPU_FAULT=upload|launch|batch makes the named step throw the GpuError a
 /// failed CUDA call there would throw (out of memory at upload, a failed launch), so the tests
 /// can watch the fallback on a machine whose GPU works. Read once per GpuChecker.
@@ -135,11 +143,12 @@ struct DeviceState {
   std::uint64_t* keys_host_dev = nullptr;
   double* q_host_dev = nullptr;
   // Resident mode (setResident): the kernel on its own stream, so the other paths' syncs never
-  // wait on it; mailbox and slots in mapped pinned memory.
+  // wait on it; queries are copied on `stream` (idle while resident) from the pinned staging
+  // mailbox into the device one; the slots are in mapped pinned memory.
   detail::Stream resident_stream;
   detail::PinnedBuffer<detail::ResidentMailbox> mailbox{1};
+  detail::DeviceBuffer<detail::ResidentMailbox> mailbox_dev;
   detail::PinnedBuffer<detail::ResidentSlot> slots;
-  detail::DeviceBuffer<detail::ResidentShared> resident_shared;
   bool resident_running = false;
   unsigned int resident_seq = 0;
   int resident_blocks = 0;
@@ -155,7 +164,9 @@ struct DeviceState {
   void stopResident() {
     if (!resident_running) return;
     resident_running = false;
-    *reinterpret_cast<volatile unsigned int*>(&mailbox.get()->stop) = 1u;
+    mailbox.get()->stop = 1u;
+    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(&mailbox_dev.get()->stop, &mailbox.get()->stop, sizeof(unsigned int),
+                                       cudaMemcpyHostToDevice, stream.get()));
     const auto t0 = std::chrono::steady_clock::now();
     for (;;) {
       const cudaError_t e = cudaStreamQuery(resident_stream.get());
@@ -165,6 +176,12 @@ struct DeviceState {
         throw GpuError(cudaErrorLaunchTimeout, "the resident check kernel did not stop");
     }
   }
+  // Single checks through a captured graph (copy the host's boxes from pinned staging, then the
+  // kernel), one per self-collision setting: one graph launch with fixed arguments instead of a
+  // launch that carries 1 KB of boxes (v9 in docs/gpu-notes.md).
+  detail::PinnedBuffer<detail::InlineBoxes> single_boxes{1};
+  detail::DeviceBuffer<detail::InlineBoxes> single_boxes_dev;
+  detail::GraphExec single_graph[2];
   // The captured batch graph and what it was captured for.
   detail::GraphExec graph;
   struct GraphKey {
@@ -181,6 +198,7 @@ struct DeviceState {
     const std::size_t cap = std::max<std::size_t>({n, 1024, static_cast<std::size_t>(scene.num_tiles) + 1});
     graph.reset();
     graph_key = {};
+    for (detail::GraphExec& g : single_graph) g.reset();
     keys.resize(cap);
     MANIPCD_CUDA_CHECK(cudaMemset(keys.get(), 0xff, keys.bytes()));
     q.resize(cap * static_cast<std::size_t>(std::max(1, num_dof)));
@@ -205,6 +223,7 @@ struct GpuChecker::Impl {
   // as point sets, tested in one launch, confirmed by the CPU's exact code.
   mutable std::unique_ptr<PointSetQuery> sets;
   Fault fault = injectedFault();
+  bool single_graph = singleCheckByGraph();
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
   double max_reach = 0.0;             // certified mode: largest obstacle reach
 
@@ -278,24 +297,33 @@ std::uint64_t GpuChecker::Impl::checkResident(std::span<const double> q, const R
     for (int t = 0; t < d.resident_blocks; ++t) d.slots.get()[t] = detail::ResidentSlot{};
     *mb = detail::ResidentMailbox{};
     d.resident_seq = 0;
-    d.resident_shared.resize(1);
-    MANIPCD_CUDA_CHECK(cudaMemset(d.resident_shared.get(), 0, sizeof(detail::ResidentShared)));
+    d.mailbox_dev.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemset(d.mailbox_dev.get(), 0, sizeof(detail::ResidentMailbox)));
     detail::ResidentLaunch a;
-    a.shared = d.resident_shared.get();
     a.model = d.model.get();
     a.num_boxes = chain.num_boxes;
-    a.mailbox = d.mailbox.device();
+    a.mailbox = d.mailbox_dev.get();
     a.slots = d.slots.device();
     detail::launchResident(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.resident_stream.get());
     d.resident_running = true;
   }
   slots = d.slots.get();
-  // Boxes first (host FK in double, as checkOne), then the seq that publishes them.
-  detail::hostBoxes(chain, q.data(), r.margin, mb->boxes);
+  // Boxes first (host FK in double, as checkOne), then, stream-ordered behind them, the seq that
+  // publishes them. The staging memory is not touched again before every block has answered,
+  // which is after both copies ran.
+  detail::InlineBoxes boxes;
+  detail::hostBoxes(chain, q.data(), r.margin, boxes);
+  std::memcpy(mb->scaled, boxes.scaled, sizeof mb->scaled);
+  std::memcpy(mb->sat, boxes.sat, sizeof mb->sat);
   mb->self_collision = r.self_collision ? 1 : 0;
-  std::atomic_thread_fence(std::memory_order_seq_cst);
   const unsigned int seq = ++d.resident_seq;
-  *reinterpret_cast<volatile unsigned int*>(&mb->seq) = seq;
+  mb->seq = seq;
+  detail::ResidentMailbox* dev_mb = d.mailbox_dev.get();
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(&dev_mb->self_collision, &mb->self_collision,
+                                     detail::residentBodyBytes(chain.num_boxes), cudaMemcpyHostToDevice,
+                                     d.stream.get()));
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(&dev_mb->seq, &mb->seq, sizeof(unsigned int), cudaMemcpyHostToDevice,
+                                     d.stream.get()));
   std::uint64_t key = detail::kNoHit;
   const auto t0 = std::chrono::steady_clock::now();
   for (int t = 0; t < d.resident_blocks; ++t) {
@@ -325,23 +353,50 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
   d.reserve(1, chain.num_dof);
   detail::BatchLaunch a = baseLaunch(r, true);
   for (int i = 0; i < chain.num_dof; ++i) a.q_inline.v[i] = q[i];
-  // Link boxes from the host's double FK travel in the launch itself (about 1 KB), so the kernel
-  // goes straight to the point tests.
-  if (chain.num_boxes <= detail::kMaxInlineBoxes) {
-    detail::hostBoxes(chain, q.data(), r.margin, a.boxes);
-    a.use_inline_boxes = true;
-  }
+  // Link boxes from the host's double FK (about 1 KB) reach the kernel with the launch, so it
+  // goes straight to the point tests: copied by the graph's first node, or in the arguments.
   a.num_configs = 1;
   // One block per point tile, all threads on the one configuration, brute force: the culled
   // kernel's single warp and the warp-bounds test were both slower here (v4/v5 in gpu-notes.md).
   // Each block's key lands in its own pinned slot.
   a.obstacle_cull = false;
   a.cull = false;
+  a.use_inline_boxes = chain.num_boxes <= detail::kMaxInlineBoxes;
   const int tiles = a.use_inline_boxes ? detail::slotCount(d.scene.num_tiles, r.self_collision) : d.scene.num_tiles;
-  volatile std::uint64_t* slots = d.keys_host.get();
-  for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
   a.host_slots = d.keys_host_dev;
-  detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.stream.get());
+  volatile std::uint64_t* slots = d.keys_host.get();
+  const bool by_graph = a.use_inline_boxes && single_graph;
+  if (by_graph) {
+    detail::GraphExec& g = d.single_graph[r.self_collision ? 1 : 0];
+    if (!g.valid()) {
+      d.single_boxes_dev.resize(1);
+      a.boxes_dev = d.single_boxes_dev.get();
+      cudaStream_t s = d.stream.get();
+      MANIPCD_CUDA_CHECK(cudaStreamBeginCapture(s, cudaStreamCaptureModeThreadLocal));
+      try {
+        MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.single_boxes_dev.get(), d.single_boxes.get(),
+                                           sizeof(detail::InlineBoxes), cudaMemcpyHostToDevice, s));
+        detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, s);
+      } catch (...) {
+        cudaGraph_t graph = nullptr;
+        cudaStreamEndCapture(s, &graph);
+        if (graph) cudaGraphDestroy(graph);
+        throw;
+      }
+      cudaGraph_t graph = nullptr;
+      MANIPCD_CUDA_CHECK(cudaStreamEndCapture(s, &graph));
+      g.adopt(graph);
+    }
+    // The staging buffer is rewritten only after every slot has answered, by when the graph's
+    // copy has long run.
+    detail::hostBoxes(chain, q.data(), r.margin, *d.single_boxes.get());
+    for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
+    g.launch(d.stream.get());
+  } else {
+    if (a.use_inline_boxes) detail::hostBoxes(chain, q.data(), r.margin, a.boxes);
+    for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
+    detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.stream.get());
+  }
   std::uint64_t key = detail::kNoHit;
   for (int t = 0; t < tiles; ++t) {
     for (unsigned spins = 1; slots[t] == kPoison; ++spins) {

@@ -3,6 +3,10 @@
 # scripts/make-device-bundle.sh): GPU tests, compute-sanitizer memcheck and racecheck on them, the
 # benchmark table. Logs go to $OUT (at most 8 files come back: keep this list short).
 #   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
+# Environment: SKIP_TESTS, SKIP_BENCH, SKIP_SAN, SKIP_RACE skip a part (a device call is at most 10 minutes:
+# split a full run in two); SAN_TESTS="test_a test_b" limits memcheck to those binaries;
+# RACE_TEST/RACE_FILTER choose the racecheck run; T_TESTS, T_BENCH, T_MEMCHECK,
+# T_MEMCHECK_RESIDENT, T_RACECHECK are the timeouts in seconds.
 set -uo pipefail
 root=$(pwd)
 # At most 8 files come back from the device: logs are written to a scratch folder and shipped as
@@ -51,14 +55,23 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     summary+=("$n rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/$n.log" | tr '\n' ' ')")
     grep -E "^\[ +(FAILED|SKIPPED) +\]|flips|contacts \]|certified\]|dispatch \]|PASSED|FAILED" "$out/$n.log" | tail -30
   done
+  if [ -x "$bundle/bin/test_gpu" ]; then
+    # check() launches a captured graph by default; the plain launch stays selectable (the
+    # benchmark times both), so its answers are checked too.
+    MANIPCD_GPU_SINGLE_CHECK=launch timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu" \
+      --gtest_filter='*GpuSingle*:*GpuOptions*:*GpuFallback*' > "$out/test_gpu-launch.log" 2>&1
+    summary+=("test_gpu single checks (MANIPCD_GPU_SINGLE_CHECK=launch) rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu-launch.log" | tr '\n' ' ')")
+  fi
 fi
 
-echo "== bench =="
-args=("$@")
-[ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
-timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
-summary+=("bench rc=$?")
-if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
+if [ -z "${SKIP_BENCH:-}" ]; then
+  echo "== bench =="
+  args=("$@")
+  [ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
+  timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
+  summary+=("bench rc=$?")
+fi
+if [ ${#tests[@]} -gt 0 ]; then
   if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
     san_tests=("${tests[@]}")
     if [ -n "${SAN_TESTS:-}" ]; then  # e.g. SAN_TESTS="test_gpu_contacts test_gpu_distance"
@@ -67,20 +80,31 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     fi
     for t in "${san_tests[@]}"; do
       n=$(basename "$t")
-      # Large batches are left to the plain run: instrumentation makes them minutes long.
-      filt='-*B100000*:*MovedObstacle*'
+      # Large batches are left to the plain run: instrumentation makes them minutes long. The
+      # resident kernel gets a run of its own below (if the tool serialised a copy behind the
+      # spinning kernel, that run would time out, not this one).
+      filt='-*B100000*:*MovedObstacle*:*Resident*'
       echo "== memcheck $n =="
       timeout "${T_MEMCHECK:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$t" \
         --gtest_filter="$filt" > "$out/memcheck-$n.log" 2>&1
       rc=$?
-      summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY' "$out/memcheck-$n.log" | tr '\n' ' ')")
+      summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-$n.log" | tr '\n' ' ')")
     done
-    echo "== racecheck =="
-    timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 \
-      "$bundle/bin/${RACE_TEST:-test_gpu}" \
-      --gtest_filter="${RACE_FILTER:-*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*}" > "$out/racecheck.log" 2>&1
-    rc=$?
-    summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
+    if [ -x "$bundle/bin/test_gpu_contacts" ] && [[ " ${SAN_TESTS:-test_gpu_contacts} " == *" test_gpu_contacts "* ]]; then
+      echo "== memcheck resident =="
+      timeout "${T_MEMCHECK_RESIDENT:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 \
+        "$bundle/bin/test_gpu_contacts" --gtest_filter='*Resident*' > "$out/memcheck-resident.log" 2>&1
+      rc=$?
+      summary+=("memcheck resident rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-resident.log" | tr '\n' ' ')")
+    fi
+    if [ -z "${SKIP_RACE:-}" ]; then
+      echo "== racecheck =="
+      timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 \
+        "$bundle/bin/${RACE_TEST:-test_gpu}" \
+        --gtest_filter="${RACE_FILTER:-*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*}" > "$out/racecheck.log" 2>&1
+      rc=$?
+      summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
+    fi
   elif [ -n "${SKIP_SAN:-}" ]; then
     summary+=("sanitizers skipped (SKIP_SAN)")
   else

@@ -563,7 +563,47 @@ int runScene(const std::string& name, bool quick) {
       (void)r;
     }
     row(name + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
-        "p99 " + fmt(percentile(us, 0.99), 3) + " us");
+        "p99 " + fmt(percentile(us, 0.99), 3) + " us; captured graph (copy node + kernel)");
+    {
+      // The same check with the boxes in the kernel's arguments (a plain launch), in this run.
+      setenv("MANIPCD_GPU_SINGLE_CHECK", "launch", 1);
+      const GpuChecker by_launch(robot, sc.scene);
+      unsetenv("MANIPCD_GPU_SINGLE_CHECK");
+      std::vector<double> ul;
+      bool same = true;
+      for (int c = 0; c < 2010; ++c) {
+        const auto t0 = Clock::now();
+        const Result r = by_launch.check(q_free, req);
+        if (c >= 10) ul.push_back(usSince(t0));
+        same = same && !r.colliding;
+      }
+      row(name + " check(), one free configuration, end to end, plain launch (boxes in the arguments)",
+          fmt(median(ul), 3) + " us median",
+          "p99 " + fmt(percentile(ul, 0.99), 3) + " us; the graph is " + fmt(median(ul) / median(us), 3) +
+              "x faster; verdicts " + (same ? "free as on the CPU" : "DIFFER"));
+    }
+    // Where a check's time goes: without the self-pair block, and the host's FK alone.
+    {
+      Request no_self = req;
+      no_self.self_collision = false;
+      std::vector<double> un;
+      for (int c = 0; c < 2010; ++c) {
+        const auto t0 = Clock::now();
+        const Result r = gpu.check(q_free, no_self);
+        if (c >= 10) un.push_back(usSince(t0));
+        (void)r;
+      }
+      detail::InlineBoxes boxes;
+      std::vector<double> uf;
+      for (int c = 0; c < 2010; ++c) {
+        const auto t0 = Clock::now();
+        detail::hostBoxes(chain, q_free.data(), 0.0, boxes);
+        if (c >= 10) uf.push_back(usSince(t0));
+      }
+      row(name + " check() without self-collision (no self-pair block) / host FK and boxes alone",
+          fmt(median(un), 3) + " us / " + fmt(median(uf), 3) + " us median",
+          "the launched check above minus these: the self pairs' and the points' share");
+    }
     // Resident mode: no launch per check.
     const_cast<GpuChecker&>(gpu).setResident(true);
     std::vector<double> ur;

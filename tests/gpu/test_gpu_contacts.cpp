@@ -306,30 +306,54 @@ TEST_P(GpuContacts, CertifiedBatchEqualsCpu) {
 
 TEST_P(GpuContacts, ResidentModeGivesTheLaunchedKernelsAnswers) {
   // The resident kernel runs the same tests as the one-configuration launch: identical first
-  // pairs, and interleaving other calls (a batch, a contact check) stops and restarts it.
+  // pairs, and interleaving other calls (a batch, a contact check) stops and restarts it. The
+  // launched answers come first, so that no other kernel is launched while the resident one
+  // runs: compute-sanitizer serialises kernels, and would wait for the resident one forever.
   SKIP_WITHOUT_GPU();
   const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
+  test::Random rng(test::testSeed());
+  constexpr int kChecks = 400;
+  std::vector<std::vector<double>> qs;
+  std::vector<Request> reqs;
+  std::vector<Result> launched, launched_contacts;
+  std::vector<std::uint8_t> launched_batch;
+  {
+    const gpu::GpuChecker plain(w.robot, w.scene);
+    for (int n = 0; n < kChecks; ++n) {
+      qs.push_back(test::randomConfiguration(w.robot, rng));
+      Request req;
+      req.self_collision = n % 3 != 0;
+      req.margin = n % 5 == 0 ? 0.02 : 0.0;
+      reqs.push_back(req);
+      launched.push_back(plain.check(qs.back(), req));
+      Request c;
+      c.contacts = ContactMode::kAll;
+      if (n % 50 == 7) {
+        launched_contacts.push_back(plain.check(qs.back(), c));
+        std::vector<std::uint8_t> v(1);
+        plain.checkBatch(qs.back(), v);
+        launched_batch.push_back(v[0]);
+      }
+    }
+  }
   gpu::GpuChecker g(w.robot, w.scene);
   g.setResident(true);
   EXPECT_TRUE(g.resident());
-  test::Random rng(test::testSeed());
-  const gpu::GpuChecker plain(w.robot, w.scene);
-  for (int n = 0; n < 400; ++n) {
-    const std::vector<double> q = test::randomConfiguration(w.robot, rng);
-    Request req;
-    req.self_collision = n % 3 != 0;
-    req.margin = n % 5 == 0 ? 0.02 : 0.0;
-    const Result a = g.check(q, req), b = plain.check(q, req);
-    expectSameResult(a, b, std::string(GetParam()) + " resident config " + std::to_string(n));
+  std::size_t next_contacts = 0;
+  for (int n = 0; n < kChecks; ++n) {
+    const std::vector<double>& q = qs[n];
+    expectSameResult(g.check(q, reqs[n]), launched[n], std::string(GetParam()) + " resident config " + std::to_string(n));
     if (HasFatalFailure()) return;
     if (n % 50 == 7) {
       std::vector<std::uint8_t> v(3);
       std::vector<double> q3;
       for (int k = 0; k < 3; ++k) q3.insert(q3.end(), q.begin(), q.end());
       g.checkBatch(q3, v);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(v[k], launched_batch.at(next_contacts)) << "batch row " << k << " at " << n;
       Request c;
       c.contacts = ContactMode::kAll;
-      expectSameResult(g.check(q, c), plain.check(q, c), "contacts between resident checks");
+      expectSameResult(g.check(q, c), launched_contacts.at(next_contacts), "contacts between resident checks");
+      ++next_contacts;
     }
   }
   EXPECT_EQ(g.usesGpu(), gpu::gpuAvailable()) << g.status();

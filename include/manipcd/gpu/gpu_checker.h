@@ -82,8 +82,8 @@ class GpuChecker {
   bool culling() const;
 
   /// Resident mode for check() (off by default). A kernel stays launched between calls and
-  /// polls pinned host memory for the next configuration, so one check costs no kernel launch
-  /// (the launch is most of a check's latency: docs/gpu-notes.md). Same verdicts and pairs as
+  /// polls device memory, into which each check copies its link boxes, so one check costs no
+  /// kernel launch (the launch is most of a check's latency: docs/gpu-notes.md). Same verdicts and pairs as
   /// without. While on, it keeps one block per 2048 samples plus one busy and spins until
   /// setResident(false) or destruction; every other call of this checker stops it first, and the
   /// next check() starts it again. Caution: a cudaFree or cudaFreeHost anywhere else in the
