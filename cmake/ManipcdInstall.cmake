@@ -1,6 +1,15 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS manipcd manipcd_warnings EXPORT manipcdTargets
+# manipcd::manipcd, manipcd::bullet_ext (our Bullet narrow phase; manipcd::bullet carries Bullet's
+# float64 libraries and BT_USE_DOUBLE_PRECISION) and manipcd::ompl (planning; manipcd::ompl_thirdparty
+# carries libompl). The two wrappers hold absolute paths of the system packages, which a user
+# of the installed package has from the same Debian packages.
+set_target_properties(manipcd_bullet PROPERTIES EXPORT_NAME bullet)
+set_target_properties(manipcd_bullet_ext PROPERTIES EXPORT_NAME bullet_ext)
+set_target_properties(manipcd_ompl PROPERTIES EXPORT_NAME ompl)
+set_target_properties(manipcd_ompl_thirdparty PROPERTIES EXPORT_NAME ompl_thirdparty)
+install(TARGETS manipcd manipcd_warnings manipcd_bullet manipcd_bullet_ext manipcd_ompl manipcd_ompl_thirdparty
+        EXPORT manipcdTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/manipcd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/manipcd/assets)
