@@ -137,6 +137,23 @@ class GraphExec {
     graph_ = g;
     MANIPCD_CUDA_CHECK(cudaGraphInstantiate(&exec_, graph_, 0));
   }
+  /// Captures what `enqueue(s)` puts on stream s (thread-local capture mode) and adopts it. When
+  /// enqueue throws, the capture is ended and discarded, so the stream is usable again.
+  template <class Enqueue>
+  void capture(cudaStream_t s, Enqueue&& enqueue) {
+    MANIPCD_CUDA_CHECK(cudaStreamBeginCapture(s, cudaStreamCaptureModeThreadLocal));
+    try {
+      enqueue(s);
+    } catch (...) {
+      cudaGraph_t g = nullptr;
+      cudaStreamEndCapture(s, &g);
+      if (g) cudaGraphDestroy(g);
+      throw;
+    }
+    cudaGraph_t g = nullptr;
+    MANIPCD_CUDA_CHECK(cudaStreamEndCapture(s, &g));
+    adopt(g);
+  }
   bool valid() const { return exec_ != nullptr; }
   void launch(cudaStream_t s) const { MANIPCD_CUDA_CHECK(cudaGraphLaunch(exec_, s)); }
 

@@ -371,21 +371,11 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
     if (!g.valid()) {
       d.single_boxes_dev.resize(1);
       a.boxes_dev = d.single_boxes_dev.get();
-      cudaStream_t s = d.stream.get();
-      MANIPCD_CUDA_CHECK(cudaStreamBeginCapture(s, cudaStreamCaptureModeThreadLocal));
-      try {
+      g.capture(d.stream.get(), [&](cudaStream_t s) {
         MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.single_boxes_dev.get(), d.single_boxes.get(),
                                            sizeof(detail::InlineBoxes), cudaMemcpyHostToDevice, s));
         detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, s);
-      } catch (...) {
-        cudaGraph_t graph = nullptr;
-        cudaStreamEndCapture(s, &graph);
-        if (graph) cudaGraphDestroy(graph);
-        throw;
-      }
-      cudaGraph_t graph = nullptr;
-      MANIPCD_CUDA_CHECK(cudaStreamEndCapture(s, &graph));
-      g.adopt(graph);
+      });
     }
     // The staging buffer is rewritten only after every slot has answered, by when the graph's
     // copy has long run.
@@ -435,9 +425,7 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
       a.host_done = d.done_host.device();
     }
     const std::size_t q_bytes = n * chain.num_dof * sizeof(double);
-    cudaStream_t s = d.stream.get();
-    MANIPCD_CUDA_CHECK(cudaStreamBeginCapture(s, cudaStreamCaptureModeThreadLocal));
-    try {
+    d.graph.capture(d.stream.get(), [&](cudaStream_t s) {
       if (q_bytes > 0 && !in_kernel)
         MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.q.get(), d.q_host.get(), q_bytes, cudaMemcpyHostToDevice, s));
       detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, s);
@@ -446,15 +434,7 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
                                            cudaMemcpyDeviceToHost, s));
         MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.keys.get(), 0xff, n * sizeof(std::uint64_t), s));
       }
-    } catch (...) {
-      cudaGraph_t g = nullptr;
-      cudaStreamEndCapture(s, &g);
-      if (g) cudaGraphDestroy(g);
-      throw;
-    }
-    cudaGraph_t g = nullptr;
-    MANIPCD_CUDA_CHECK(cudaStreamEndCapture(s, &g));
-    d.graph.adopt(g);
+    });
     d.graph_key = key;
   }
   std::memcpy(d.q_host.get(), q.data(), n * chain.num_dof * sizeof(double));
