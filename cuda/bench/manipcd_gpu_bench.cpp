@@ -73,6 +73,18 @@ double percentile(std::vector<double> v, double p) {
 double usSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }
+/// Wall-clock microseconds of `n` calls of f, after 10 untimed warm-up calls.
+template <class F>
+std::vector<double> timeCalls(int n, F&& f) {
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(n));
+  for (int c = 0; c < n + 10; ++c) {
+    const auto t0 = Clock::now();
+    f();
+    if (c >= 10) us.push_back(usSince(t0));
+  }
+  return us;
+}
 
 // Double-precision scan of the flattened data in the CPU checker's order: the oracle for the
 // synthetic mode (the scene mode compares against Checker itself).
@@ -555,13 +567,7 @@ int runScene(const std::string& name, bool quick) {
                                                     : std::vector<double>(free_q.begin(), free_q.begin() + dof);
   {
     // One configuration always runs the fused brute-force kernel (setCulling does not apply).
-    std::vector<double> us;
-    for (int c = 0; c < 2010; ++c) {
-      const auto t0 = Clock::now();
-      const Result r = gpu.check(q_free, req);
-      if (c >= 10) us.push_back(usSince(t0));
-      (void)r;
-    }
+    const std::vector<double> us = timeCalls(2000, [&] { (void)gpu.check(q_free, req); });
     row(name + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
         "p99 " + fmt(percentile(us, 0.99), 3) + " us; captured graph (copy node + kernel)");
     {
@@ -569,14 +575,9 @@ int runScene(const std::string& name, bool quick) {
       setenv("MANIPCD_GPU_SINGLE_CHECK", "launch", 1);
       const GpuChecker by_launch(robot, sc.scene);
       unsetenv("MANIPCD_GPU_SINGLE_CHECK");
-      std::vector<double> ul;
       bool same = true;
-      for (int c = 0; c < 2010; ++c) {
-        const auto t0 = Clock::now();
-        const Result r = by_launch.check(q_free, req);
-        if (c >= 10) ul.push_back(usSince(t0));
-        same = same && !r.colliding;
-      }
+      const std::vector<double> ul =
+          timeCalls(2000, [&] { same = !by_launch.check(q_free, req).colliding && same; });
       row(name + " check(), one free configuration, end to end, plain launch (boxes in the arguments)",
           fmt(median(ul), 3) + " us median",
           "p99 " + fmt(percentile(ul, 0.99), 3) + " us; the graph is " + fmt(median(ul) / median(us), 3) +
@@ -586,34 +587,17 @@ int runScene(const std::string& name, bool quick) {
     {
       Request no_self = req;
       no_self.self_collision = false;
-      std::vector<double> un;
-      for (int c = 0; c < 2010; ++c) {
-        const auto t0 = Clock::now();
-        const Result r = gpu.check(q_free, no_self);
-        if (c >= 10) un.push_back(usSince(t0));
-        (void)r;
-      }
+      const std::vector<double> un = timeCalls(2000, [&] { (void)gpu.check(q_free, no_self); });
       detail::InlineBoxes boxes;
-      std::vector<double> uf;
-      for (int c = 0; c < 2010; ++c) {
-        const auto t0 = Clock::now();
-        detail::hostBoxes(chain, q_free.data(), 0.0, boxes);
-        if (c >= 10) uf.push_back(usSince(t0));
-      }
+      const std::vector<double> uf = timeCalls(2000, [&] { detail::hostBoxes(chain, q_free.data(), 0.0, boxes); });
       row(name + " check() without self-collision (no self-pair block) / host FK and boxes alone",
           fmt(median(un), 3) + " us / " + fmt(median(uf), 3) + " us median",
           "the launched check above minus these: the self pairs' and the points' share");
     }
     // Resident mode: no launch per check.
     const_cast<GpuChecker&>(gpu).setResident(true);
-    std::vector<double> ur;
     bool same = true;
-    for (int c = 0; c < 5010; ++c) {
-      const auto t0 = Clock::now();
-      const Result r = gpu.check(q_free, req);
-      if (c >= 10) ur.push_back(usSince(t0));
-      same = same && !r.colliding;
-    }
+    const std::vector<double> ur = timeCalls(5000, [&] { same = !gpu.check(q_free, req).colliding && same; });
     const std::vector<double> q_hit = [&] {
       for (int i = 0; i < pool_n; ++i)
         if (cpu_verdict[i]) return std::vector<double>(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
@@ -634,12 +618,7 @@ int runScene(const std::string& name, bool quick) {
     std::vector<std::uint8_t> v(1024);
     for (bool cull : {true, false}) {
       const_cast<GpuChecker&>(gpu).setCulling(cull);
-      std::vector<double> us;
-      for (int c = 0; c < 310; ++c) {
-        const auto t0 = Clock::now();
-        gpu.checkBatch(qb, v, req);
-        if (c >= 10) us.push_back(usSince(t0));
-      }
+      const std::vector<double> us = timeCalls(300, [&] { gpu.checkBatch(qb, v, req); });
       row(name + " checkBatch(1024), " + (kind == 0 ? "free space" : "random") + ", verdicts, end to end" +
               (cull ? ", culling" : ", brute force"),
           fmt(median(us), 3) + " us median", "p99 " + fmt(percentile(us, 0.99), 3) + " us");
