@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/bullet/Dynamics/btManipulatorDynamicsWorld.h"
 #include "manipcd/core/error.h"
 #include "manipcd/robot/kinematics.h"
@@ -37,19 +39,34 @@ fs::path tempDir() {
   return d;
 }
 
-// A scene with one box obstacle (centre c, edge `size`), optionally dynamic, loaded through the
-// YAML loader like any user scene.
-Scene boxScene(const std::string& name, const Vec3& c, double size, const std::string& mass) {
+// A box obstacle: centre, edge, and a mass ("" for a static one).
+struct BoxSpec {
+  Vec3 c;
+  double size;
+  std::string mass;
+};
+
+// A scene of box obstacles (named box0, box1, ...), loaded through the YAML loader like any user
+// scene.
+Scene boxesScene(const std::string& name, const std::vector<BoxSpec>& boxes) {
   const fs::path file = tempDir() / (name + ".yaml");
   std::ofstream out(file);
   out << "name: " << name << "\nrobot: " << MANIPCD_TEST_ASSETS_DIR
       << "/robots/rv2fq/rv2fq.urdf\nsrdf: " << MANIPCD_TEST_ASSETS_DIR
-      << "/robots/rv2fq/rv2fq.srdf\nobstacles:\n  - name: box\n    pose: {xyz: [" << c.x() << ", "
-      << c.y() << ", " << c.z() << "]}\n    box: {size: [" << size << ", " << size << ", " << size
-      << "]}\n";
-  if (!mass.empty()) out << "    mass: " << mass << "\n";
+      << "/robots/rv2fq/rv2fq.srdf\nobstacles:\n";
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const BoxSpec& b = boxes[i];
+    out << "  - name: box" << i << "\n    pose: {xyz: [" << b.c.x() << ", " << b.c.y() << ", " << b.c.z()
+        << "]}\n    box: {size: [" << b.size << ", " << b.size << ", " << b.size << "]}\n";
+    if (!b.mass.empty()) out << "    mass: " << b.mass << "\n";
+  }
   out.close();
   return loadScene(file);
+}
+
+// A scene with one box obstacle (centre c, edge `size`), optionally dynamic.
+Scene boxScene(const std::string& name, const Vec3& c, double size, const std::string& mass) {
+  return boxesScene(name, {{c, size, mass}});
 }
 
 // The forearm (link4) box centre in W at q.
@@ -257,9 +274,70 @@ TEST(Dynamics, BadMassIsAOneLineError) {
 
 namespace manipcd {
 namespace {
+// The lowest and highest z of obstacle o's corners where the world has moved it.
+std::pair<double, double> zRange(const btManipulatorDynamicsWorld& world, const Scene& scene, int o) {
+  double lo = 1e9, hi = -1e9;
+  const Iso3 motion = world.obstacleMotion(o);
+  for (const Vec3& v : scene.obstacles[o].polyhedron_W.vertices) {
+    lo = std::min(lo, (motion * v).z());
+    hi = std::max(hi, (motion * v).z());
+  }
+  return {lo, hi};
+}
+
+// Resting obstacles keep at most two hull margins apart; sinking in is bounded by the solver.
+constexpr double kRestTolerance = 2 * btManipulatorDynamicsWorld::kObstacleHullMargin + 0.003;
+
+// A dynamic box dropped onto a static one (far from the robot) comes to rest on its top face
+// instead of falling through to the ground.
+TEST(Dynamics, DynamicBoxComesToRestOnAStaticOne) {
+  const Scene scene = boxesScene("table", {{Vec3(2, 2, 0.1), 0.2, ""}, {Vec3(2.01, 1.99, 0.45), 0.1, "1.0"}});
+  btManipulatorDynamicsWorld world(robot(), scene);
+  for (int k = 0; k < 720; ++k) world.stepSimulation();
+  const auto [lo, hi] = zRange(world, scene, 1);
+  EXPECT_NEAR(lo, 0.2, kRestTolerance) << "the box should rest on the table top (z = 0.2)";
+  EXPECT_NEAR(hi - lo, 0.1, 1e-3) << "resting flat (tilted by under 0.01 rad)";
+  const btRigidBody* body = world.obstacleBody(1);
+  EXPECT_LT(body->getLinearVelocity().length(), 0.02);
+  const Iso3 motion = world.obstacleMotion(1);
+  const Vec3 c = motion * Vec3(2.01, 1.99, 0.45);
+  EXPECT_NEAR(c.x(), 2.01, 0.01);
+  EXPECT_NEAR(c.y(), 1.99, 0.01);
+  EXPECT_TRUE(world.obstacleMotion(0).isApprox(Iso3::Identity())) << "the table is static";
+}
+
+// Two dynamic boxes dropped one above the other stack on the ground plane.
+TEST(Dynamics, DynamicBoxesStack) {
+  const Scene scene =
+      boxesScene("stack", {{Vec3(2, -2, 0.06), 0.1, "1.0"}, {Vec3(2, -2, 0.25), 0.08, "0.5"}});
+  btManipulatorDynamicsWorld world(robot(), scene);
+  for (int k = 0; k < 720; ++k) world.stepSimulation();
+  const auto [lo0, hi0] = zRange(world, scene, 0);
+  const auto [lo1, hi1] = zRange(world, scene, 1);
+  EXPECT_NEAR(lo0, 0.0, kRestTolerance) << "the lower box rests on the ground";
+  EXPECT_NEAR(lo1, hi0, kRestTolerance) << "the upper box rests on the lower one";
+  EXPECT_NEAR(hi1 - lo1, 0.08, 1e-3) << "resting flat";
+}
+
+// Static obstacles still never pair with each other: their overlap is the scene's business.
+TEST(Dynamics, StaticObstaclesNeverPairWithEachOther) {
+  const Scene scene = boxesScene("overlap", {{Vec3(2, 2, 0.1), 0.2, ""}, {Vec3(2.05, 2, 0.1), 0.2, ""},
+                                             {Vec3(-2, 2, 0.3), 0.1, "1.0"}});
+  btManipulatorDynamicsWorld world(robot(), scene);
+  world.detectCollisions();
+  btBroadphasePairArray& pairs = world.world().getPairCache()->getOverlappingPairArray();
+  for (int i = 0; i < pairs.size(); ++i) {
+    const auto* a = static_cast<const btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject);
+    const auto* b = static_cast<const btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject);
+    const bool a_static = a->getUserIndex2() == btManipulatorWorld::kObstacleTag && a->isStaticObject();
+    const bool b_static = b->getUserIndex2() == btManipulatorWorld::kObstacleTag && b->isStaticObject();
+    EXPECT_FALSE(a_static && b_static) << "obstacles " << a->getUserIndex() << " and " << b->getUserIndex();
+  }
+}
+
 // Scene 1 with its block made dynamic: the default trajectory presses into it; the block may be
-// pushed, tipped or carried off (obstacles do not collide with one another) but never sinks
-// through the ground plane.
+// pushed or tipped (into the static cabinet too, since obstacles collide with one another) but
+// never sinks through the ground plane.
 TEST(Dynamics, PushedBlockStaysOnTheGround) {
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene1");
   Scene scene = w.scene;

@@ -4,6 +4,7 @@
 #include <BulletCollision/CollisionDispatch/btActivatingCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
 #include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <new>
 #include <tuple>
+#include <unordered_map>
 
 #include "bullet/CollisionDispatch/pool_check.h"
 #include "bullet/convert.h"
@@ -86,6 +88,83 @@ class ObstaclePlaneAlgorithm : public btActivatingCollisionAlgorithm {
   bool m_swapped = false;
 };
 
+// Two obstacles, at least one dynamic (the filter groups never pair two static ones): Bullet's own
+// convex-convex algorithm (GJK, then clipping of the polyhedral faces, so a resting face gets a
+// full manifold) on each obstacle's exact solid. The solids are the physics hulls the world
+// keeps per shape, in the obstacle frame, which the wrappers place at the bodies' transforms.
+// Only the physics of obstacle against obstacle comes from Bullet here: every contact that
+// involves a link is still ours.
+class ObstacleObstacleAlgorithm : public btActivatingCollisionAlgorithm {
+ public:
+  using HullOf = std::unordered_map<const btCollisionShape*, const btConvexHullShape*>;
+
+  ObstacleObstacleAlgorithm(const btCollisionAlgorithmConstructionInfo& ci,
+                            const btCollisionObjectWrapper* body0Wrap,
+                            const btCollisionObjectWrapper* body1Wrap, const HullOf* hulls)
+      : btActivatingCollisionAlgorithm(ci, body0Wrap, body1Wrap), m_hulls(hulls) {
+    const btCollisionObject* a = body0Wrap->getCollisionObject();
+    const btCollisionObject* b = body1Wrap->getCollisionObject();
+    if (m_dispatcher->needsCollision(a, b)) m_manifold = m_dispatcher->getNewManifold(a, b);
+  }
+  ~ObstacleObstacleAlgorithm() override {
+    if (m_child) {
+      m_child->~btCollisionAlgorithm();
+      m_dispatcher->freeCollisionAlgorithm(m_child);
+    }
+    if (m_manifold) m_dispatcher->releaseManifold(m_manifold);
+  }
+
+  void processCollision(const btCollisionObjectWrapper* body0Wrap,
+                        const btCollisionObjectWrapper* body1Wrap, const btDispatcherInfo& info,
+                        btManifoldResult* resultOut) override {
+    if (!m_manifold || !m_hulls) return;
+    const btConvexHullShape* h0 = hullOf(body0Wrap);
+    const btConvexHullShape* h1 = hullOf(body1Wrap);
+    if (!h0 || !h1) return;  // an obstacle of another world: no physics hull, no contact
+    const btCollisionObjectWrapper w0(body0Wrap, h0, body0Wrap->getCollisionObject(),
+                                      body0Wrap->getWorldTransform(), -1, -1);
+    const btCollisionObjectWrapper w1(body1Wrap, h1, body1Wrap->getCollisionObject(),
+                                      body1Wrap->getWorldTransform(), -1, -1);
+    if (!m_child) m_child = m_dispatcher->findAlgorithm(&w0, &w1, m_manifold, BT_CONTACT_POINT_ALGORITHMS);
+    if (!m_child) return;
+    resultOut->setPersistentManifold(m_manifold);
+    const btCollisionObjectWrapper* saved0 = resultOut->getBody0Wrap();
+    const btCollisionObjectWrapper* saved1 = resultOut->getBody1Wrap();
+    resultOut->setBody0Wrap(&w0);
+    resultOut->setBody1Wrap(&w1);
+    m_child->processCollision(&w0, &w1, info, resultOut);
+    resultOut->setBody0Wrap(saved0);
+    resultOut->setBody1Wrap(saved1);
+    resultOut->refreshContactPoints();
+  }
+  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
+                                 btManifoldResult*) override {
+    return 1;
+  }
+  void getAllContactManifolds(btManifoldArray& manifoldArray) override {
+    if (m_manifold) manifoldArray.push_back(m_manifold);
+  }
+
+  struct CreateFunc : public btCollisionAlgorithmCreateFunc {
+    const HullOf* hulls = nullptr;
+    btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci,
+                                                   const btCollisionObjectWrapper* body0Wrap,
+                                                   const btCollisionObjectWrapper* body1Wrap) override {
+      void* mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(ObstacleObstacleAlgorithm));
+      return new (mem) ObstacleObstacleAlgorithm(ci, body0Wrap, body1Wrap, hulls);
+    }
+  };
+
+ private:
+  const btConvexHullShape* hullOf(const btCollisionObjectWrapper* w) const {
+    const auto it = m_hulls->find(w->getCollisionShape());
+    return it == m_hulls->end() ? nullptr : it->second;
+  }
+  const HullOf* m_hulls = nullptr;
+  btPersistentManifold* m_manifold = nullptr;
+  btCollisionAlgorithm* m_child = nullptr;
+};
+
 // Volume, centre of mass and inertia (unit density, about the centre) of the solid a closed
 // surface bounds, faces counter-clockwise from outside: signed tetrahedra from the origin.
 struct MassProperties {
@@ -121,12 +200,18 @@ MassProperties solidMassProperties(const PolygonMesh& surface_W) {
 
 struct btManipulatorDynamicsWorld::Configuration : public btManipcdCollisionConfiguration {
   ObstaclePlaneAlgorithm::CreateFunc obstacle_plane, plane_obstacle;
+  ObstacleObstacleAlgorithm::CreateFunc obstacle_obstacle;
+  ObstacleObstacleAlgorithm::HullOf hulls;  // obstacle shape -> its physics hull
 
-  Configuration() { plane_obstacle.m_swapped = true; }
+  Configuration() {
+    plane_obstacle.m_swapped = true;
+    obstacle_obstacle.hulls = &hulls;
+  }
 
   btCollisionAlgorithmCreateFunc* plane(int t0, int t1) {
     if (t0 == kSampledObstacleShapeType && t1 == STATIC_PLANE_PROXYTYPE) return &obstacle_plane;
     if (t0 == STATIC_PLANE_PROXYTYPE && t1 == kSampledObstacleShapeType) return &plane_obstacle;
+    if (t0 == kSampledObstacleShapeType && t1 == kSampledObstacleShapeType) return &obstacle_obstacle;
     return nullptr;
   }
   btCollisionAlgorithmCreateFunc* getCollisionAlgorithmCreateFunc(int t0, int t1) override {
@@ -148,7 +233,8 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     fail(where, "time step and link density must be positive, the joint torque not negative");
   m_configuration = std::make_unique<Configuration>();
   m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
-  bt_detail::requirePoolSlot(m_dispatcher.get(), sizeof(ObstaclePlaneAlgorithm), where);
+  bt_detail::requirePoolSlot(m_dispatcher.get(),
+                             std::max(sizeof(ObstaclePlaneAlgorithm), sizeof(ObstacleObstacleAlgorithm)), where);
   m_broadphase = std::make_unique<btDbvtBroadphase>();
   m_solver = std::make_unique<btMultiBodyConstraintSolver>();
   m_world = std::make_unique<btMultiBodyDynamicsWorld>(m_dispatcher.get(), m_broadphase.get(),
@@ -277,6 +363,19 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
       body_inertia = btVector3(I.x(), I.y(), I.z());
       any_dynamic = true;
     }
+    // The exact solid once more, for Bullet's convex-convex algorithm against other obstacles:
+    // polyhedral features for face clipping, and a 1 mm margin so that GJK meets resting faces
+    // without EPA at every step (the exactHull() reference shape keeps margin 0).
+    {
+      auto hull = std::make_unique<btConvexHullShape>();
+      for (const Vec3& v : m_obstacleShapes.back()->exact_O().vertices)
+        hull->addPoint(bt_convert::toBt(v), false);
+      hull->recalcLocalAabb();
+      hull->setMargin(kObstacleHullMargin);
+      hull->initializePolyhedralFeatures();
+      m_configuration->hulls[m_obstacleShapes.back().get()] = hull.get();
+      m_obstacleHulls.push_back(std::move(hull));
+    }
     btRigidBody::btRigidBodyConstructionInfo info(body_mass, nullptr,
                                                   m_obstacleShapes.back().get(), body_inertia);
     info.m_startWorldTransform = X_WO;
@@ -286,9 +385,10 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     body->setUserIndex2(btManipulatorWorld::kObstacleTag);
     if (ob.mass) {
       body->setActivationState(DISABLE_DEACTIVATION);
-      m_world->addRigidBody(body.get(), kObstacleGroup, kLinkGroup | kGroundGroup);
+      m_world->addRigidBody(body.get(), kObstacleGroup | kDynamicObstacleGroup,
+                            kLinkGroup | kGroundGroup | kObstacleGroup);
     } else {
-      m_world->addRigidBody(body.get(), kObstacleGroup, kLinkGroup);
+      m_world->addRigidBody(body.get(), kObstacleGroup, kLinkGroup | kDynamicObstacleGroup);
     }
     m_obstacleStart.push_back(X_WO);
     m_obstacleBodies.push_back(std::move(body));

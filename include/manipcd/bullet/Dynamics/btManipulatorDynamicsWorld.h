@@ -23,6 +23,7 @@
 
 class btStaticPlaneShape;
 class btRigidBody;
+class btConvexHullShape;
 
 namespace manipcd {
 
@@ -57,15 +58,21 @@ struct btManipulatorDynamicsWorldOptions {
 /// (sampled obstacle, static plane) algorithm that uses the obstacle's exact vertices.
 ///
 /// Filter groups: links pair only with obstacles (no self-collision: links pass through each
-/// other, and adjacent links overlap at their joints by design), static obstacles only with
-/// links, dynamic obstacles with links and the ground. Contacts the constraint solver resolves
-/// between links and obstacles therefore all come from our narrow phase.
+/// other, and adjacent links overlap at their joints by design), static obstacles with links and
+/// dynamic obstacles, dynamic obstacles with links, the ground and every other obstacle. Contacts
+/// the constraint solver resolves between links and obstacles all come from our narrow phase;
+/// between two obstacles, from Bullet's convex-convex algorithm on their exact solids (with a
+/// margin of kObstacleHullMargin), so a pushed box stops at a wall and boxes stack.
 ///
 /// Each collision object's user index is its link or obstacle index; user index 2 is
 /// btManipulatorWorld::kLinkTag / kObstacleTag.
 class btManipulatorDynamicsWorld {
  public:
-  static constexpr int kLinkGroup = 1 << 6, kObstacleGroup = 1 << 7, kGroundGroup = 1 << 8;
+  static constexpr int kLinkGroup = 1 << 6, kObstacleGroup = 1 << 7, kGroundGroup = 1 << 8,
+                       kDynamicObstacleGroup = 1 << 9;
+  /// Collision margin of the obstacles' hulls against one another (m): resting obstacles keep up
+  /// to twice this apart.
+  static constexpr double kObstacleHullMargin = 0.001;
 
   /// Throws Error for a prismatic joint, a robot with several roots, or a dynamic obstacle whose
   /// surface encloses no volume.
@@ -121,6 +128,7 @@ class btManipulatorDynamicsWorld {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> m_colliders;  // indexed by robot link
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> m_motors;       // indexed by dof
   std::vector<std::unique_ptr<btSampledObstacleShape>> m_obstacleShapes;
+  std::vector<std::unique_ptr<btConvexHullShape>> m_obstacleHulls;  // obstacle-obstacle physics
   std::vector<std::unique_ptr<btRigidBody>> m_obstacleBodies;
   std::vector<btTransform> m_obstacleStart;  // X_WO at the start (body frame O)
   std::unique_ptr<btStaticPlaneShape> m_groundShape;
