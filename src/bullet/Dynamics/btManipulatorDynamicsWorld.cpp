@@ -25,24 +25,44 @@ namespace manipcd {
 
 namespace {
 
+// What both algorithms below share: one persistent manifold for the pair (when the dispatcher
+// says the pair needs collision), no time of impact.
+class ManifoldAlgorithm : public btActivatingCollisionAlgorithm {
+ public:
+  ManifoldAlgorithm(const btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* body0Wrap,
+                    const btCollisionObjectWrapper* body1Wrap, const btCollisionObject* a,
+                    const btCollisionObject* b)
+      : btActivatingCollisionAlgorithm(ci, body0Wrap, body1Wrap) {
+    if (m_dispatcher->needsCollision(a, b)) m_manifold = m_dispatcher->getNewManifold(a, b);
+  }
+  ~ManifoldAlgorithm() override {
+    if (m_manifold) m_dispatcher->releaseManifold(m_manifold);
+  }
+  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
+                                 btManifoldResult*) override {
+    return 1;
+  }
+  void getAllContactManifolds(btManifoldArray& manifoldArray) override {
+    if (m_manifold) manifoldArray.push_back(m_manifold);
+  }
+
+ protected:
+  btPersistentManifold* m_manifold = nullptr;
+};
+
 // A dynamic obstacle's exact solid resting on a static plane: each vertex of the solid below
 // the plane (or within the manifold's breaking threshold above it) is one contact. The manifold
 // is always (obstacle, plane): the normal is the plane's, pointing from the plane toward the
 // obstacle, and the point lies on the plane.
-class ObstaclePlaneAlgorithm : public btActivatingCollisionAlgorithm {
+class ObstaclePlaneAlgorithm : public ManifoldAlgorithm {
  public:
   ObstaclePlaneAlgorithm(const btCollisionAlgorithmConstructionInfo& ci,
                          const btCollisionObjectWrapper* body0Wrap,
                          const btCollisionObjectWrapper* body1Wrap, bool swapped)
-      : btActivatingCollisionAlgorithm(ci, body0Wrap, body1Wrap), m_swapped(swapped) {
-    const btCollisionObject* obstacle = (swapped ? body1Wrap : body0Wrap)->getCollisionObject();
-    const btCollisionObject* plane = (swapped ? body0Wrap : body1Wrap)->getCollisionObject();
-    if (m_dispatcher->needsCollision(obstacle, plane))
-      m_manifold = m_dispatcher->getNewManifold(obstacle, plane);
-  }
-  ~ObstaclePlaneAlgorithm() override {
-    if (m_manifold) m_dispatcher->releaseManifold(m_manifold);
-  }
+      : ManifoldAlgorithm(ci, body0Wrap, body1Wrap,
+                          (swapped ? body1Wrap : body0Wrap)->getCollisionObject(),
+                          (swapped ? body0Wrap : body1Wrap)->getCollisionObject()),
+        m_swapped(swapped) {}
 
   void processCollision(const btCollisionObjectWrapper* body0Wrap,
                         const btCollisionObjectWrapper* body1Wrap, const btDispatcherInfo&,
@@ -66,13 +86,6 @@ class ObstaclePlaneAlgorithm : public btActivatingCollisionAlgorithm {
     }
     resultOut->refreshContactPoints();
   }
-  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
-                                 btManifoldResult*) override {
-    return 1;
-  }
-  void getAllContactManifolds(btManifoldArray& manifoldArray) override {
-    if (m_manifold) manifoldArray.push_back(m_manifold);
-  }
 
   struct CreateFunc : public btCollisionAlgorithmCreateFunc {
     btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci,
@@ -84,7 +97,6 @@ class ObstaclePlaneAlgorithm : public btActivatingCollisionAlgorithm {
   };
 
  private:
-  btPersistentManifold* m_manifold = nullptr;
   bool m_swapped = false;
 };
 
@@ -94,24 +106,22 @@ class ObstaclePlaneAlgorithm : public btActivatingCollisionAlgorithm {
 // keeps per shape, in the obstacle frame, which the wrappers place at the bodies' transforms.
 // Only the physics of obstacle against obstacle comes from Bullet here: every contact that
 // involves a link is still ours.
-class ObstacleObstacleAlgorithm : public btActivatingCollisionAlgorithm {
+class ObstacleObstacleAlgorithm : public ManifoldAlgorithm {
  public:
   using HullOf = std::unordered_map<const btCollisionShape*, const btConvexHullShape*>;
 
   ObstacleObstacleAlgorithm(const btCollisionAlgorithmConstructionInfo& ci,
                             const btCollisionObjectWrapper* body0Wrap,
                             const btCollisionObjectWrapper* body1Wrap, const HullOf* hulls)
-      : btActivatingCollisionAlgorithm(ci, body0Wrap, body1Wrap), m_hulls(hulls) {
-    const btCollisionObject* a = body0Wrap->getCollisionObject();
-    const btCollisionObject* b = body1Wrap->getCollisionObject();
-    if (m_dispatcher->needsCollision(a, b)) m_manifold = m_dispatcher->getNewManifold(a, b);
-  }
+      : ManifoldAlgorithm(ci, body0Wrap, body1Wrap, body0Wrap->getCollisionObject(),
+                          body1Wrap->getCollisionObject()),
+        m_hulls(hulls) {}
   ~ObstacleObstacleAlgorithm() override {
+    // The child shares our manifold: it goes first, the manifold with the base.
     if (m_child) {
       m_child->~btCollisionAlgorithm();
       m_dispatcher->freeCollisionAlgorithm(m_child);
     }
-    if (m_manifold) m_dispatcher->releaseManifold(m_manifold);
   }
 
   void processCollision(const btCollisionObjectWrapper* body0Wrap,
@@ -137,13 +147,6 @@ class ObstacleObstacleAlgorithm : public btActivatingCollisionAlgorithm {
     resultOut->setBody1Wrap(saved1);
     resultOut->refreshContactPoints();
   }
-  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&,
-                                 btManifoldResult*) override {
-    return 1;
-  }
-  void getAllContactManifolds(btManifoldArray& manifoldArray) override {
-    if (m_manifold) manifoldArray.push_back(m_manifold);
-  }
 
   struct CreateFunc : public btCollisionAlgorithmCreateFunc {
     const HullOf* hulls = nullptr;
@@ -161,7 +164,6 @@ class ObstacleObstacleAlgorithm : public btActivatingCollisionAlgorithm {
     return it == m_hulls->end() ? nullptr : it->second;
   }
   const HullOf* m_hulls = nullptr;
-  btPersistentManifold* m_manifold = nullptr;
   btCollisionAlgorithm* m_child = nullptr;
 };
 
