@@ -15,6 +15,8 @@ DynamicsStepEngine::DynamicsStepEngine(const RobotModel& robot, const Scene& sce
       scene_(scene),
       world_(std::make_unique<btManipulatorDynamicsWorld>(robot, scene, options)) {
   for (const Obstacle& ob : scene.obstacles) any_dynamic_ |= ob.mass.has_value();
+  no_obstacles_.name = scene.name;
+  self_ = std::make_unique<Checker>(robot, no_obstacles_);
 }
 
 std::string DynamicsStepEngine::describe() const {
@@ -22,7 +24,8 @@ std::string DynamicsStepEngine::describe() const {
   char buf[200];
   std::snprintf(buf, sizeof buf,
                 "bullet dynamics (btMultiBody with joint motors <= %g N m, %g Hz, gravity %g "
-                "m/s^2; link-obstacle contacts from our narrow phase, no self-collision)",
+                "m/s^2; link-obstacle contacts from our narrow phase; self-collision reported, "
+                "not resolved)",
                 o.max_joint_torque, 1.0 / o.time_step, o.gravity_z);
   return buf;
 }
@@ -62,6 +65,10 @@ StepOutcome DynamicsStepEngine::step(std::span<const double> q, double time_s) {
   out.X_WL = forwardKinematics(robot_, out.q_measured);
   out.result.pairs = world_->collidingPairs();
   out.result.contacts = world_->contacts();
+  Request self_only;
+  self_only.contacts = ContactMode::kPerPair;  // every colliding self pair, not just the first
+  for (const PairHit& p : self_->check(out.q_measured, self_only).pairs)
+    if (p.other_link >= 0) out.result.pairs.push_back(p);
   out.result.colliding = !out.result.pairs.empty();
   if (any_dynamic_)
     for (std::size_t o = 0; o < scene_.obstacles.size(); ++o)

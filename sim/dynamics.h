@@ -18,7 +18,10 @@ namespace manipcd::sim {
 /// the arm at q (no motion) and only detects contacts. The outcome carries the measured joint
 /// positions (q_measured), the links at their forward kinematics, the dynamic obstacles' motion
 /// and the narrow phase's contacts after the last substep; deepestPenetration() covers every
-/// substep.
+/// substep. The physics does not resolve self-collision (links pass through each other), but the
+/// outcome reports it: the self pairs of set I that collide at q_measured, by the Checker's own
+/// test (separating axes for box pairs, as the kinematic replay), so a self-colliding step is
+/// never reported free.
 class DynamicsStepEngine : public StepEngine {
  public:
   DynamicsStepEngine(const RobotModel& robot, const Scene& scene,
@@ -35,6 +38,8 @@ class DynamicsStepEngine : public StepEngine {
  private:
   const RobotModel& robot_;
   const Scene& scene_;
+  Scene no_obstacles_;           // the self pairs' checker sees the robot alone
+  std::unique_ptr<Checker> self_;
   std::unique_ptr<btManipulatorDynamicsWorld> world_;
   bool any_dynamic_ = false;
   bool started_ = false;

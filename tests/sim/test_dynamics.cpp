@@ -335,6 +335,36 @@ TEST(Dynamics, StaticObstaclesNeverPairWithEachOther) {
   }
 }
 
+// The physics lets links pass through each other, but a step whose measured configuration
+// self-collides reports those pairs: the same ones the Checker finds there.
+TEST(Dynamics, SelfCollisionIsReportedThoughNotResolved) {
+  const Scene far = boxScene("self", Vec3(2, 2, 0.5), 0.1, "");
+  Scene none;
+  const Checker self(robot(), none);
+  Request per_pair;
+  per_pair.contacts = ContactMode::kPerPair;
+  test::Random rng(test::testSeed());
+  int colliding = 0, free = 0;
+  for (int trial = 0; trial < 400 && (colliding < 5 || free < 5); ++trial) {
+    const std::vector<double> q = test::randomConfiguration(robot(), rng);
+    const Result want = self.check(q, per_pair);
+    if (want.colliding ? colliding >= 5 : free >= 5) continue;
+    (want.colliding ? colliding : free) += 1;
+    sim::DynamicsStepEngine engine(robot(), far);
+    const sim::StepOutcome o = engine.step(q, 0.0);  // the first step puts the arm at q
+    std::vector<std::pair<int, int>> got, expected;
+    for (const PairHit& p : o.result.pairs) {
+      EXPECT_GE(p.other_link, 0) << "the only obstacle is 2 m away";
+      got.emplace_back(p.link, p.other_link);
+    }
+    for (const PairHit& p : want.pairs) expected.emplace_back(p.link, p.other_link);
+    EXPECT_EQ(got, expected) << "trial " << trial;
+    EXPECT_EQ(o.result.colliding, want.colliding) << "trial " << trial;
+  }
+  EXPECT_EQ(colliding, 5) << "too few self-colliding random configurations to test";
+  EXPECT_EQ(free, 5);
+}
+
 // Scene 1 with its block made dynamic: the default trajectory presses into it; the block may be
 // pushed or tipped (into the static cabinet too, since obstacles collide with one another) but
 // never sinks through the ground plane.
