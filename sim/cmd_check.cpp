@@ -14,8 +14,10 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/collision/distance.h"
 #include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_checker.h"
 #include "sim/commands.h"
 #include "sim/output_file.h"
+#include "sim/replay.h"
 #include "sim/scenario.h"
 #include "sim/trajectory.h"
 
@@ -28,6 +30,8 @@ struct CheckOptions {
   std::string trajectory;
   std::string configs;
   std::string method = "points";
+  std::string backend = "cpu";
+  bool backend_given = false;
   double margin = 0.0;
   bool no_self = false;
   bool contacts = false;
@@ -86,8 +90,21 @@ void runCheck(const CheckOptions& o) {
       fail(o.json, "output directory is not a directory");
     if (!std::filesystem::is_directory(dir, ec)) fail(o.json, "output directory does not exist");
   }
+  // points-gpu (the paper's method 3) is method points on the GPU backend.
+  std::string backend_name = o.backend;
+  std::string method_name = o.method;
+  if (method_name == "points-gpu") {
+    if (backend_name == "cpu" && o.backend_given)
+      fail("--method", "points-gpu runs on the GPU: it cannot be combined with --backend cpu");
+    method_name = "points";
+    backend_name = "gpu";
+  }
+  if (backend_name != "cpu" && backend_name != "gpu" && backend_name != "auto")
+    fail("--backend", "'" + backend_name + "' is not cpu, gpu or auto");
   Request req;
-  req.method = parseMethod(o.method);
+  req.method = parseMethod(method_name);
+  if (backend_name == "gpu" && req.method != Method::kPoints)
+    fail("--backend", "only method points runs on the GPU, not " + method_name);
   req.margin = o.margin;
   req.self_collision = !o.no_self;
   req.use_index = !o.naive;
@@ -107,6 +124,15 @@ void runCheck(const CheckOptions& o) {
   const Checker checker(world.robot, world.scene);
   const RobotModel& robot = checker.robot();
   const Scene& scene = checker.scene();
+  // The GPU backend: GpuChecker answers with the CPU's Request/Result (contacts and certified
+  // mode exactly as the CPU, plain verdicts by the float kernel within its 1e-5 m band).
+  std::unique_ptr<gpu::GpuChecker> on_gpu;
+  if (backend_name != "cpu" && req.method == Method::kPoints) {
+    std::string warning;
+    const Backend b = resolveBackend(backend_name == "gpu" ? Backend::kGpu : Backend::kAuto, &warning);
+    if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+    if (b == Backend::kGpu) on_gpu = std::make_unique<gpu::GpuChecker>(world.robot, world.scene);
+  }
   std::unique_ptr<DistanceQuery> distances;
   DistanceRequest dreq;
   dreq.margin = req.margin;
@@ -117,9 +143,10 @@ void runCheck(const CheckOptions& o) {
   std::string min_distance_what;
 
   if (!o.quiet)
-    std::printf("scene %s (%zu obstacles, %zu points), %zu configurations from %s, method %s\n",
+    std::printf("scene %s (%zu obstacles, %zu points), %zu configurations from %s, method %s%s\n",
                 scene.name.c_str(), scene.obstacles.size(), scene.numPoints(), traj.q.size(),
-                traj_file.c_str(), methodName(req.method));
+                traj_file.c_str(), methodName(req.method),
+                on_gpu && on_gpu->usesGpu() ? (", on the GPU (" + on_gpu->status() + ")").c_str() : "");
 
   nlohmann::json steps = nlohmann::json::array();
   std::vector<double> times_us;
@@ -131,7 +158,7 @@ void runCheck(const CheckOptions& o) {
     std::vector<double> rep_us;
     for (int k = 0; k < o.repeat; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      r = checker.check(traj.q[s], req);
+      r = on_gpu ? on_gpu->check(traj.q[s], req) : checker.check(traj.q[s], req);
       const auto t1 = std::chrono::steady_clock::now();
       rep_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
@@ -256,6 +283,7 @@ void runCheck(const CheckOptions& o) {
         {"scene_file", scene.source.string()},
         {"trajectory", traj_file},
         {"method", methodName(req.method)},
+        {"backend", on_gpu && on_gpu->usesGpu() ? "gpu" : "cpu"},
         {"margin", req.margin},
         {"self_collision", req.self_collision},
         {"steps", steps},
@@ -283,8 +311,15 @@ void addCheckCommand(CLI::App& app) {
   cmd->add_option("--scene", o->scene, "Scene YAML or built-in name (scene1, scene2, scene3)");
   cmd->add_option("--trajectory", o->trajectory, "Trajectory CSV (default: the scene's own)");
   cmd->add_option("--configs", o->configs, "Configurations CSV (same format as a trajectory)");
-  cmd->add_option("--method", o->method, "lp (method 1), points (method 2, IV-B), link-points (IV-A)")
+  cmd->add_option("--method", o->method,
+                  "lp (method 1), points (method 2, IV-B), link-points (IV-A), points-gpu (method 3: "
+                  "points on the GPU, as --backend gpu)")
       ->capture_default_str();
+  cmd->add_option("--backend", o->backend,
+                  "points: cpu, gpu (the CPU with a one-line warning where no GPU is usable) or "
+                  "auto (the GPU where usable)")
+      ->capture_default_str()
+      ->each([o](const std::string&) { o->backend_given = true; });
   cmd->add_option("--margin", o->margin, "Safety margin in metres added around every link")
       ->capture_default_str();
   cmd->add_flag("--no-self", o->no_self, "Skip self-collision over the pair set I");

@@ -332,6 +332,11 @@ std::vector<Row> rows() {
       {"cli NaN margin", {}, check + "--margin nan", 2, "margin"},
       {"cli unknown method", {}, check + "--method magic", 2, "magic"},
       {"cli repeat zero", {}, check + "--repeat 0", 2, "--repeat"},
+      {"cli unknown backend", {}, check + "--backend tpu", 2, "--backend: 'tpu' is not cpu, gpu or auto"},
+      {"cli gpu backend with method lp", {}, check + "--method lp --backend gpu", 2,
+       "only method points runs on the GPU"},
+      {"cli points-gpu with backend cpu", {}, check + "--method points-gpu --backend cpu", 2,
+       "cannot be combined with --backend cpu"},
       // ---- outputs ----
       {"output under a regular file", {}, "check --quiet --json /etc/passwd/out.json", 2,
        "/etc/passwd/out.json: output directory is not a directory", {}},

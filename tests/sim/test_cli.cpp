@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "manipcd/collision/checker.h"
+#include "manipcd/gpu/gpu_checker.h"
 #include "sim/trajectory.h"
 #include "util/cli.h"
 #include "util/scenario.h"
@@ -76,6 +77,42 @@ TEST(Cli, NaiveAndIndexedPathsPrintTheSameVerdicts) {
     const CliRun certified = manipcd(std::string("check --quiet --certified --scene ") + scene);
     EXPECT_EQ(certified.code, 0) << certified.err;
   }
+}
+
+// Method 3 from the command line: points on the GPU, with the CPU's verdicts and contacts (the
+// GPU's contact path is exact), where it ran said once: on the header line, or, with no usable
+// GPU, in one warning line while the CPU answers.
+TEST(Cli, PointsGpuGivesTheCpuVerdictsAndSaysWhereItRan) {
+  const bool gpu = gpu::gpuAvailable();
+  for (const char* scene : {"scene1", "scene2", "scene3"}) {
+    const CliRun cpu = manipcd(std::string("check --contacts --scene ") + scene);
+    const CliRun g = manipcd(std::string("check --contacts --method points-gpu --scene ") + scene);
+    ASSERT_EQ(cpu.code, 0) << cpu.err;
+    ASSERT_EQ(g.code, 0) << g.err;
+    // Everything between the header line and the timing line must be identical.
+    auto body = [](const std::string& out) {
+      const std::size_t from = out.find('\n') + 1;
+      return out.substr(from, out.find("timing (") - from);
+    };
+    EXPECT_EQ(body(cpu.out), body(g.out)) << scene;
+    const std::string header = g.out.substr(0, g.out.find('\n'));
+    if (gpu) {
+      EXPECT_NE(header.find(", on the GPU ("), std::string::npos) << header;
+      EXPECT_EQ(g.err, "") << g.err;
+    } else {
+      EXPECT_EQ(header.find("GPU"), std::string::npos) << header;
+      EXPECT_NE(g.err.find("no usable GPU"), std::string::npos) << g.err;
+      EXPECT_EQ(g.err.find('\n'), g.err.size() - 1) << "not one line: " << g.err;
+    }
+    const CliRun quiet_auto = manipcd(std::string("check --quiet --backend auto --scene ") + scene);
+    EXPECT_EQ(quiet_auto.code, 0);
+    EXPECT_EQ(quiet_auto.err, "") << "auto falls back silently";
+  }
+  const fs::path json = scratch() / "points_gpu.json";
+  fs::remove(json);
+  const CliRun r = manipcd("check --quiet --method points-gpu --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(json))["backend"].get<std::string>(), gpu ? "gpu" : "cpu");
 }
 
 TEST(Cli, JsonAgreesWithTheLibrary) {
