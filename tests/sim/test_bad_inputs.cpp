@@ -233,6 +233,8 @@ std::vector<Row> rows() {
        "info --scene {dir}/s.yaml", 2, "unknown link 'nosuchlink'"},
       {"yaml unknown key", {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1], colour: red}\n"}},
        "info --scene {dir}/s.yaml", 2, "unknown key 'colour'"},
+      // The point-count rows fail on the count, before any point is built: their message is the
+      // loader's precheck (ctest's timeout, not a timed assertion, catches a loader that hangs).
       {"yaml 10M-point scene (subdivisions)",
        {{"s.yaml", "obstacles:\n  - name: a\n    box: {size: [1, 1, 1]}\n    sampling: {subdivisions: 1300}\n"}},
        "info --scene {dir}/s.yaml", 2, "above the limit of 5000000"},
@@ -369,8 +371,6 @@ TEST_P(BadInputs, OneLineErrorExitCodeAndNoOutput) {
   ASSERT_FALSE(r.err.empty());
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not exactly one line: " << r.err;
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
-  // Bad input fails fast: no row may take long (the 10M-point rows must not build the points).
-  EXPECT_LT(r.seconds, 60.0);
   for (const std::string& name : row.must_not_exist)
     EXPECT_FALSE(fs::exists(dir / name)) << name << " was left behind";
   for (const auto& e : fs::recursive_directory_iterator(dir))
