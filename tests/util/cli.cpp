@@ -3,7 +3,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -34,10 +33,8 @@ std::string slurp(const fs::path& p) {
 CliRun runCli(const std::string& exe, const std::string& args, const fs::path& dir) {
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
   const std::string cmd = exe + " " + args + " >" + out.string() + " 2>" + err.string();
-  const auto t0 = std::chrono::steady_clock::now();
   const int status = std::system(cmd.c_str());
   CliRun r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status == -1)
     r.code = -1;
   else

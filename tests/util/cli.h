@@ -12,7 +12,6 @@ namespace manipcd::test {
 struct CliRun {
   int code = -1;         ///< exit code; -signal when killed by a signal; -1 when no shell ran
   std::string out, err;  ///< everything it wrote to stdout and stderr
-  double seconds = 0.0;  ///< wall time of the run, shell included
 };
 
 /// <temp>/manipcd_<tag>_<pid>, created if missing and kept as it is otherwise: one directory per
