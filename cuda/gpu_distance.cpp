@@ -14,6 +14,7 @@
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
+#include "distance_batch.h"
 #include "distance_launch.h"
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
@@ -73,17 +74,8 @@ struct GpuDistance::Impl {
   }
 
   void cpuBatch(std::span<const double> q, std::span<LinkSampleDistance> out, double margin) const {
-    DistanceRequest req;
-    req.margin = margin;
-    req.self_collision = false;
-    const std::size_t dof = static_cast<std::size_t>(num_dof), S = static_cast<std::size_t>(num_boxes);
-    for (std::size_t i = 0; i < out.size() / S; ++i) {
-      const DistanceResult r = cpu.compute(q.subspan(i * dof, dof), req);
-      for (std::size_t s = 0; s < S; ++s) {
-        const SampleDistance& d = r.per_link[s];
-        out[i * S + s] = {static_cast<float>(d.distance), d.obstacle, static_cast<std::int32_t>(d.point)};
-      }
-    }
+    detail::cpuDistanceBatch(cpu, q, out, static_cast<std::size_t>(num_dof), static_cast<std::size_t>(num_boxes),
+                             margin);
   }
 
   void gpuBatch(std::span<const double> q, std::span<LinkSampleDistance> out, double margin) const {
@@ -175,12 +167,7 @@ void GpuDistance::computeBatch(std::span<const double> q_rowmajor, std::span<Lin
                                double margin) const {
   const Impl& m = *impl_;
   const std::size_t dof = static_cast<std::size_t>(m.num_dof), S = static_cast<std::size_t>(m.num_boxes);
-  if (out.size() % S != 0 || q_rowmajor.size() != out.size() / S * dof)
-    fail("GpuDistance::computeBatch", std::to_string(q_rowmajor.size()) + " joint values and " +
-                                          std::to_string(out.size()) + " outputs are not B x " +
-                                          std::to_string(dof) + " and B x " + std::to_string(S));
-  if (!(margin >= 0.0) || !std::isfinite(margin))
-    fail("GpuDistance::computeBatch", "margin must be a finite value >= 0");
+  detail::checkDistanceBatch(q_rowmajor, out, dof, S, margin);
   if (out.empty()) return;
   if (out.size() / S > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
     fail("GpuDistance::computeBatch", "batch too large");

@@ -1,8 +1,8 @@
 // The GPU distance API in a build without CUDA: it exists, says why there is no device, and
 // answers every call with the CPU DistanceQuery.
-#include <cmath>
 #include <iostream>
 
+#include "distance_batch.h"
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/gpu/gpu_distance.h"
@@ -37,22 +37,8 @@ void GpuDistance::computeBatch(std::span<const double> q_rowmajor, std::span<Lin
                                double margin) const {
   const std::size_t dof = static_cast<std::size_t>(impl_->num_dof);
   const std::size_t S = static_cast<std::size_t>(impl_->num_boxes);
-  if (out.size() % S != 0 || q_rowmajor.size() != out.size() / S * dof)
-    fail("GpuDistance::computeBatch", std::to_string(q_rowmajor.size()) + " joint values and " +
-                                          std::to_string(out.size()) + " outputs are not B x " +
-                                          std::to_string(dof) + " and B x " + std::to_string(S));
-  if (!(margin >= 0.0) || !std::isfinite(margin))
-    fail("GpuDistance::computeBatch", "margin must be a finite value >= 0");
-  DistanceRequest req;
-  req.margin = margin;
-  req.self_collision = false;
-  for (std::size_t i = 0; i < out.size() / S; ++i) {
-    const DistanceResult r = impl_->cpu.compute(q_rowmajor.subspan(i * dof, dof), req);
-    for (std::size_t s = 0; s < S; ++s) {
-      const SampleDistance& d = r.per_link[s];
-      out[i * S + s] = {static_cast<float>(d.distance), d.obstacle, static_cast<std::int32_t>(d.point)};
-    }
-  }
+  detail::checkDistanceBatch(q_rowmajor, out, dof, S, margin);
+  detail::cpuDistanceBatch(impl_->cpu, q_rowmajor, out, dof, S, margin);
 }
 
 }  // namespace manipcd::gpu
