@@ -365,6 +365,7 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
   const int tiles = a.use_inline_boxes ? detail::slotCount(d.scene.num_tiles, r.self_collision) : d.scene.num_tiles;
   a.host_slots = d.keys_host_dev;
   volatile std::uint64_t* slots = d.keys_host.get();
+  for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
   const bool by_graph = a.use_inline_boxes && single_graph;
   if (by_graph) {
     detail::GraphExec& g = d.single_graph[r.self_collision ? 1 : 0];
@@ -380,11 +381,9 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
     // The staging buffer is rewritten only after every slot has answered, by when the graph's
     // copy has long run.
     detail::hostBoxes(chain, q.data(), r.margin, *d.single_boxes.get());
-    for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
     g.launch(d.stream.get());
   } else {
     if (a.use_inline_boxes) detail::hostBoxes(chain, q.data(), r.margin, a.boxes);
-    for (int t = 0; t < tiles; ++t) slots[t] = kPoison;
     detail::launchCheckBatch(a, d.scene, d.tuning, d.prop.multiProcessorCount, d.stream.get());
   }
   std::uint64_t key = detail::kNoHit;
