@@ -210,18 +210,19 @@ struct btManipulatorDynamicsWorld::Configuration : public btManipcdCollisionConf
     obstacle_obstacle.hulls = &hulls;
   }
 
-  btCollisionAlgorithmCreateFunc* plane(int t0, int t1) {
+  // The pairs this world adds to btManipcdCollisionConfiguration's: obstacle-plane, obstacle-obstacle.
+  btCollisionAlgorithmCreateFunc* added(int t0, int t1) {
     if (t0 == kSampledObstacleShapeType && t1 == STATIC_PLANE_PROXYTYPE) return &obstacle_plane;
     if (t0 == STATIC_PLANE_PROXYTYPE && t1 == kSampledObstacleShapeType) return &plane_obstacle;
     if (t0 == kSampledObstacleShapeType && t1 == kSampledObstacleShapeType) return &obstacle_obstacle;
     return nullptr;
   }
   btCollisionAlgorithmCreateFunc* getCollisionAlgorithmCreateFunc(int t0, int t1) override {
-    if (btCollisionAlgorithmCreateFunc* f = plane(t0, t1)) return f;
+    if (btCollisionAlgorithmCreateFunc* f = added(t0, t1)) return f;
     return btManipcdCollisionConfiguration::getCollisionAlgorithmCreateFunc(t0, t1);
   }
   btCollisionAlgorithmCreateFunc* getClosestPointsAlgorithmCreateFunc(int t0, int t1) override {
-    if (btCollisionAlgorithmCreateFunc* f = plane(t0, t1)) return f;
+    if (btCollisionAlgorithmCreateFunc* f = added(t0, t1)) return f;
     return btManipcdCollisionConfiguration::getClosestPointsAlgorithmCreateFunc(t0, t1);
   }
 };
