@@ -29,7 +29,8 @@ struct CheckOptions {
   std::string scene;
   std::string trajectory;
   std::string configs;
-  std::string method = "points";
+  std::string method = "exact";
+  bool method_given = false;
   std::string backend = "cpu";
   bool backend_given = false;
   double margin = 0.0;
@@ -101,10 +102,13 @@ void runCheck(const CheckOptions& o) {
   }
   if (backend_name != "cpu" && backend_name != "gpu" && backend_name != "auto")
     fail("--backend", "'" + backend_name + "' is not cpu, gpu or auto");
+  // Certified mode belongs to the points method: asking for it picks that method unless another
+  // was named (which the Checker then refuses with its one-line error).
+  if (o.certified && !o.method_given && method_name == "exact") method_name = "points";
   Request req;
   req.method = parseMethod(method_name);
-  if (backend_name == "gpu" && req.method != Method::kPoints)
-    fail("--backend", "only method points runs on the GPU, not " + method_name);
+  if (backend_name == "gpu" && req.method != Method::kPoints && req.method != Method::kExact)
+    fail("--backend", "only methods exact and points run on the GPU, not " + method_name);
   req.margin = o.margin;
   req.self_collision = !o.no_self;
   req.use_index = !o.naive;
@@ -127,7 +131,7 @@ void runCheck(const CheckOptions& o) {
   // The GPU backend: GpuChecker answers with the CPU's Request/Result (contacts and certified
   // mode exactly as the CPU, plain verdicts by the float kernel within its 1e-5 m band).
   std::unique_ptr<gpu::GpuChecker> on_gpu;
-  if (backend_name != "cpu" && req.method == Method::kPoints) {
+  if (backend_name != "cpu" && (req.method == Method::kPoints || req.method == Method::kExact)) {
     std::string warning;
     const Backend b = resolveBackend(backend_name == "gpu" ? Backend::kGpu : Backend::kAuto, &warning);
     if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
@@ -312,12 +316,14 @@ void addCheckCommand(CLI::App& app) {
   cmd->add_option("--trajectory", o->trajectory, "Trajectory CSV (default: the scene's own)");
   cmd->add_option("--configs", o->configs, "Configurations CSV (same format as a trajectory)");
   cmd->add_option("--method", o->method,
-                  "lp (method 1), points (method 2, IV-B), link-points (IV-A), points-gpu (method 3: "
-                  "points on the GPU, as --backend gpu)")
-      ->capture_default_str();
+                  "exact (the exact geometry: no miss, no false alarm), lp (method 1), points "
+                  "(method 2, IV-B), link-points (IV-A), points-gpu (method 3: points on the GPU, "
+                  "as --backend gpu)")
+      ->capture_default_str()
+      ->each([o](const std::string&) { o->method_given = true; });
   cmd->add_option("--backend", o->backend,
-                  "points: cpu, gpu (the CPU with a one-line warning where no GPU is usable) or "
-                  "auto (the GPU where usable)")
+                  "exact and points: cpu, gpu (the CPU with a one-line warning where no GPU is "
+                  "usable) or auto (the GPU where usable)")
       ->capture_default_str()
       ->each([o](const std::string&) { o->backend_given = true; });
   cmd->add_option("--margin", o->margin, "Safety margin in metres added around every link")

@@ -27,6 +27,7 @@ struct RunOptions {
   std::string out = "out";
   std::string backend = "auto";
   std::string engine = "bullet";
+  std::string method = methodName(Request{}.method);
   bool dynamics = false;
   int every = 1;
   std::string size = "640x480";
@@ -110,12 +111,14 @@ void runRun(const RunOptions& o) {
     engine_ptr = std::make_unique<DynamicsStepEngine>(world.robot, world.scene);
   } else if (o.engine == "checker") {
     checker = std::make_unique<Checker>(world.robot, world.scene);
-    engine_ptr = std::make_unique<CheckerStepEngine>(*checker);
+    engine_ptr = std::make_unique<CheckerStepEngine>(
+        *checker, CheckerStepEngine::defaultRequest(parseMethod(o.method)));
   } else {
     std::string warning;
     const Backend backend = resolveBackend(requested, &warning);
     if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
-    engine_ptr = std::make_unique<BulletStepEngine>(world.robot, world.scene, backend);
+    engine_ptr =
+        std::make_unique<BulletStepEngine>(world.robot, world.scene, backend, parseMethod(o.method));
   }
   StepEngine& engine = *engine_ptr;
 
@@ -182,6 +185,9 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
   cmd->add_option("--engine", o->engine,
                   "bullet (our narrow phase in a btCollisionWorld) or checker (the Checker facade)")
+      ->capture_default_str();
+  cmd->add_option("--method", o->method,
+                  "exact (the exact geometry) or points (the paper's method 2), for either engine")
       ->capture_default_str();
   cmd->add_option("--backend", o->backend,
                   "Bullet engine's narrow phase: cpu, gpu or auto (gpu without a GPU warns and "

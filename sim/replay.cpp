@@ -31,9 +31,11 @@ using Clock = std::chrono::steady_clock;
 CheckerStepEngine::CheckerStepEngine(const Checker& checker, Request request)
     : checker_(checker), request_(request) {}
 
-Request CheckerStepEngine::defaultRequest() {
+Request CheckerStepEngine::defaultRequest(Method method) {
+  if (method != Method::kExact && method != Method::kPoints)
+    fail("--method", std::string("the replay runs exact or points, not ") + methodName(method));
   Request r;
-  r.method = Method::kPoints;
+  r.method = method;
   r.contacts = ContactMode::kAll;
   return r;
 }
@@ -64,22 +66,27 @@ Backend resolveBackend(Backend requested, std::string* warning) {
 }
 
 namespace {
-btManipulatorWorldOptions bulletWorldOptions(Backend backend) {
+btManipulatorWorldOptions bulletWorldOptions(Backend backend, Method method) {
+  CheckerStepEngine::defaultRequest(method);  // the same methods as the checker engine
   btManipulatorWorldOptions o;
   o.self_collision = true;
-  // Checker's method kPoints decides box-box self pairs by separating axes: the same test here
-  // keeps the two engines' verdicts identical.
-  o.self_test = SelfPairTest::kSat;
+  // The Checker's tests for the method, so that the two engines' verdicts are identical: kPoints
+  // decides box-box self pairs by obbsOverlapSat, kExact by the narrow phase's SAT.
+  o.self_test = method == Method::kExact ? SelfPairTest::kExact : SelfPairTest::kSat;
+  o.obstacle_test = method == Method::kExact ? LinkObstacleTest::kExact : LinkObstacleTest::kPoints;
   // The batched dispatcher: each step's link–obstacle pairs in one GPU launch.
   o.gpu_dispatch = backend == Backend::kGpu;
   return o;
 }
 }  // namespace
 
-BulletStepEngine::BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend)
+BulletStepEngine::BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend,
+                                   Method method)
     : robot_(robot),
       backend_(backend),
-      world_(std::make_unique<btManipulatorWorld>(robot, scene, bulletWorldOptions(backend))) {}
+      method_(method),
+      world_(std::make_unique<btManipulatorWorld>(robot, scene,
+                                                  bulletWorldOptions(backend, method))) {}
 
 BulletStepEngine::~BulletStepEngine() = default;
 
@@ -87,7 +94,8 @@ std::string BulletStepEngine::describe() const {
   std::string where = "cpu";
   if (const btGpuCollisionDispatcher* d = world_->gpuDispatcher())
     where = d->usesGpu() ? "gpu: " + d->status() : "cpu, gpu unusable: " + d->status();
-  return "bullet (btManipulatorWorld, points, all contacts, " + where + ")";
+  return std::string("bullet (btManipulatorWorld, ") + methodName(method_) + ", all contacts, " +
+         where + ")";
 }
 
 StepOutcome BulletStepEngine::step(std::span<const double> q, double) {

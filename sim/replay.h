@@ -50,11 +50,12 @@ class StepEngine {
   virtual StepOutcome step(std::span<const double> q, double time_s) = 0;
 };
 
-/// FK, then Checker::check with the given request (replay uses method kPoints, ContactMode::kAll).
+/// FK, then Checker::check with the given request (replay: the given method, ContactMode::kAll).
 class CheckerStepEngine : public StepEngine {
  public:
-  explicit CheckerStepEngine(const Checker& checker, Request request = defaultRequest());
-  static Request defaultRequest();
+  explicit CheckerStepEngine(const Checker& checker, Request request = defaultRequest(Method::kExact));
+  /// Method `method` (kExact or kPoints), every contact. Throws Error for another method.
+  static Request defaultRequest(Method method);
   std::string describe() const override;
   StepOutcome step(std::span<const double> q, double time_s = 0.0) override;
 
@@ -72,14 +73,16 @@ enum class Backend { kCpu, kGpu, kAuto };
 Backend resolveBackend(Backend requested, std::string* warning = nullptr);
 
 /// The kinematic replay through Bullet: a btManipulatorWorld (links as kinematic objects with
-/// btLinkPolyhedronShape, obstacles with btSampledObstacleShape, self pairs of I by separating
-/// axes as the Checker's method kPoints does) whose links are moved to the forward kinematics of
+/// btLinkPolyhedronShape, obstacles with btSampledObstacleShape, decided in the Checker's mode
+/// for `method` (kExact or kPoints, self pairs of I as that method decides them) through the same
+/// narrow phase) whose links are moved to the forward kinematics of
 /// q and teleported (manifolds cleared) at every step; pairs and contacts are read back from our
 /// algorithms after btCollisionWorld::performDiscreteCollisionDetection. Contacts are sorted by
 /// (link, obstacle, other link, sample).
 class BulletStepEngine : public StepEngine {
  public:
-  BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend = Backend::kCpu);
+  BulletStepEngine(const RobotModel& robot, const Scene& scene, Backend backend = Backend::kCpu,
+                   Method method = Request{}.method);
   ~BulletStepEngine() override;
   std::string describe() const override;
   StepOutcome step(std::span<const double> q, double time_s = 0.0) override;
@@ -88,6 +91,7 @@ class BulletStepEngine : public StepEngine {
  private:
   const RobotModel& robot_;
   Backend backend_;
+  Method method_;
   std::unique_ptr<btManipulatorWorld> world_;
 };
 

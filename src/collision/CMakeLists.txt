@@ -1,9 +1,12 @@
 target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
-                               distance.cpp swept.cpp)
+                               distance.cpp swept.cpp narrow_phase/narrow_phase.cpp
+                               narrow_phase/obstacle_shape.cpp)
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:
 # the AVX2 clone must evaluate the point predicate bit for bit like the scalar code elsewhere, so
-# that every path (naive, indexed, contacts) agrees on samples that lie on a box face.
-set_source_files_properties(points_in_box_cpu.cpp point_index.cpp TARGET_DIRECTORY manipcd
+# that every path (naive, indexed, contacts) agrees on samples that lie on a box face. The narrow
+# phase evaluates the same predicate (and the SAT, whose error argument assumes plain rounding).
+set_source_files_properties(points_in_box_cpu.cpp point_index.cpp narrow_phase/narrow_phase.cpp
+                            narrow_phase/obstacle_shape.cpp TARGET_DIRECTORY manipcd
                             PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-ffp-contract=off")
 set_source_files_properties(link_box_chain.cpp TARGET_DIRECTORY manipcd
                             PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")

@@ -9,9 +9,9 @@
 
 #include "collision/candidate_check.h"
 #include "collision/link_box_chain.h"
+#include "collision/narrow_phase/narrow_phase.h"
 #include "collision/point_box_kernel.h"
 #include "collision/point_index.h"
-#include "collision/points_in_box_cpu.h"
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/geometry/obb.h"
@@ -22,6 +22,7 @@ namespace manipcd {
 
 const char* methodName(Method m) {
   switch (m) {
+    case Method::kExact: return "exact";
     case Method::kLp: return "lp";
     case Method::kPoints: return "points";
     case Method::kLinkPoints: return "link-points";
@@ -30,9 +31,10 @@ const char* methodName(Method m) {
 }
 
 Method parseMethod(const std::string& name) {
-  for (Method m : {Method::kLp, Method::kPoints, Method::kLinkPoints})
+  for (Method m : {Method::kExact, Method::kLp, Method::kPoints, Method::kLinkPoints})
     if (name == methodName(m)) return m;
-  fail("--method", "unknown method '" + name + "' (expected lp, points or link-points)");
+  fail("--method",
+       "unknown method '" + name + "' (expected exact, lp, points or link-points)");
 }
 
 namespace {
@@ -42,96 +44,11 @@ Obb inflated(Obb box, double margin) {
   return box;
 }
 
-Contact pointContact(const raw::BoxW<double>& b, const PointsSoA& pts, std::size_t i, int link,
-                     int obstacle) {
-  int face = 0;
-  const double slack = raw::smallestSlack(b, pts.x[i], pts.y[i], pts.z[i], &face);
-  const int k = face / 2;
-  const double sign = (face % 2 == 0) ? 1.0 : -1.0;
-  Contact c;
-  c.link = link;
-  c.obstacle = obstacle;
-  c.point = static_cast<std::int64_t>(i);
-  c.p_W = pts[i];
-  c.normal_W = -sign * Vec3(b.axis[k][0], b.axis[k][1], b.axis[k][2]);
-  c.depth = -slack;
-  return c;
-}
-
-// Squared Euclidean distance from p to the box (0 inside).
-double distanceSqToBox(const raw::BoxW<double>& b, double px, double py, double pz) {
-  double u[3];
-  raw::toBoxFrame(b, px, py, pz, u);
-  double d2 = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const double e = std::fabs(u[k]) - b.h[k];
-    if (e > 0) d2 += e * e;
-  }
-  return d2;
-}
-
-// Round-off slack of the certified tests (metres).
-constexpr double kCertifiedSlack = 1e-12;
-
-// One pair's contacts as the contact mode wants them: every one (kAll, capped) or only the
-// deepest (kPerPair). finish() records the pair in the result when anything was added.
-class PairContacts {
- public:
-  PairContacts(const Request& req, Result& out) : req_(req), out_(out) {}
-  bool hit() const { return hit_; }
-  void add(const Contact& c) {
-    if (!hit_ || c.depth < deepest_.depth) deepest_ = c;
-    hit_ = true;
-    if (req_.contacts == ContactMode::kAll && out_.contacts.size() < req_.max_contacts)
-      out_.contacts.push_back(c);
-  }
-  void finish(int link, int obstacle) {
-    if (!hit_) return;
-    out_.colliding = true;
-    out_.pairs.push_back({link, obstacle, -1});
-    if (req_.contacts == ContactMode::kPerPair) out_.contacts.push_back(deepest_);
-  }
-
- private:
-  const Request& req_;
-  Result& out_;
-  bool hit_ = false;
-  Contact deepest_;
-};
-
-// A link wholly inside an obstacle (certified mode's containment test) as a contact.
-Contact containmentContact(int link, int obstacle, const Vec3& centre_W, double centre_slack) {
-  Contact c;
-  c.link = link;
-  c.obstacle = obstacle;
-  c.p_W = centre_W;
-  c.depth = centre_slack;
-  return c;
-}
-
-// One self pair, decided and recorded: the LP when its witness is wanted (contacts, or method
-// 1), else separating axes. Returns true when the scan should stop (a hit with kNone).
-bool recordSelfPair(const Obb& A, const Obb& B, int la, int lb, bool use_lp, const Request& req,
-                    Result& out) {
-  bool hit = false;
-  IntersectionResult r;
-  if (use_lp) {
-    r = intersectPolyhedra(Polyhedron::fromObb(A), Polyhedron::fromObb(B));
-    hit = r.intersecting;
-  } else {
-    hit = obbsOverlapSat(A, B);
-  }
-  if (!hit) return false;
-  out.colliding = true;
-  out.pairs.push_back({la, -1, lb});
-  if (req.contacts == ContactMode::kNone) return true;
-  Contact c;
-  c.link = la;
-  c.other_link = lb;
-  c.p_W = r.witness;
-  c.depth = r.depth;
-  out.contacts.push_back(c);
-  return false;
+// Obstacle masks per thread, so that the hot path does not allocate.
+std::vector<std::uint64_t>& maskScratch(std::size_t words) {
+  thread_local std::vector<std::uint64_t> mask;
+  if (mask.size() < words) mask.resize(words);
+  return mask;
 }
 
 }  // namespace
@@ -145,17 +62,9 @@ struct Checker::Impl {
   mutable std::once_flag link_points_once;
   mutable std::vector<PointsSoA> link_points_L;
 
-  void validate(std::span<const double> q, const Request& request) const;
-  void buildLinkPoints() const;
-  void checkPoints(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
-  void checkCertified(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
-  void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
-  void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
-  void checkSelf(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
-
-  // The fast path (Request::use_index): built once, answers with the same verdicts and contacts.
   LinkBoxChain chain;
-  PointIndex index;
+  PointIndex index;                         // broadphase and the samples' trees
+  std::vector<narrow::ObstacleShape> shapes;  // per obstacle, in W
   std::vector<std::pair<std::size_t, std::size_t>> self_slots;  // I as collision-link slots
   std::vector<double> self_reach2;  // per pair at margin 0: (r_a + r_b + 1e-6)^2, r = |h|
   std::vector<double> obstacle_reach;  // per obstacle: covering radius + slack (certified mode)
@@ -163,146 +72,55 @@ struct Checker::Impl {
   std::string uncertifiable;     // first obstacle without a covering-radius bound, if any
 
   using RawBoxes = std::vector<raw::BoxW<double>>;
-  void checkPointsIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
-  void checkCertifiedIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
+  using Candidates = detail::CandidateAccess::Candidates;
+
+  void validate(std::span<const double> q, const Request& request) const;
+  void buildLinkPoints() const;
+  /// Every (link, obstacle) pair through the narrow phase (methods kExact and kPoints, certified
+  /// or not): culled by the index when use_index, sample scans restricted to a device filter's
+  /// candidates when given, else every pair and every sample.
+  void checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
+                      const Candidates* candidates, Result& out) const;
+  void checkSelf(const RawBoxes& box_W, const Request& req, bool use_lp, Result& out) const;
   void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
-  // Contacts of one pair from the samples in `inside` (obstacle sample indices, sorted), as the
-  // naive loops produce them.
-  void pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
-                    const std::vector<std::int64_t>& inside, PairContacts& pair) const;
+  void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
+  void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
 };
 
-void Checker::Impl::pairContacts(const raw::BoxW<double>& b, int link, int obstacle,
-                                 const std::vector<std::int64_t>& inside,
-                                 PairContacts& pair) const {
-  const PointsSoA& pts = scene.obstacles[obstacle].samples.points;
-  for (std::int64_t i : inside)
-    pair.add(pointContact(b, pts, static_cast<std::size_t>(i), link, obstacle));
-}
-
-namespace {
-
-// Scratch storage per thread, so that the hot path does not allocate.
-struct IndexScratch {
-  std::vector<std::uint64_t> mask;
-  std::vector<std::int64_t> inside;
-};
-
-IndexScratch& indexScratch(std::size_t words) {
-  thread_local IndexScratch s;
-  if (s.mask.size() < words) s.mask.resize(words);
-  return s;
-}
-
-
-}  // namespace
-
-void Checker::Impl::checkPointsIndexed(const RawBoxes& box_W, const Request& req,
-                                       Result& out) const {
+void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
+                                   const Candidates* candidates, Result& out) const {
+  const narrow::PairQuery query{narrow::modeOf(req), req.contacts, req.max_contacts};
+  const std::size_t no = scene.obstacles.size();
   const std::size_t words = index.numMaskWords();
-  IndexScratch& scratch = indexScratch(words * links.size());
-  const double* X = index.x();
-  const double* Y = index.y();
-  const double* Z = index.z();
-  // Stages 1 and 2 for every link in one pass.
-  index.candidatesAll(box_W.data(), links.size(), req.margin, 0.0, scratch.mask.data());
-  for (std::size_t li = 0; li < links.size(); ++li) {
-    const std::uint64_t* mask = scratch.mask.data() + li * words;
-    bool any = false;
-    for (std::size_t w = 0; w < words; ++w) any |= mask[w] != 0;
-    if (!any) continue;
-    const raw::BoxW<double> b = grown(box_W[li], req.margin);
-    const int link = links[li];
-    if (req.contacts == ContactMode::kNone) {
-      const bool hit = index.forCandidates(mask, [&](int obstacle) {
-        const bool pair_hit =
-            index.forLeaves(obstacle, b, 0.0, [&](std::size_t first, std::size_t n) {
-              const std::size_t k = raw::firstPointInBox(b, X + first, Y + first, Z + first, n);
-              out.tests += (k < n) ? k + 1 : n;
-              return k < n;
-            });
-        if (pair_hit) out.pairs.push_back({link, obstacle, -1});
-        return pair_hit;
-      });
-      if (hit) {
-        out.colliding = true;
-        return;
-      }
-      continue;
-    }
-    for (std::size_t oi = 0, no = scene.obstacles.size(); oi < no; ++oi) {
-      if (!(mask[oi / 64] >> (oi % 64) & 1)) continue;
-      const int obstacle = static_cast<int>(oi);
-      std::vector<std::int64_t>& inside = scratch.inside;
-      inside.clear();
-      index.forLeaves(obstacle, b, 0.0, [&](std::size_t first, std::size_t n) {
-        out.tests += n;
-        for (std::size_t i = first; i < first + n; ++i)
-          if (raw::pointInBox(b, X[i], Y[i], Z[i])) inside.push_back(index.originalIndex(i));
-        return false;
-      });
-      std::sort(inside.begin(), inside.end());
-      PairContacts pair(req, out);
-      pairContacts(b, link, obstacle, inside, pair);
-      pair.finish(link, obstacle);
-    }
+  std::uint64_t* masks = nullptr;
+  if (use_index) {
+    masks = maskScratch(words * links.size()).data();
+    // Every sample within reach of the box lies in the box grown by reach (certified mode).
+    const double grow = query.mode == narrow::Mode::kCertified ? max_reach : 0.0;
+    index.candidatesAll(box_W.data(), links.size(), req.margin, grow, masks);
   }
-}
-
-void Checker::Impl::checkCertifiedIndexed(const RawBoxes& box_W, const Request& req,
-                                          Result& out) const {
-  const std::size_t words = index.numMaskWords();
-  IndexScratch& scratch = indexScratch(words * links.size());
-  const double* X = index.x();
-  const double* Y = index.y();
-  const double* Z = index.z();
-  // Every sample within reach of the box lies in the box grown by reach; the centre lies in
-  // the box, so an obstacle bound apart from the grown box can satisfy neither (a) nor (b).
-  index.candidatesAll(box_W.data(), links.size(), req.margin, max_reach, scratch.mask.data());
   for (std::size_t li = 0; li < links.size(); ++li) {
-    const std::uint64_t* mask = scratch.mask.data() + li * words;
     const raw::BoxW<double> b = grown(box_W[li], req.margin);
-    const Vec3 centre_W(box_W[li].c[0], box_W[li].c[1], box_W[li].c[2]);
     const int link = links[li];
-    for (std::size_t oi = 0, no = scene.obstacles.size(); oi < no; ++oi) {
-      if (!(mask[oi / 64] >> (oi % 64) & 1)) continue;
-      const Obstacle& obs = scene.obstacles[oi];
+    for (std::size_t oi = 0; oi < no; ++oi) {
+      if (masks && !(masks[li * words + oi / 64] >> (oi % 64) & 1)) continue;
       const int obstacle = static_cast<int>(oi);
-      const double reach2 = obstacle_reach[oi] * obstacle_reach[oi];
-      const double centre_slack = obs.polyhedron_W.maxSlack(centre_W);
-      const bool contained = centre_slack <= kCertifiedSlack;
-      ++out.tests;
-      if (req.contacts == ContactMode::kNone) {
-        const bool hit =
-            contained ||
-            index.forLeaves(obstacle, b, obstacle_reach[oi], [&](std::size_t first, std::size_t n) {
-              out.tests += n;
-              for (std::size_t i = first; i < first + n; ++i)
-                if (distanceSqToBox(b, X[i], Y[i], Z[i]) <= reach2) return true;
-              return false;
-            });
-        if (hit) {
-          out.colliding = true;
-          out.pairs.push_back({link, obstacle, -1});
-          return;
+      narrow::Samples samples;
+      if (use_index) {
+        samples = index.samples(scene, obstacle);
+      } else {
+        const SurfaceSamples& ss = scene.obstacles[oi].samples;
+        samples.points = &ss.points;
+        samples.covering_radius = ss.covering_radius;
+        samples.covering_radius_is_bound = ss.covering_radius_is_bound;
+        if (candidates) {
+          samples.candidates = (*candidates)(li, obstacle);
+          samples.use_candidates = true;
         }
-        continue;
       }
-      std::vector<std::int64_t>& inside = scratch.inside;
-      inside.clear();
-      index.forLeaves(obstacle, b, obstacle_reach[oi], [&](std::size_t first, std::size_t n) {
-        out.tests += n;
-        for (std::size_t i = first; i < first + n; ++i)
-          if (distanceSqToBox(b, X[i], Y[i], Z[i]) <= reach2)
-            inside.push_back(index.originalIndex(i));
-        return false;
-      });
-      std::sort(inside.begin(), inside.end());
-      PairContacts pair(req, out);
-      pairContacts(b, link, obstacle, inside, pair);
-      if (!pair.hit() && contained)
-        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
-      pair.finish(link, obstacle);
+      if (narrow::decidePair(b, shapes[oi], samples, query, link, obstacle, out) &&
+          req.contacts == ContactMode::kNone)
+        return;
     }
   }
 }
@@ -333,75 +151,6 @@ void Checker::Impl::buildLinkPoints() const {
   }
 }
 
-void Checker::Impl::checkPoints(const std::vector<Obb>& box_W, const Request& req,
-                                Result& out) const {
-  for (std::size_t li = 0; li < links.size(); ++li) {
-    const raw::BoxW<double> b = toRawBox(box_W[li], req.margin);
-    for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
-      const PointsSoA& pts = scene.obstacles[oi].samples.points;
-      const std::size_t n = pts.size();
-      const int link = links[li], obstacle = static_cast<int>(oi);
-      if (req.contacts == ContactMode::kNone) {
-        const std::size_t hit = raw::firstPointInBox(b, pts.x.data(), pts.y.data(), pts.z.data(), n);
-        out.tests += (hit < n) ? hit + 1 : n;
-        if (hit < n) {
-          out.colliding = true;
-          out.pairs.push_back({link, obstacle, -1});
-          return;
-        }
-        continue;
-      }
-      out.tests += n;
-      PairContacts pair(req, out);
-      for (std::size_t i = 0; i < n; ++i)
-        if (raw::pointInBox(b, pts.x[i], pts.y[i], pts.z[i]))
-          pair.add(pointContact(b, pts, i, link, obstacle));
-      pair.finish(link, obstacle);
-    }
-  }
-}
-
-void Checker::Impl::checkCertified(const std::vector<Obb>& box_W, const Request& req,
-                                   Result& out) const {
-  for (std::size_t li = 0; li < links.size(); ++li) {
-    const raw::BoxW<double> b = toRawBox(box_W[li], req.margin);
-    const Vec3 centre_W = box_W[li].X_FB.translation();
-    for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
-      const Obstacle& obs = scene.obstacles[oi];
-      const PointsSoA& pts = obs.samples.points;
-      const std::size_t n = pts.size();
-      const int link = links[li], obstacle = static_cast<int>(oi);
-      const double reach_O = obs.samples.covering_radius + kCertifiedSlack;
-      const double reach2 = reach_O * reach_O;
-      // (b) first: one plane test, and it settles a link wholly inside the obstacle.
-      const double centre_slack = obs.polyhedron_W.maxSlack(centre_W);
-      const bool contained = centre_slack <= kCertifiedSlack;
-      ++out.tests;
-      if (req.contacts == ContactMode::kNone) {
-        bool hit = contained;
-        for (std::size_t i = 0; i < n && !hit; ++i) {
-          ++out.tests;
-          hit = distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) <= reach2;
-        }
-        if (hit) {
-          out.colliding = true;
-          out.pairs.push_back({link, obstacle, -1});
-          return;
-        }
-        continue;
-      }
-      out.tests += n;
-      PairContacts pair(req, out);
-      for (std::size_t i = 0; i < n; ++i)
-        if (distanceSqToBox(b, pts.x[i], pts.y[i], pts.z[i]) <= reach2)
-          pair.add(pointContact(b, pts, i, link, obstacle));
-      if (!pair.hit() && contained)
-        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
-      pair.finish(link, obstacle);
-    }
-  }
-}
-
 void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req,
                                     Result& out) const {
   std::call_once(link_points_once, [this] { buildLinkPoints(); });
@@ -415,7 +164,7 @@ void Checker::Impl::checkLinkPoints(const std::vector<Iso3>& X_WL, const Request
     for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
       const Polyhedron& P = scene.obstacles[oi].polyhedron_W;
       const Eigen::Index planes = P.A.rows();
-      PairContacts pair(req, out);
+      narrow::PairContacts pair({narrow::Mode::kPoints, req.contacts, req.max_contacts}, out);
       for (std::size_t i = 0; i < p_W.size(); ++i) {
         ++out.tests;
         // The margin grows the link, which is the same as growing the obstacle for its points.
@@ -470,22 +219,20 @@ void Checker::Impl::checkLp(const std::vector<Obb>& box_W, const Request& req,
   }
 }
 
-void Checker::Impl::checkSelf(const std::vector<Obb>& box_W, const Request& req,
+
+void Checker::Impl::checkSelf(const RawBoxes& box_W, const Request& req, bool use_lp,
                               Result& out) const {
-  // Position of each link among the collision links.
-  auto slot = [this](int link) {
-    return static_cast<std::size_t>(std::find(links.begin(), links.end(), link) - links.begin());
-  };
-  for (const auto& [a, b] : robot.selfCollisionPairs()) {
-    const Obb A = inflated(box_W[slot(a)], req.margin), B = inflated(box_W[slot(b)], req.margin);
-    ++out.tests;
-    const bool use_lp = req.method == Method::kLp || req.contacts != ContactMode::kNone;
-    if (recordSelfPair(A, B, a, b, use_lp, req, out)) return;
-  }
+  const narrow::Mode mode = req.method == Method::kExact ? narrow::Mode::kExact : narrow::Mode::kPoints;
+  for (const auto& [sa, sb] : self_slots)
+    if (narrow::decideSelfPair(grown(box_W[sa], req.margin), grown(box_W[sb], req.margin), mode,
+                               use_lp, req.contacts, links[sa], links[sb], out) &&
+        req.contacts == ContactMode::kNone)
+      return;
 }
 
 void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
                                      Result& out) const {
+  const narrow::Mode mode = req.method == Method::kExact ? narrow::Mode::kExact : narrow::Mode::kPoints;
   for (std::size_t p = 0; p < self_slots.size(); ++p) {
     const auto [sa, sb] = self_slots[p];
     const raw::BoxW<double>& a0 = box_W[sa];
@@ -506,11 +253,13 @@ void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
     }
     ++out.tests;
     if (d2 > reach2) continue;
+    const raw::BoxW<double> a = grown(a0, req.margin), b = grown(b0, req.margin);
     // Then separating axes on the grown boxes with the same 1e-6 m of slack.
-    if (!boxesMayOverlap(grown(a0, req.margin), grown(b0, req.margin), 1e-6)) continue;
-    // The same boxes and the same test as the naive path from here on.
-    const Obb A = inflated(toObb(a0), req.margin), B = inflated(toObb(b0), req.margin);
-    if (recordSelfPair(A, B, links[sa], links[sb], req.contacts != ContactMode::kNone, req, out)) return;
+    if (!boxesMayOverlap(a, b, 1e-6)) continue;
+    if (narrow::decideSelfPair(a, b, mode, req.contacts != ContactMode::kNone, req.contacts,
+                               links[sa], links[sb], out) &&
+        req.contacts == ContactMode::kNone)
+      return;
   }
 }
 
@@ -526,6 +275,7 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
   Impl& m = *impl_;
   m.chain = LinkBoxChain(m.robot, m.links, m.obb_L);
   m.index = PointIndex(m.scene);
+  for (const Obstacle& o : m.scene.obstacles) m.shapes.push_back(narrow::makeObstacleShape(o));
   for (const auto& [a, b] : m.robot.selfCollisionPairs()) {
     const auto slot = [&m](int link) {
       return static_cast<std::size_t>(std::find(m.links.begin(), m.links.end(), link) -
@@ -540,7 +290,7 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
     const bool bound =
         o.samples.covering_radius_is_bound && std::isfinite(o.samples.covering_radius);
     if (!bound && m.uncertifiable.empty()) m.uncertifiable = o.name;
-    const double r = bound ? o.samples.covering_radius + kCertifiedSlack : 0.0;
+    const double r = bound ? o.samples.covering_radius + narrow::kCertifiedSlack : 0.0;
     m.obstacle_reach.push_back(r);
     m.max_reach = std::max(m.max_reach, r);
   }
@@ -572,45 +322,31 @@ void Checker::Impl::validate(std::span<const double> q, const Request& request) 
 Result Checker::check(std::span<const double> q, const Request& request) const {
   const Impl& m = *impl_;
   m.validate(q, request);
-  if (request.method == Method::kPoints) {
-    // The points method takes its link boxes from the flattened chain (both paths, so that the
-    // naive and the indexed path see bit-identical boxes).
-    Result out;
-    if (request.use_index) {
-      thread_local Impl::RawBoxes raw_W;
-      raw_W.resize(m.links.size());
-      m.chain.rawBoxes(q, raw_W);
-      if (request.certified) m.checkCertifiedIndexed(raw_W, request, out);
-      else m.checkPointsIndexed(raw_W, request, out);
-      if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone))
-        m.checkSelfIndexed(raw_W, request, out);
-      return out;
+  Result out;
+  if (request.method == Method::kExact || request.method == Method::kPoints) {
+    // Link boxes from the flattened chain for both paths, so that the naive and the indexed
+    // path see bit-identical boxes.
+    thread_local Impl::RawBoxes raw_W;
+    raw_W.resize(m.links.size());
+    m.chain.rawBoxes(q, raw_W);
+    m.checkObstacles(raw_W, request, request.use_index, nullptr, out);
+    if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone)) {
+      if (request.use_index) m.checkSelfIndexed(raw_W, request, out);
+      else m.checkSelf(raw_W, request, request.contacts != ContactMode::kNone, out);
     }
-    thread_local std::vector<Obb> box_W;
-    box_W.resize(m.links.size());
-    m.chain.boxes(q, box_W);
-    if (request.certified) m.checkCertified(box_W, request, out);
-    else m.checkPoints(box_W, request, out);
-    if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone))
-      m.checkSelf(box_W, request, out);
     return out;
   }
   const std::vector<Iso3> X_WL = forwardKinematics(m.robot, q);
   std::vector<Obb> box_W(m.links.size());
   for (std::size_t i = 0; i < m.links.size(); ++i)
     box_W[i] = m.obb_L[i].transformed(X_WL[m.links[i]]);
-
-  Result out;
-  switch (request.method) {
-    case Method::kPoints:
-      if (request.certified) m.checkCertified(box_W, request, out);
-      else m.checkPoints(box_W, request, out);
-      break;
-    case Method::kLinkPoints: m.checkLinkPoints(X_WL, request, out); break;
-    case Method::kLp: m.checkLp(box_W, request, out); break;
+  if (request.method == Method::kLinkPoints) m.checkLinkPoints(X_WL, request, out);
+  else m.checkLp(box_W, request, out);
+  if (request.self_collision && !(out.colliding && request.contacts == ContactMode::kNone)) {
+    Impl::RawBoxes raw_W;
+    for (const Obb& b : box_W) raw_W.push_back(toRawBox(b));
+    m.checkSelf(raw_W, request, request.method == Method::kLp || request.contacts != ContactMode::kNone, out);
   }
-  const bool done = out.colliding && request.contacts == ContactMode::kNone;
-  if (request.self_collision && !done) m.checkSelf(box_W, request, out);
   return out;
 }
 
@@ -683,69 +419,24 @@ bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const doubl
   for (const raw::BoxW<double>& b : box_W) {
     const Vec3 centre_W(b.c[0], b.c[1], b.c[2]);
     for (const Obstacle& o : m.scene.obstacles)
-      if (o.polyhedron_W.maxSlack(centre_W) <= kCertifiedSlack) return true;
+      if (o.polyhedron_W.maxSlack(centre_W) <= narrow::kCertifiedSlack) return true;
   }
   return false;
 }
 
-// The loops of checkPointsIndexed / checkCertifiedIndexed with the index's leaves replaced by
-// the candidate lists; the predicates, the order and the contact assembly are the same.
 Result CandidateAccess::completePoints(const Checker& c, std::span<const double> q,
                                        const Request& req, const Candidates& candidates) {
   const Checker::Impl& m = *c.impl_;
   m.validate(q, req);
   if (req.method != Method::kPoints)
-    fail("CandidateAccess::completePoints", std::string("method ") + methodName(req.method) + " has no sample candidates");
+    fail("CandidateAccess::completePoints",
+         std::string("method ") + methodName(req.method) + " has no sample candidates");
   thread_local Checker::Impl::RawBoxes box_W;
   rawBoxes(c, q, box_W);
   Result out;
-  std::vector<std::int64_t> inside;
-  for (std::size_t li = 0; li < m.links.size(); ++li) {
-    const raw::BoxW<double> b = grown(box_W[li], req.margin);
-    const Vec3 centre_W(box_W[li].c[0], box_W[li].c[1], box_W[li].c[2]);
-    const int link = m.links[li];
-    for (std::size_t oi = 0, no = m.scene.obstacles.size(); oi < no; ++oi) {
-      const int obstacle = static_cast<int>(oi);
-      const std::span<const std::int64_t> cand = candidates(li, obstacle);
-      const PointsSoA& pts = m.scene.obstacles[oi].samples.points;
-      const double reach2 = m.obstacle_reach[oi] * m.obstacle_reach[oi];
-      bool contained = false;
-      double centre_slack = 0.0;
-      if (req.certified) {
-        centre_slack = m.scene.obstacles[oi].polyhedron_W.maxSlack(centre_W);
-        contained = centre_slack <= kCertifiedSlack;
-        ++out.tests;
-      }
-      auto meets = [&](std::int64_t i) {
-        const std::size_t k = static_cast<std::size_t>(i);
-        return req.certified ? distanceSqToBox(b, pts.x[k], pts.y[k], pts.z[k]) <= reach2
-                             : raw::pointInBox(b, pts.x[k], pts.y[k], pts.z[k]);
-      };
-      if (req.contacts == ContactMode::kNone) {
-        bool hit = contained;
-        for (std::size_t j = 0; j < cand.size() && !hit; ++j) {
-          ++out.tests;
-          hit = meets(cand[j]);
-        }
-        if (hit) {
-          out.colliding = true;
-          out.pairs.push_back({link, obstacle, -1});
-          return out;
-        }
-        continue;
-      }
-      inside.clear();
-      out.tests += cand.size();
-      for (std::int64_t i : cand)
-        if (meets(i)) inside.push_back(i);
-      PairContacts pair(req, out);
-      m.pairContacts(b, link, obstacle, inside, pair);
-      if (req.certified && !pair.hit() && contained)
-        pair.add(containmentContact(link, obstacle, centre_W, centre_slack));
-      pair.finish(link, obstacle);
-    }
-  }
-  if (req.self_collision) m.checkSelfIndexed(box_W, req, out);
+  m.checkObstacles(box_W, req, false, &candidates, out);
+  if (req.self_collision && !(out.colliding && req.contacts == ContactMode::kNone))
+    m.checkSelfIndexed(box_W, req, out);
   return out;
 }
 

@@ -41,8 +41,6 @@ bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, dou
   return true;
 }
 
-namespace {}  // namespace
-
 PointIndex::PointIndex(const Scene& scene) {
   // Scene size for the round-off slack.
   double extent = 0.0;
@@ -57,7 +55,6 @@ PointIndex::PointIndex(const Scene& scene) {
   orig_.reserve(total);
 
   std::vector<ObstacleBound> bounds;
-  std::vector<std::vector<Vec3>> clouds;
   for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
     const Obstacle& o = scene.obstacles[oi];
     const PointsSoA& pts = o.samples.points;
@@ -97,7 +94,6 @@ PointIndex::PointIndex(const Scene& scene) {
       for (int j = 0; j < 3; ++j) b.obb_W.axis[k][j] = R(j, k);
     }
     bounds.push_back(b);
-    clouds.push_back(std::move(cloud));
   }
   slack_ = 1e-9 + 1e-12 * extent;
 
@@ -119,30 +115,15 @@ PointIndex::PointIndex(const Scene& scene) {
     max_y_.push_back(hi[1]);
     max_z_.push_back(hi[2]);
 
-    std::vector<Vec3> u_O(pts.size());
+    std::vector<double> corners(3 * pts.size());
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      double u[3];
-      raw::toBoxFrame(b.obb_W, pts.x[i], pts.y[i], pts.z[i], u);
-      u_O[i] = Vec3(u[0], u[1], u[2]);
+      corners[3 * i] = pts.x[i];
+      corners[3 * i + 1] = pts.y[i];
+      corners[3 * i + 2] = pts.z[i];
     }
-    std::vector<int> perm(pts.size());
-    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = static_cast<int>(i);
-    const int base = static_cast<int>(x_.size());
-    b.root = static_cast<int>(nodes_.size());
-    if (pts.empty()) {
-      Node empty{};
-      for (int k = 0; k < 3; ++k) {
-        empty.lo[k] = 1.0;
-        empty.hi[k] = -1.0;
-      }
-      // A leaf with no samples: the visitor only ever sees an empty range.
-      empty.first = base;
-      empty.count = 0;
-      nodes_.push_back(empty);
-    } else {
-      build(perm, 0, static_cast<int>(perm.size()), u_O, base);
-    }
-    for (int i : perm) {
+    trees_.emplace_back(b.obb_W, corners, 1, kLeafSize, slack_);
+    base_.push_back(x_.size());
+    for (int i : trees_.back().order()) {
       x_.push_back(pts.x[i]);
       y_.push_back(pts.y[i]);
       z_.push_back(pts.z[i]);
@@ -159,38 +140,19 @@ PointIndex::PointIndex(const Scene& scene) {
   }
 }
 
-int PointIndex::build(std::vector<int>& perm, int begin, int end, const std::vector<Vec3>& u_O,
-                      int base) {
-  const int self = static_cast<int>(nodes_.size());
-  nodes_.push_back(Node{});
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i = begin; i < end; ++i) {
-    lo = lo.cwiseMin(u_O[perm[i]]);
-    hi = hi.cwiseMax(u_O[perm[i]]);
-  }
-  for (int k = 0; k < 3; ++k) {
-    nodes_[self].lo[k] = lo[k];
-    nodes_[self].hi[k] = hi[k];
-  }
-  if (end - begin <= kLeafSize) {
-    nodes_[self].first = base + begin;
-    nodes_[self].count = end - begin;
-    return self;
-  }
-  // Median split along the longest side of the cell.
-  int axis = 0;
-  const Vec3 size = hi - lo;
-  if (size[1] > size[axis]) axis = 1;
-  if (size[2] > size[axis]) axis = 2;
-  const int mid = begin + (end - begin) / 2;
-  std::nth_element(perm.begin() + begin, perm.begin() + mid, perm.begin() + end, [&](int a, int b) {
-    return u_O[a][axis] < u_O[b][axis] || (u_O[a][axis] == u_O[b][axis] && a < b);
-  });
-  build(perm, begin, mid, u_O, base);
-  const int right = build(perm, mid, end, u_O, base);
-  nodes_[self].first = right;
-  nodes_[self].count = -1;
-  return self;
+narrow::Samples PointIndex::samples(const Scene& scene, int obstacle) const {
+  const std::size_t o = static_cast<std::size_t>(obstacle);
+  const SurfaceSamples& ss = scene.obstacles[o].samples;
+  narrow::Samples s;
+  s.points = &ss.points;
+  s.covering_radius = ss.covering_radius;
+  s.covering_radius_is_bound = ss.covering_radius_is_bound;
+  s.tree = &trees_[o];
+  s.x = x_.data() + base_[o];
+  s.y = y_.data() + base_[o];
+  s.z = z_.data() + base_[o];
+  s.orig = orig_.data() + base_[o];
+  return s;
 }
 
 namespace {

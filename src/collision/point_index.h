@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "collision/narrow_phase/narrow_phase.h"
 #include "collision/point_box_kernel.h"
 #include "manipcd/core/types.h"
 #include "manipcd/scene/scene.h"
@@ -28,7 +29,7 @@ bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, dou
 
 class PointIndex {
  public:
-  static constexpr int kLeafSize = 32;
+  static constexpr int kLeafSize = 32;  ///< samples per leaf of stage 3
 
   PointIndex() = default;
   explicit PointIndex(const Scene& scene);
@@ -67,83 +68,29 @@ class PointIndex {
   /// Sample index within its obstacle (Obstacle::samples order) of sorted sample i.
   std::int64_t originalIndex(std::size_t i) const { return orig_[i]; }
 
+  /// Obstacle o's samples as the narrow phase reads them (its tree over the sorted copy).
+  narrow::Samples samples(const Scene& scene, int obstacle) const;
+
  private:
-  struct Node {
-    double lo[3], hi[3];  ///< AABB in the obstacle OBB frame
-    int first = 0;        ///< leaf: first sorted sample; inner: index of the right child
-    int count = -1;       ///< leaf: number of samples (>= 0); inner: -1 (left child: this + 1)
-  };
   struct ObstacleBound {
     raw::BoxW<double> obb_W;  ///< the obstacle's bounding box (axis[k]: its k-th axis in W)
-    int root = 0;             ///< first node in nodes_
   };
-  int build(std::vector<int>& perm, int begin, int end, const std::vector<Vec3>& u_O, int base);
 
   double slack_ = 1e-9;
   std::vector<ObstacleBound> obstacles_;
   std::vector<double> min_x_, min_y_, min_z_, max_x_, max_y_, max_z_;  ///< obstacle AABBs (W)
-  std::vector<Node> nodes_;
+  std::vector<narrow::BoxTree> trees_;  ///< stage 3, one per obstacle (in its bound's frame)
+  std::vector<std::size_t> base_;       ///< first sorted sample of each obstacle
   std::vector<double> x_, y_, z_;
   std::vector<std::int64_t> orig_;
 };
 
-/// A link box expressed in an obstacle bound's frame, ready for stage 3's node tests.
-struct BoxInFrame {
-  double c[3];        ///< centre in the frame
-  double axis[3][3];  ///< axis[j][k]: link axis j, component k in the frame
-  double h[3];        ///< half extents, grown
-  double ext[3];      ///< AABB half extents of the box in the frame
-};
-
-inline BoxInFrame boxInFrame(const raw::BoxW<double>& frame, const raw::BoxW<double>& box,
-                             double grow) {
-  BoxInFrame f;
-  raw::toBoxFrame(frame, box.c[0], box.c[1], box.c[2], f.c);
-  for (int j = 0; j < 3; ++j) {
-    f.h[j] = box.h[j] + grow;
-    for (int k = 0; k < 3; ++k)
-      f.axis[j][k] = box.axis[j][0] * frame.axis[k][0] + box.axis[j][1] * frame.axis[k][1] +
-                     box.axis[j][2] * frame.axis[k][2];
-  }
-  for (int k = 0; k < 3; ++k)
-    f.ext[k] = std::fabs(f.axis[0][k]) * f.h[0] + std::fabs(f.axis[1][k]) * f.h[1] +
-               std::fabs(f.axis[2][k]) * f.h[2];
-  return f;
-}
-
 template <typename Visit>
 bool PointIndex::forLeaves(int obstacle, const raw::BoxW<double>& box_W, double grow,
                            Visit&& visit) const {
-  const BoxInFrame f = boxInFrame(obstacles_[obstacle].obb_W, box_W, grow + slack_);
-  int stack[64];
-  int top = 0;
-  stack[top++] = obstacles_[obstacle].root;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    double nc[3], ne[3];
-    bool apart = false;
-    for (int k = 0; k < 3; ++k) {
-      nc[k] = 0.5 * (n.lo[k] + n.hi[k]);
-      ne[k] = 0.5 * (n.hi[k] - n.lo[k]);
-      apart |= std::fabs(nc[k] - f.c[k]) > ne[k] + f.ext[k];
-    }
-    for (int j = 0; j < 3 && !apart; ++j) {
-      const double d = f.axis[j][0] * (nc[0] - f.c[0]) + f.axis[j][1] * (nc[1] - f.c[1]) +
-                       f.axis[j][2] * (nc[2] - f.c[2]);
-      const double r = std::fabs(f.axis[j][0]) * ne[0] + std::fabs(f.axis[j][1]) * ne[1] +
-                       std::fabs(f.axis[j][2]) * ne[2];
-      apart = std::fabs(d) > f.h[j] + r;
-    }
-    if (apart) continue;
-    if (n.count >= 0) {
-      if (visit(static_cast<std::size_t>(n.first), static_cast<std::size_t>(n.count))) return true;
-      continue;
-    }
-    const int self = static_cast<int>(&n - nodes_.data());
-    stack[top++] = n.first;
-    stack[top++] = self + 1;
-  }
-  return false;
+  const std::size_t base = base_[static_cast<std::size_t>(obstacle)];
+  return trees_[static_cast<std::size_t>(obstacle)].forLeaves(
+      box_W, grow, [&](std::size_t first, std::size_t n) { return visit(base + first, n); });
 }
 
 }  // namespace manipcd

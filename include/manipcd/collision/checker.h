@@ -18,6 +18,14 @@ struct CandidateAccess;
 }
 
 enum class Method {
+  /// The default: the verdict of the exact geometry, the link box (grown by the margin) against
+  /// the obstacle's solid: never a miss, and a false alarm only for solids closer than about
+  /// 1e-12 m (docs/validation.md measures the band). Box and convex obstacles by separating
+  /// axes (the LP for hulls of more than 64 vertices), non-convex meshes by their samples as a
+  /// filter, box-triangle tests and containment for closed meshes (open meshes are surfaces).
+  /// Self pairs by the 15-axis box SAT. Exact for the link model (the fitted OBB), not for the
+  /// link's mesh. The full argument is in src/collision/narrow_phase/narrow_phase.h.
+  kExact,
   kLp,          ///< method 1: polyhedron vs polyhedron feasibility (Farkas), obstacles as polyhedra
   kPoints,      ///< method 2, IV-B: obstacle sample points vs link OBBs (the paper's choice)
   kLinkPoints,  ///< method 2, IV-A: link mesh points vs obstacle polyhedra (misses obstacles
@@ -25,7 +33,7 @@ enum class Method {
 };
 
 const char* methodName(Method m);
-/// Parses "lp", "points", "link-points"; throws Error otherwise.
+/// Parses "exact", "lp", "points", "link-points"; throws Error otherwise.
 Method parseMethod(const std::string& name);
 
 enum class ContactMode {
@@ -35,7 +43,7 @@ enum class ContactMode {
 };
 
 struct Request {
-  Method method = Method::kPoints;
+  Method method = Method::kExact;
   /// Links are grown by this distance (metres) before testing: a safety margin.
   double margin = 0.0;
   bool self_collision = true;
@@ -61,23 +69,29 @@ struct Request {
   /// L, by at most ρ); a pair found only by (b) reports p_W = the link centre, depth = the
   /// centre's largest obstacle face slack (<= 0), normal_W = zero.
   bool certified = false;
-  /// Method kPoints (plain and certified): use the static point index built by the Checker
+  /// Methods kPoints (plain and certified) and kExact: use the static index built by the Checker
   /// (obstacle AABBs, obstacle OBBs by separating axes, a BVH of point cells; link bounding
   /// spheres before self-collision SAT). Culling is conservative and the surviving samples meet
   /// the same predicate, so verdicts, pairs and contacts equal those of use_index = false, which
-  /// is Algorithm 1 as written (every sample against every link box), the naive baseline. Only
-  /// Result::tests differs. Ignored by other methods.
+  /// for kPoints is Algorithm 1 as written (every sample against every link box), the naive
+  /// baseline, and for kExact every pair through the exact tests. Only Result::tests differs.
+  /// Ignored by other methods.
   bool use_index = true;
 };
 
 /// One contact, in Bullet's convention (manifold body A = link, body B = obstacle): the point lies
 /// on the obstacle, the unit normal points from the obstacle toward the link, depth < 0 means
 /// penetration, and the point on the link is p_W + normal_W * depth.
-///  - kPoints: p_W is the sample inside the link, -depth its smallest slack to the link's faces,
-///    normal_W = -(outward normal of that face).
+///  - kPoints and kExact: for each sample inside the link, p_W is the sample, -depth its smallest
+///    slack to the link's faces, normal_W = -(outward normal of that face), point = its index.
+///  - kExact, a colliding pair with no sample inside: one contact from the exact test (point =
+///    -1): normal_W the least-overlap separating axis (from the obstacle toward the link), depth
+///    = -(overlap on it), the point on the link the box corner deepest along -normal_W. A link
+///    wholly inside a closed mesh: p_W = the link centre, normal zero, depth 0. Self pairs: the
+///    same least-overlap contact of link against other_link.
 ///  - kLinkPoints: the link surface point lies inside the obstacle; p_W is its projection on the
 ///    nearest obstacle face, normal_W that face's outward normal.
-///  - kLp and self-collision: p_W is the LP witness, depth = t* (minus the radius of the largest
+///  - kLp and self-collision (methods other than kExact): p_W is the LP witness, depth = t* (minus the radius of the largest
 ///    ball inside both solids), normal_W is zero (the LP gives no direction).
 struct Contact {
   int link = -1;      ///< link index in RobotModel::links

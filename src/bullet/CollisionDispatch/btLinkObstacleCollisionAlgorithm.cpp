@@ -10,8 +10,9 @@
 
 #include "bullet/CollisionDispatch/link_box.h"
 #include "bullet/CollisionDispatch/pool_check.h"
+#include "bullet/CollisionShapes/narrow_data.h"
 #include "bullet/convert.h"
-#include "collision/point_box_kernel.h"
+#include "collision/narrow_phase/narrow_phase.h"
 #include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
@@ -21,10 +22,11 @@ namespace manipcd {
 btLinkObstacleCollisionAlgorithm::btLinkObstacleCollisionAlgorithm(
     btPersistentManifold* manifold, const btCollisionAlgorithmConstructionInfo& ci,
     const btCollisionObjectWrapper* body0Wrap, const btCollisionObjectWrapper* body1Wrap,
-    bool swapped)
+    bool swapped, LinkObstacleTest test)
     : btActivatingCollisionAlgorithm(ci, body0Wrap, body1Wrap),
       m_manifoldPtr(manifold),
-      m_swapped(swapped) {
+      m_swapped(swapped),
+      m_test(test) {
   const btCollisionObject* link = (swapped ? body1Wrap : body0Wrap)->getCollisionObject();
   const btCollisionObject* obstacle = (swapped ? body0Wrap : body1Wrap)->getCollisionObject();
   // Our manifold is always (link, obstacle), whatever order the broadphase paired them in.
@@ -61,52 +63,38 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
   const Iso3 X_WO = bt_convert::toEigen(X_WO_bt);
   // With O = W (scene obstacles) this is X_WL itself, so the box equals Checker's.
   const Iso3 X_OL = bt_detail::linkInObstacle(linkWrap->getWorldTransform(), X_WO_bt);
-  const Mat3 R_WO = X_WO.linear();
-  const PointsSoA& pts = obstacle->points_O();
-  const std::size_t n = pts.size();
-  auto world = [&](const Vec3& v_O) { return obstacle_at_origin ? v_O : Vec3(X_WO * v_O); };
-  auto worldDir = [&](const Vec3& v_O) { return obstacle_at_origin ? v_O : Vec3(R_WO * v_O); };
+  const int link_index = link->linkIndex(), obstacle_index = obstacle->obstacleIndex();
 
   if (const std::optional<Obb>& obb_L = link->obb_L()) {
     const raw::BoxW<double> b = toRawBox(obb_L->transformed(X_OL));
+    const btSampledObstacleShape::NarrowData& data = obstacle->narrow();
+    narrow::Samples samples = data.samples();
     // Inside btGpuCollisionDispatcher's step the GPU has already said which samples may be in
-    // the box (a superset); the exact test below decides, so the contacts are the same.
+    // the box (a superset); the narrow phase scans only those, so the contacts are the same.
     const auto* gpu = dynamic_cast<const btGpuCollisionDispatcher*>(m_dispatcher);
-    const std::vector<std::int64_t>* cand =
-        gpu ? gpu->stepCandidates(linkWrap->getCollisionObject(), obstacleWrap->getCollisionObject()) : nullptr;
-    const std::size_t m = cand ? cand->size() : n;
-    for (std::size_t j = 0; j < m; ++j) {
-      const std::size_t i = cand ? static_cast<std::size_t>((*cand)[j]) : j;
-      if (!raw::pointInBox(b, pts.x[i], pts.y[i], pts.z[i])) continue;
-      int face = 0;
-      const double slack = raw::smallestSlack(b, pts.x[i], pts.y[i], pts.z[i], &face);
-      const int k = face / 2;
-      const double sign = (face % 2 == 0) ? 1.0 : -1.0;
-      Contact c;
-      c.link = link->linkIndex();
-      c.obstacle = obstacle->obstacleIndex();
-      c.point = static_cast<std::int64_t>(i);
-      c.p_W = world(pts[i]);
-      c.normal_W = worldDir(-sign * Vec3(b.axis[k][0], b.axis[k][1], b.axis[k][2]));
-      c.depth = -slack;
-      m_contacts.push_back(c);
+    if (const std::vector<std::int64_t>* cand =
+            gpu ? gpu->stepCandidates(linkWrap->getCollisionObject(),
+                                      obstacleWrap->getCollisionObject())
+                : nullptr) {
+      samples.candidates = *cand;
+      samples.use_candidates = true;
     }
+    const narrow::Mode mode = m_test == LinkObstacleTest::kExact    ? narrow::Mode::kExact
+                              : m_test == LinkObstacleTest::kPoints ? narrow::Mode::kPoints
+                                                                    : narrow::Mode::kCertified;
+    Result r;
+    narrow::decidePair(b, data.shape, samples, {mode, ContactMode::kAll, std::size_t(1) << 20},
+                       link_index, obstacle_index, r);
+    m_contacts = std::move(r.contacts);
   } else {
-    const Polyhedron P_O = link->polyhedron_L().transformed(X_OL);
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Index face = 0;
-      const double slack = (P_O.A * pts[i] - P_O.b).maxCoeff(&face);
-      if (slack > 0) continue;
-      Contact c;
-      c.link = link->linkIndex();
-      c.obstacle = obstacle->obstacleIndex();
-      c.point = static_cast<std::int64_t>(i);
-      c.p_W = world(pts[i]);
-      c.normal_W = worldDir(-P_O.A.row(face).transpose());
-      c.depth = slack;
-      m_contacts.push_back(c);
-    }
+    narrow::polyhedronSampleContacts(link->polyhedron_L().transformed(X_OL), obstacle->points_O(),
+                                     link_index, obstacle_index, m_contacts);
   }
+  if (!obstacle_at_origin)
+    for (Contact& c : m_contacts) {
+      c.p_W = X_WO * c.p_W;
+      c.normal_W = X_WO.linear() * c.normal_W;
+    }
 
   // The manifold summary: shallowest first, so the deepest contact, added last, is never
   // replaced or sorted out of the 4-point cache.
@@ -135,24 +123,31 @@ btCollisionAlgorithm* btLinkObstacleCollisionAlgorithm::CreateFunc::CreateCollis
     const btCollisionObjectWrapper* body1Wrap) {
   void* mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(btLinkObstacleCollisionAlgorithm));
   return new (mem) btLinkObstacleCollisionAlgorithm(ci.m_manifold, ci, body0Wrap, body1Wrap,
-                                                    m_swapped);
+                                                    m_swapped, test);
 }
 
-void btLinkObstacleCollisionAlgorithm::registerAlgorithm(btCollisionDispatcher* dispatcher) {
+void btLinkObstacleCollisionAlgorithm::registerAlgorithm(btCollisionDispatcher* dispatcher,
+                                                         LinkObstacleTest test) {
   bt_detail::requirePoolSlot(dispatcher, sizeof(btLinkObstacleCollisionAlgorithm),
                              "btLinkObstacleCollisionAlgorithm");
-  // Live as long as any dispatcher that holds them: the program.
-  static CreateFunc normal;
-  static CreateFunc swapped = [] {
-    CreateFunc f;
-    f.m_swapped = true;
-    return f;
+  // Live as long as any dispatcher that holds them: the program. One pair per test.
+  static CreateFunc funcs[3][2];
+  static const bool filled = [] {
+    for (int t = 0; t < 3; ++t)
+      for (int s = 0; s < 2; ++s) {
+        funcs[t][s].test = static_cast<LinkObstacleTest>(t);
+        funcs[t][s].m_swapped = s == 1;
+      }
+    return true;
   }();
+  (void)filled;
+  CreateFunc* normal = &funcs[static_cast<int>(test)][0];
+  CreateFunc* swapped = &funcs[static_cast<int>(test)][1];
   const int L = kLinkPolyhedronShapeType, O = kSampledObstacleShapeType;
-  dispatcher->registerCollisionCreateFunc(L, O, &normal);
-  dispatcher->registerCollisionCreateFunc(O, L, &swapped);
-  dispatcher->registerClosestPointsCreateFunc(L, O, &normal);
-  dispatcher->registerClosestPointsCreateFunc(O, L, &swapped);
+  dispatcher->registerCollisionCreateFunc(L, O, normal);
+  dispatcher->registerCollisionCreateFunc(O, L, swapped);
+  dispatcher->registerClosestPointsCreateFunc(L, O, normal);
+  dispatcher->registerClosestPointsCreateFunc(O, L, swapped);
 }
 
 }  // namespace manipcd

@@ -8,6 +8,8 @@
 
 #include "bullet/CollisionDispatch/pool_check.h"
 #include "bullet/convert.h"
+#include "collision/link_box_chain.h"
+#include "collision/narrow_phase/narrow_phase.h"
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/geometry/lp_intersection.h"
 
@@ -54,6 +56,17 @@ void btLinkPairCollisionAlgorithm::processCollision(const btCollisionObjectWrapp
   }
   const Polyhedron P_A = boxes ? Polyhedron::fromObb(*box_A) : a->polyhedron_L().transformed(X_WA);
   const Polyhedron P_B = boxes ? Polyhedron::fromObb(*box_B) : b->polyhedron_L().transformed(X_WB);
+  if (m_test == SelfPairTest::kExact && boxes) {
+    Result r;
+    if (!narrow::decideSelfPair(toRawBox(*box_A), toRawBox(*box_B), narrow::Mode::kExact, false,
+                                ContactMode::kPerPair, a->linkIndex(), b->linkIndex(), r))
+      return;
+    m_contact = r.contacts.front();
+    const Contact& c = *m_contact;
+    resultOut->addContactPoint(bt_convert::toBt(c.normal_W), bt_convert::toBt(c.p_W), c.depth);
+    if (m_ownManifold) resultOut->refreshContactPoints();
+    return;
+  }
   const bool use_sat = m_test == SelfPairTest::kSat && boxes;
   if (use_sat && !obbsOverlapSat(*box_A, *box_B)) return;
   const IntersectionResult r = intersectPolyhedra(P_A, P_B);
@@ -92,12 +105,13 @@ void btLinkPairCollisionAlgorithm::registerAlgorithm(btCollisionDispatcher* disp
                                                      SelfPairTest test) {
   bt_detail::requirePoolSlot(dispatcher, sizeof(btLinkPairCollisionAlgorithm),
                              "btLinkPairCollisionAlgorithm");
-  static CreateFunc lp, sat = [] {
-    CreateFunc f;
-    f.test = SelfPairTest::kSat;
-    return f;
+  static CreateFunc funcs[3];
+  static const bool filled = [] {
+    for (int t = 0; t < 3; ++t) funcs[t].test = static_cast<SelfPairTest>(t);
+    return true;
   }();
-  CreateFunc* f = test == SelfPairTest::kSat ? &sat : &lp;
+  (void)filled;
+  CreateFunc* f = &funcs[static_cast<int>(test)];
   const int L = kLinkPolyhedronShapeType;
   dispatcher->registerCollisionCreateFunc(L, L, f);
   dispatcher->registerClosestPointsCreateFunc(L, L, f);

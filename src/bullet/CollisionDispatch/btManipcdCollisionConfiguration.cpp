@@ -20,8 +20,10 @@ btDefaultCollisionConstructionInfo btManipcdCollisionConfiguration::sized(
 }
 
 btManipcdCollisionConfiguration::btManipcdCollisionConfiguration(
-    const btDefaultCollisionConstructionInfo& info, SelfPairTest self_test)
+    const btDefaultCollisionConstructionInfo& info, SelfPairTest self_test,
+    LinkObstacleTest obstacle_test)
     : btDefaultCollisionConfiguration(sized(info)) {
+  m_linkObstacle.test = m_obstacleLink.test = obstacle_test;
   m_obstacleLink.m_swapped = true;
   m_linkLink.test = self_test;
 }

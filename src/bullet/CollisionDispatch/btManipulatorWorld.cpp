@@ -31,7 +31,7 @@ btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& sce
                                        const btManipulatorWorldOptions& options)
     : m_robot(robot) {
   m_configuration = std::make_unique<btManipcdCollisionConfiguration>(
-      btDefaultCollisionConstructionInfo(), options.self_test);
+      btDefaultCollisionConstructionInfo(), options.self_test, options.obstacle_test);
   if (options.gpu_dispatch) {
     auto gpu = std::make_unique<btGpuCollisionDispatcher>(m_configuration.get());
     m_gpuDispatcher = gpu.get();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <new>
 
+#include "bullet/CollisionShapes/narrow_data.h"
 #include "bullet/convert.h"
 #include "manipcd/core/error.h"
 
@@ -12,7 +13,8 @@ namespace manipcd {
 
 btSampledObstacleShape::btSampledObstacleShape(PointsSoA points_O, double covering_radius,
                                                bool covering_radius_is_bound, Polyhedron exact_O,
-                                               int obstacle_index, const std::string& name)
+                                               int obstacle_index, const std::string& name,
+                                               const PolygonMesh& surface_O, bool convex)
     : m_points_O(std::move(points_O)),
       m_coveringRadius(covering_radius),
       m_coveringRadiusIsBound(covering_radius_is_bound),
@@ -41,6 +43,21 @@ btSampledObstacleShape::btSampledObstacleShape(PointsSoA points_O, double coveri
   }
   m_localAabbMin = bt_convert::toBt(lo);
   m_localAabbMax = bt_convert::toBt(hi);
+
+  m_narrow = std::make_unique<NarrowData>();
+  Obstacle o;
+  o.name = name;
+  o.polyhedron_W = m_exact_O;
+  o.convex = convex;
+  o.surface_W = surface_O;
+  o.samples.points = m_points_O;
+  o.samples.covering_radius = covering_radius;
+  o.samples.covering_radius_is_bound = covering_radius_is_bound;
+  o.aabb_min_W = lo;
+  o.aabb_max_W = hi;
+  m_narrow->scene.obstacles.push_back(std::move(o));
+  m_narrow->index = PointIndex(m_narrow->scene);
+  m_narrow->shape = narrow::makeObstacleShape(m_narrow->scene.obstacles[0]);
 }
 
 btSampledObstacleShape::~btSampledObstacleShape() { delete m_exactHull; }
@@ -50,7 +67,7 @@ std::unique_ptr<btSampledObstacleShape> btSampledObstacleShape::fromObstacle(
   return std::make_unique<btSampledObstacleShape>(
       obstacle.samples.points, obstacle.samples.covering_radius,
       obstacle.samples.covering_radius_is_bound, obstacle.polyhedron_W, obstacle_index,
-      obstacle.name);
+      obstacle.name, obstacle.surface_W, obstacle.convex);
 }
 
 std::unique_ptr<btSampledObstacleShape> btSampledObstacleShape::box(const btVector3& half_extents,
@@ -74,7 +91,7 @@ std::unique_ptr<btSampledObstacleShape> btSampledObstacleShape::box(const btVect
   exact.vertices = mesh.vertices;
   return std::make_unique<btSampledObstacleShape>(std::move(s.points), s.covering_radius,
                                                   s.covering_radius_is_bound, std::move(exact),
-                                                  obstacle_index, "box");
+                                                  obstacle_index, "box", mesh, true);
 }
 
 void btSampledObstacleShape::getAabb(const btTransform& t, btVector3& aabbMin,

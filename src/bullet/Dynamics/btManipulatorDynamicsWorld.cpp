@@ -359,7 +359,8 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
         points_O.push_back(X_OW * ob.samples.points[i]);
       m_obstacleShapes.push_back(std::make_unique<btSampledObstacleShape>(
           std::move(points_O), ob.samples.covering_radius, ob.samples.covering_radius_is_bound,
-          ob.polyhedron_W.transformed(X_OW), index, ob.name));
+          ob.polyhedron_W.transformed(X_OW), index, ob.name, ob.surface_W.transformed(X_OW),
+          ob.convex));
       X_WO = bt_convert::toBt(X_WO_e);
       body_mass = *ob.mass;
       const Vec3 I = eig.eigenvalues() * (*ob.mass / mp.volume);

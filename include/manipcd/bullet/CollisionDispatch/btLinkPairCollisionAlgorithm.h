@@ -17,6 +17,10 @@ namespace manipcd {
 enum class SelfPairTest {
   kLp,   ///< method 1 (intersectPolyhedra, Farkas certificate when separated): any polyhedra
   kSat,  ///< obbsOverlapSat when both links are boxes (falls back to kLp otherwise)
+  /// Checker's Method::kExact through the narrow phase when both links are boxes (falls back to
+  /// kLp otherwise): the 15-axis SAT, and its least-overlap contact (normal from B toward A,
+  /// depth = -overlap, the point on B below A's deepest corner).
+  kExact,
 };
 
 /// Collision algorithm for (btLinkPolyhedronShape, btLinkPolyhedronShape): self-collision.

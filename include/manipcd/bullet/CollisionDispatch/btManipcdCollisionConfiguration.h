@@ -17,7 +17,8 @@ class btManipcdCollisionConfiguration : public btDefaultCollisionConfiguration {
  public:
   explicit btManipcdCollisionConfiguration(
       const btDefaultCollisionConstructionInfo& info = btDefaultCollisionConstructionInfo(),
-      SelfPairTest self_test = SelfPairTest::kLp);
+      SelfPairTest self_test = SelfPairTest::kExact,
+      LinkObstacleTest obstacle_test = LinkObstacleTest::kExact);
   ~btManipcdCollisionConfiguration() override;
 
   btCollisionAlgorithmCreateFunc* getCollisionAlgorithmCreateFunc(int proxyType0,

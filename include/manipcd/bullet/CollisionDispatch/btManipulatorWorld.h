@@ -21,7 +21,9 @@ namespace manipcd {
 
 struct btManipulatorWorldOptions {
   bool self_collision = true;              ///< test the pairs of the robot's set I
-  SelfPairTest self_test = SelfPairTest::kLp;
+  SelfPairTest self_test = SelfPairTest::kExact;
+  /// How link-obstacle pairs are decided (the Checker's modes): exact by default.
+  LinkObstacleTest obstacle_test = LinkObstacleTest::kExact;
   /// Use btGpuCollisionDispatcher: the link–obstacle pairs of each step are evaluated in one GPU
   /// launch; same contacts as the CPU dispatcher. Without a usable GPU it is the CPU dispatcher
   /// (btGpuCollisionDispatcher::usesGpu() says which; see gpuDispatcher()).

@@ -24,19 +24,22 @@ inline constexpr int kSampledObstacleShapeType = FAST_CONCAVE_MESH_PROXYTYPE;
 /// Everything is in the obstacle frame O (the collision object's frame; for scene obstacles
 /// O = W and the object transform is the identity). Units: metres.
 ///
-/// The points are what the narrow phase tests (Algorithm 1); the exact solid {A_O y <= b_O}
-/// with its vertices, and a margin-0 btConvexHullShape of those vertices, are for reference
-/// queries (GJK validation, certified containment). Local scaling is not supported (must stay 1).
+/// The narrow phase (btLinkObstacleCollisionAlgorithm) reads the samples through an index kept
+/// in O and decides exact verdicts on the exact solid {A_O y <= b_O} (convex) or on the surface
+/// triangles (not convex); a margin-0 btConvexHullShape of the solid's vertices serves reference
+/// queries (GJK validation). Local scaling is not supported (must stay 1).
 ATTRIBUTE_ALIGNED16(class)
 btSampledObstacleShape : public btConcaveShape {
  public:
   BT_DECLARE_ALIGNED_ALLOCATOR();
 
   /// `covering_radius` is ρ: every point of the true surface has a sample within ρ (a bound when
-  /// `covering_radius_is_bound`). `exact_O` must have vertices. Throws Error (naming `name`) for
-  /// no points, no vertices or a non-finite ρ.
+  /// `covering_radius_is_bound`). `exact_O` must have vertices: the solid when `convex`, else the
+  /// hull of `surface_O`, the triangle surface that is then the obstacle. Throws Error (naming
+  /// `name`) for no points, no vertices, a non-finite ρ, or a non-convex obstacle without faces.
   btSampledObstacleShape(PointsSoA points_O, double covering_radius, bool covering_radius_is_bound,
-                         Polyhedron exact_O, int obstacle_index = -1, const std::string& name = {});
+                         Polyhedron exact_O, int obstacle_index = -1, const std::string& name = {},
+                         const PolygonMesh& surface_O = {}, bool convex = true);
   ~btSampledObstacleShape() override;
 
   /// A scene obstacle (world frame: put it in a collision object with the identity transform).
@@ -66,7 +69,12 @@ btSampledObstacleShape : public btConcaveShape {
   void processAllTriangles(btTriangleCallback*, const btVector3&, const btVector3&) const override {}
   const char* getName() const override { return "ManipcdSampledObstacle"; }
 
+  /// The narrow phase's view of this obstacle (private types, src/bullet/CollisionShapes).
+  struct NarrowData;
+  const NarrowData& narrow() const { return *m_narrow; }
+
  private:
+  std::unique_ptr<NarrowData> m_narrow;
   PointsSoA m_points_O;
   double m_coveringRadius = 0.0;
   bool m_coveringRadiusIsBound = false;

@@ -1,0 +1,267 @@
+#include "collision/narrow_phase/obstacle_shape.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <utility>
+
+#include "manipcd/core/error.h"
+#include "manipcd/geometry/obb.h"
+
+namespace manipcd::narrow {
+
+BoxTree::BoxTree(const raw::BoxW<double>& frame, const std::vector<double>& corners, int per_item,
+                 int leaf_size, double slack)
+    : frame_(frame), slack_(slack) {
+  const std::size_t n = corners.size() / (3 * static_cast<std::size_t>(per_item));
+  std::vector<double> lo(3 * n), hi(3 * n), centre(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      lo[3 * i + k] = std::numeric_limits<double>::infinity();
+      hi[3 * i + k] = -std::numeric_limits<double>::infinity();
+    }
+    for (int p = 0; p < per_item; ++p) {
+      const double* x = &corners[3 * (per_item * i + static_cast<std::size_t>(p))];
+      double u[3];
+      raw::toBoxFrame(frame_, x[0], x[1], x[2], u);
+      for (int k = 0; k < 3; ++k) {
+        lo[3 * i + k] = std::min(lo[3 * i + k], u[k]);
+        hi[3 * i + k] = std::max(hi[3 * i + k], u[k]);
+      }
+    }
+    for (int k = 0; k < 3; ++k) centre[3 * i + k] = 0.5 * (lo[3 * i + k] + hi[3 * i + k]);
+  }
+  order_.resize(n);
+  std::iota(order_.begin(), order_.end(), 0);
+  if (n > 0) build(0, static_cast<int>(n), lo, hi, centre, leaf_size);
+}
+
+int BoxTree::build(int begin, int end, const std::vector<double>& lo,
+                   const std::vector<double>& hi, const std::vector<double>& centre,
+                   int leaf_size) {
+  const int self = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{});
+  double cell_lo[3], cell_hi[3];
+  for (int k = 0; k < 3; ++k) {
+    cell_lo[k] = std::numeric_limits<double>::infinity();
+    cell_hi[k] = -std::numeric_limits<double>::infinity();
+  }
+  for (int i = begin; i < end; ++i)
+    for (int k = 0; k < 3; ++k) {
+      cell_lo[k] = std::min(cell_lo[k], lo[3 * order_[i] + k]);
+      cell_hi[k] = std::max(cell_hi[k], hi[3 * order_[i] + k]);
+    }
+  for (int k = 0; k < 3; ++k) {
+    nodes_[self].lo[k] = cell_lo[k];
+    nodes_[self].hi[k] = cell_hi[k];
+  }
+  if (end - begin <= leaf_size) {
+    nodes_[self].first = begin;
+    nodes_[self].count = end - begin;
+    return self;
+  }
+  // Median split of the item centres along the longest side of the cell.
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (cell_hi[k] - cell_lo[k] > cell_hi[axis] - cell_lo[axis]) axis = k;
+  const int mid = begin + (end - begin) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) {
+                     const double ca = centre[3 * a + axis], cb = centre[3 * b + axis];
+                     return ca < cb || (ca == cb && a < b);
+                   });
+  build(begin, mid, lo, hi, centre, leaf_size);
+  const int right = build(mid, end, lo, hi, centre, leaf_size);
+  nodes_[self].first = right;
+  nodes_[self].count = -1;
+  return self;
+}
+
+namespace {
+
+// Directions equal up to sign and length within ~1e-14 rad are one axis: dropping the twin can
+// change a separation by about 1e-14 of the coordinates, far inside the SAT tolerance.
+void addUniqueAxis(std::vector<Vec3>& axes, const Vec3& d) {
+  const double n = d.norm();
+  if (!(n > 0.0)) return;
+  const Vec3 u = d / n;
+  for (const Vec3& a : axes)
+    if (a.cross(u).norm() <= 1e-14) return;
+  axes.push_back(u);
+}
+
+// A polyhedron with 6 planes in three antiparallel, mutually orthogonal pairs whose vertices are
+// the box's corners is a box.
+bool asBox(const Polyhedron& P, raw::BoxW<double>* box) {
+  if (P.A.rows() != 6 || P.vertices.size() != 8) return false;
+  std::vector<int> used(6, 0);
+  int k = 0;
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < 6 && k < 3; ++i) {
+    if (used[i]) continue;
+    const Vec3 a = P.A.row(i).transpose();
+    int twin = -1;
+    for (int j = i + 1; j < 6; ++j)
+      if (!used[j] && (a + P.A.row(j).transpose()).norm() <= 1e-12) twin = j;
+    if (twin < 0) return false;
+    used[i] = used[twin] = 1;
+    for (int m = 0; m < k; ++m) {
+      const Vec3 prev(box->axis[m][0], box->axis[m][1], box->axis[m][2]);
+      if (std::fabs(prev.dot(a)) > 1e-12) return false;
+    }
+    for (int j = 0; j < 3; ++j) box->axis[k][j] = a[j];
+    box->h[k] = 0.5 * (P.b[i] + P.b[twin]);
+    c += 0.5 * (P.b[i] - P.b[twin]) * a;
+    ++k;
+  }
+  if (k != 3) return false;
+  for (int j = 0; j < 3; ++j) box->c[j] = c[j];
+  for (const Vec3& v : P.vertices)
+    for (int m = 0; m < 3; ++m) {
+      const double u = box->axis[m][0] * (v.x() - c.x()) + box->axis[m][1] * (v.y() - c.y()) +
+                       box->axis[m][2] * (v.z() - c.z());
+      if (std::fabs(std::fabs(u) - box->h[m]) > 1e-9 * (1.0 + box->h[m])) return false;
+    }
+  return true;
+}
+
+// Edge directions of a convex polytope: on each face, its vertices sorted by angle around the
+// face centroid; consecutive ones span the face's edges.
+std::vector<Vec3> edgeDirections(const Polyhedron& P) {
+  std::vector<Vec3> dirs;
+  double size = 0.0;
+  for (const Vec3& v : P.vertices) size = std::max(size, v.cwiseAbs().maxCoeff());
+  const double on_face = 1e-9 * (1.0 + size);
+  for (Eigen::Index f = 0; f < P.A.rows(); ++f) {
+    const Vec3 n = P.A.row(f).transpose();
+    std::vector<Vec3> on;
+    for (const Vec3& v : P.vertices)
+      if (std::fabs(n.dot(v) - P.b[f]) <= on_face) on.push_back(v);
+    if (on.size() < 2) continue;
+    Vec3 centroid = Vec3::Zero();
+    for (const Vec3& v : on) centroid += v;
+    centroid /= static_cast<double>(on.size());
+    const Vec3 e1 = (std::fabs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    const Vec3 e2 = n.cross(e1);
+    std::sort(on.begin(), on.end(), [&](const Vec3& a, const Vec3& b) {
+      return std::atan2((a - centroid).dot(e2), (a - centroid).dot(e1)) <
+             std::atan2((b - centroid).dot(e2), (b - centroid).dot(e1));
+    });
+    for (std::size_t i = 0; i < on.size(); ++i)
+      addUniqueAxis(dirs, on[(i + 1) % on.size()] - on[i]);
+  }
+  return dirs;
+}
+
+void storeAxes(const std::vector<Vec3>& axes, std::vector<double>& x, std::vector<double>& y,
+               std::vector<double>& z) {
+  for (const Vec3& a : axes) {
+    x.push_back(a.x());
+    y.push_back(a.y());
+    z.push_back(a.z());
+  }
+}
+
+// True when every undirected edge is used by exactly two triangles, once in each direction.
+bool isClosed(const std::vector<std::array<int, 3>>& tris) {
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  for (const auto& [e, count] : directed) {
+    if (count != 1) return false;
+    const auto back = directed.find({e.second, e.first});
+    if (back == directed.end() || back->second != 1) return false;
+  }
+  return !tris.empty();
+}
+
+// An orthonormal frame for the triangle tree: the solid's fitted bound when it can be fitted.
+raw::BoxW<double> treeFrame(const std::vector<Vec3>& points, const std::string& name) {
+  raw::BoxW<double> f{};
+  Obb obb;
+  try {
+    if (points.size() >= 4) obb = fitEnclosingObb(points, "obstacle '" + name + "'").obb;
+  } catch (const std::exception&) {
+    obb = Obb{};  // flat: axis-aligned cells
+  }
+  const Mat3 R = obb.X_FB.linear();
+  const Vec3 c = obb.X_FB.translation();
+  for (int k = 0; k < 3; ++k) {
+    f.c[k] = c[k];
+    for (int j = 0; j < 3; ++j) f.axis[k][j] = R(j, k);
+  }
+  return f;
+}
+
+}  // namespace
+
+ObstacleShape makeObstacleShape(const std::string& name, const Polyhedron& solid_F,
+                                const PolygonMesh& surface_F, bool convex) {
+  ObstacleShape s;
+  s.name = name;
+  s.solid = solid_F;
+  double scale = 0.0;
+  for (const Vec3& v : solid_F.vertices) scale = std::max(scale, v.cwiseAbs().maxCoeff());
+  for (const Vec3& v : surface_F.vertices) scale = std::max(scale, v.cwiseAbs().maxCoeff());
+  s.scale = std::max(1.0, scale);
+  if (convex) {
+    s.kind = asBox(solid_F, &s.box) ? ObstacleShape::Kind::kBox : ObstacleShape::Kind::kConvex;
+    for (const Vec3& v : solid_F.vertices) {
+      s.vx.push_back(v.x());
+      s.vy.push_back(v.y());
+      s.vz.push_back(v.z());
+    }
+    std::vector<Vec3> faces;
+    for (Eigen::Index f = 0; f < solid_F.A.rows(); ++f)
+      addUniqueAxis(faces, solid_F.A.row(f).transpose());
+    storeAxes(faces, s.fx, s.fy, s.fz);
+    storeAxes(edgeDirections(solid_F), s.ex, s.ey, s.ez);
+    return s;
+  }
+  s.kind = ObstacleShape::Kind::kMesh;
+  // Polygons become fans of triangles over their own vertex indices (kept for the closed test).
+  std::vector<std::array<int, 3>> tris;
+  for (const std::vector<int>& face : surface_F.faces)
+    for (std::size_t k = 1; k + 1 < face.size(); ++k) tris.push_back({face[0], face[k], face[k + 1]});
+  if (tris.empty()) fail("obstacle '" + name + "'", "mesh has no triangles");
+  s.closed = isClosed(tris);
+  std::vector<double> corners;
+  corners.reserve(9 * tris.size());
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& v = surface_F.vertices[static_cast<std::size_t>(t[k])];
+      corners.insert(corners.end(), {v.x(), v.y(), v.z()});
+    }
+  s.tri_tree = BoxTree(treeFrame(surface_F.vertices, name), corners, 3, 4, 1e-9 + 1e-12 * s.scale);
+  s.triangles.reserve(corners.size());
+  for (int i : s.tri_tree.order())
+    s.triangles.insert(s.triangles.end(), corners.begin() + 9 * i, corners.begin() + 9 * i + 9);
+  return s;
+}
+
+ObstacleShape makeObstacleShape(const Obstacle& o) {
+  return makeObstacleShape(o.name, o.polyhedron_W, o.surface_W, o.convex);
+}
+
+bool ObstacleShape::containsPoint(const Vec3& p) const {
+  if (kind != Kind::kMesh) return solid.maxSlack(p) <= 0.0;
+  if (!closed) return false;
+  // Generalised winding number: the solid angles of the triangles seen from p, summed (Van
+  // Oosterom and Strackee). It is +-1 inside a closed oriented surface and 0 outside, and
+  // degrades gracefully near the surface, where the triangle tests have already decided.
+  double omega = 0.0;
+  for (std::size_t t = 0; t + 8 < triangles.size(); t += 9) {
+    const Vec3 a = Vec3(triangles[t], triangles[t + 1], triangles[t + 2]) - p;
+    const Vec3 b = Vec3(triangles[t + 3], triangles[t + 4], triangles[t + 5]) - p;
+    const Vec3 c = Vec3(triangles[t + 6], triangles[t + 7], triangles[t + 8]) - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+    omega += 2.0 * std::atan2(num, den);
+  }
+  return std::fabs(omega) > 2.0 * M_PI;
+}
+
+}  // namespace manipcd::narrow
