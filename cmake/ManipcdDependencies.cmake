@@ -50,7 +50,8 @@ if(NOT MANIPCD_WITH_OSMESA STREQUAL "OFF")
   endif()
 endif()
 
-# FCL 0.7 (optional, Debian libfcl-dev): only `manipcd bench` uses it, as a baseline; without it
+# FCL 0.7 (optional, Debian libfcl-dev): `manipcd bench` uses it as a baseline and the narrow
+# phase tests as an independent reference; without it
 # the bench reports its rows as "FCL not built".
 set(MANIPCD_WITH_FCL AUTO CACHE STRING "FCL baselines in manipcd bench: AUTO, ON, OFF")
 set_property(CACHE MANIPCD_WITH_FCL PROPERTY STRINGS AUTO ON OFF)

@@ -389,6 +389,7 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   const std::size_t lp_n = o.lp_configs > 0 ? static_cast<std::size_t>(o.lp_configs) : rnd.size();
 
   Request naive_req;
+  naive_req.method = Method::kPoints;
   naive_req.use_index = false;
   runs.push_back(checkerRun("method 2 naive (Alg. 1)", "naive", naive_req, rnd.size()));
   addCheckerJobs(runs.back(), naive_req, rnd.size(), false);
@@ -411,7 +412,7 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     MethodRun g;
     g.name = "method 3 GPU";
     g.key = "gpu";
-    g.reference = "naive";
+    g.reference = "exact";  // GpuChecker's default request is the exact one too
     std::string why;
     if (gpu::gpuAvailable(&why)) {
       gpu::GpuChecker gc(robot, scene);
@@ -432,8 +433,16 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     runs.push_back(std::move(g));
   }
 
+  // The default: exact verdicts (narrow phase), against method 1 on the same configurations.
+  const Request exact_req;
+  runs.push_back(checkerRun("exact (default), 1 core", "exact", exact_req, rnd.size()));
+  addCheckerJobs(runs.back(), exact_req, rnd.size(), false);
+  runs.back().reference = "lp";
+  runs.back().strict = true;
+
   Request fast_req;
-  runs.push_back(checkerRun("fast CPU, 1 core", "fast", fast_req, rnd.size()));
+  fast_req.method = Method::kPoints;
+  runs.push_back(checkerRun("fast points, 1 core", "fast", fast_req, rnd.size()));
   addCheckerJobs(runs.back(), fast_req, rnd.size(), false);
   runs.back().reference = "naive";
   runs.back().strict = true;
@@ -442,17 +451,17 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     const int hw =
         o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
     MethodRun mt;
-    mt.name = "fast CPU, " + std::to_string(hw) + " threads";
+    mt.name = "exact, " + std::to_string(hw) + " threads";
     mt.key = "fast_mt";
-    mt.reference = "naive";
+    mt.reference = "exact";
     mt.strict = true;
     mt.note = "checkBatch, mean only";
     const std::vector<double> trows = rowMajor(traj), rrows = rowMajor(rnd);
     auto batch = [&](const std::vector<double>& rows, Measured& m) {
       const std::size_t n = rows.size() / dof;
-      m.verdict = checker.checkBatch(rows, fast_req, hw);  // warm-up
+      m.verdict = checker.checkBatch(rows, exact_req, hw);  // warm-up
       const auto t0 = Clock::now();
-      m.verdict = checker.checkBatch(rows, fast_req, hw);
+      m.verdict = checker.checkBatch(rows, exact_req, hw);
       m.mean_us = usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, n));
     };
     batch(trows, mt.traj);
@@ -463,6 +472,7 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   if (certifiable) {
     Request cert = fast_req;
     cert.certified = true;
+    cert.method = Method::kPoints;
     runs.push_back(checkerRun("fast certified, 1 core", "certified", cert, rnd.size()));
     addCheckerJobs(runs.back(), cert, rnd.size(), false);
     runs.back().reference = "lp";
@@ -500,6 +510,30 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
                           return raw_b->collides(rnd_boxes[i]);
                         }});
   };
+  // What a caller of a baseline pays in all: FK with Eigen, the link boxes in W, the query.
+  auto withFk = [&](const std::vector<double>& q, std::vector<Obb>& boxes) {
+    const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
+    boxes.resize(obb_L.size());
+    for (std::size_t i = 0; i < obb_L.size(); ++i)
+      boxes[i] = obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]);
+  };
+  auto baselineWithFkRun = [&](const std::string& name, const std::string& key, Baseline* b) {
+    runs.emplace_back();
+    MethodRun& r = runs.back();
+    r.name = name;
+    r.key = key;
+    r.reference = "lp-obst";
+    r.note = "link-obstacle pairs only, FK included";
+    auto job = [b, withFk](const std::vector<std::vector<double>>* qs) {
+      return [b, withFk, qs](std::size_t i) {
+        thread_local std::vector<Obb> boxes;
+        withFk((*qs)[i], boxes);
+        return b->collides(boxes);
+      };
+    };
+    traj_jobs.push_back({&r.traj, traj.size(), job(&traj)});
+    rnd_jobs.push_back({&r.random, rnd.size(), job(&rnd)});
+  };
   {
     // What the baselines' callers add on top: FK with Eigen and the link boxes in W.
     MethodRun fk;
@@ -523,6 +557,8 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   baselineRun("Bullet pipeline (hulls, GJK)", "bullet", makeBulletBaseline(scene, obb_L), "");
   baselineRun("FCL primitives (AABB tree)", "fcl_prim", makeFclBaseline(scene, obb_L, false),
               "FCL not built");
+  if (runs.back().available)
+    baselineWithFkRun("FCL primitives + the same FK", "fcl_prim_fk", baselines.back().get());
   baselineRun("FCL meshes (OBBRSS)", "fcl_mesh", makeFclBaseline(scene, obb_L, true),
               "FCL not built");
   // Cheap methods interleaved per configuration (3 rounds, fastest kept); method 1 on its own.
@@ -588,6 +624,10 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
         exact = &(is_traj ? lp_run->traj : lp_run->random).verdict;
       else if (r.reference == "lp-obst")
         exact = is_traj ? &exact_obst_traj : &exact_obst_rnd;
+      else
+        for (const MethodRun& other : runs)
+          if (other.key == r.reference && other.available)
+            exact = &(is_traj ? other.traj : other.random).verdict;
       for (std::size_t i : sub)
         if (exact && i < exact->size()) {
           v.push_back(m.verdict[i]);
@@ -662,7 +702,8 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
     const auto t0 = Clock::now();
     const Checker checker(world.robot, scene);
     const double build_ms = usSince(t0, Clock::now()) / 1000.0;
-    Request fast_req, naive_req;
+    Request fast_req, naive_req;  // the points method: how its cost grows with the samples
+    fast_req.method = naive_req.method = Method::kPoints;
     naive_req.use_index = false;
     const Measured fast =
         measure(qs.size(), [&](std::size_t i) { return checker.check(qs[i], fast_req).colliding; });

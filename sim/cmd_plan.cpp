@@ -122,6 +122,8 @@ void runPlan(const PlanCliOptions& o) {
   planning::PlanOptions po;
   po.request.margin = o.margin;
   po.request.certified = o.certified;
+  // Certified mode belongs to the points method; the default is exact.
+  if (o.certified) po.request.method = Method::kPoints;
   po.swept.delta = o.delta;
   po.time_s = o.time;
   po.seed = o.seed;

@@ -238,22 +238,26 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
       options.density_configs == 0 ? options.configs
                                    : std::min(options.configs, options.density_configs);
 
-  Request lp_req, pts_req, cert_req;
+  Request exact_req, lp_req, pts_req, cert_req;
+  exact_req.method = Method::kExact;
   lp_req.method = Method::kLp;
   pts_req.method = cert_req.method = Method::kPoints;
   cert_req.certified = true;
-  for (Request* r : {&lp_req, &pts_req, &cert_req}) {
+  for (Request* r : {&exact_req, &lp_req, &pts_req, &cert_req}) {
     r->self_collision = false;
     r->contacts = ContactMode::kPerPair;
   }
+  // The exact row also reports the self pairs (every colliding pair, with contacts on).
+  exact_req.self_collision = true;
 
   const std::vector<std::pair<int, int>>& self_pairs = robot.selfCollisionPairs();
   auto worker = [&](int t, Accumulator& acc) {
-    acc.obstacle.assign(3, {});
-    acc.self.assign(2, {});
+    acc.obstacle.assign(kObstacleRows, {});
+    acc.self.assign(kSelfRows, {});
     acc.density.assign(2 * density_checkers.size(), {});
     std::vector<double> d_ref(nl * no);
-    std::vector<char> ref_hit(nl * no), lp_hit(nl * no), pts_hit(nl * no), cert_hit(nl * no);
+    std::vector<char> ref_hit(nl * no), exact_hit(nl * no), lp_hit(nl * no), pts_hit(nl * no),
+        cert_hit(nl * no);
     std::vector<Obb> box_W(nl);
     std::vector<AabbW> aabb(nl);
     for (std::size_t i = static_cast<std::size_t>(t); i < options.configs;
@@ -282,18 +286,21 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
           d_ref[li * no + oi] = d;
           ref_hit[li * no + oi] = d <= 0.0;
         }
+      const Result exact_result = checker.check(q, exact_req);
+      markPairs(exact_result, slot_of_link, no, exact_hit);
       markPairs(checker.check(q, lp_req), slot_of_link, no, lp_hit);
       markPairs(checker.check(q, pts_req), slot_of_link, no, pts_hit);
       markPairs(checker.check(q, cert_req), slot_of_link, no, cert_hit);
-      const std::vector<char>* got[3] = {&lp_hit, &pts_hit, &cert_hit};
-      for (int m = 0; m < 3; ++m) {
+      const std::vector<char>* got[kObstacleRows] = {&exact_hit, &lp_hit, &pts_hit, &cert_hit};
+      for (int m = 0; m < kObstacleRows; ++m) {
         ConfigFlags cfg;
         for (std::size_t k = 0; k < nl * no; ++k)
           tallyPair(acc.obstacle[m], cfg, ref_hit[k], (*got[m])[k], d_ref[k], options.band);
         tallyConfig(acc.obstacle[m], cfg);
       }
-      // Self pairs in I: method 1 and SAT against GJK on the same boxes.
-      ConfigFlags cfg_lp, cfg_sat;
+      // Self pairs in I: the exact SAT, method 1 and the paper's SAT against GJK on the same
+      // boxes.
+      ConfigFlags cfg_exact, cfg_lp, cfg_sat;
       for (const auto& [a, b] : self_pairs) {
         const int sa = slot_of_link[a], sb = slot_of_link[b];
         const Polyhedron P_a = Polyhedron::fromObb(box_W[sa]), P_b = Polyhedron::fromObb(box_W[sb]);
@@ -305,11 +312,18 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
         const double d = ref.distance;
         const bool lp = intersectPolyhedra(P_a, P_b).intersecting;
         const bool sat = obbsOverlapSat(box_W[sa], box_W[sb]);
-        tallyPair(acc.self[0], cfg_lp, d <= 0.0, lp, d, options.band);
-        tallyPair(acc.self[1], cfg_sat, d <= 0.0, sat, d, options.band);
+        const bool exact =
+            std::any_of(exact_result.pairs.begin(), exact_result.pairs.end(), [&](const PairHit& p) {
+              return p.obstacle < 0 && std::min(p.link, p.other_link) == std::min(a, b) &&
+                     std::max(p.link, p.other_link) == std::max(a, b);
+            });
+        tallyPair(acc.self[0], cfg_exact, d <= 0.0, exact, d, options.band);
+        tallyPair(acc.self[1], cfg_lp, d <= 0.0, lp, d, options.band);
+        tallyPair(acc.self[2], cfg_sat, d <= 0.0, sat, d, options.band);
       }
-      tallyConfig(acc.self[0], cfg_lp);
-      tallyConfig(acc.self[1], cfg_sat);
+      tallyConfig(acc.self[0], cfg_exact);
+      tallyConfig(acc.self[1], cfg_lp);
+      tallyConfig(acc.self[2], cfg_sat);
       // Density study.
       if (i < density_configs)
         for (std::size_t k = 0; k < density_checkers.size(); ++k) {
@@ -352,15 +366,15 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
   report.obstacles = no;
   report.self_pairs = self_pairs.size();
   report.band = options.band;
-  report.obstacle.assign(3, {});
-  report.self.assign(2, {});
-  const char* obstacle_names[3] = {"lp", "points", "certified"};
-  const char* self_names[2] = {"lp", "sat"};
-  for (int m = 0; m < 3; ++m) report.obstacle[m].name = obstacle_names[m];
-  for (int m = 0; m < 2; ++m) report.self[m].name = self_names[m];
+  report.obstacle.assign(kObstacleRows, {});
+  report.self.assign(kSelfRows, {});
+  const char* obstacle_names[kObstacleRows] = {"exact", "lp", "points", "certified"};
+  const char* self_names[kSelfRows] = {"exact", "lp", "sat"};
+  for (int m = 0; m < kObstacleRows; ++m) report.obstacle[m].name = obstacle_names[m];
+  for (int m = 0; m < kSelfRows; ++m) report.self[m].name = self_names[m];
   for (const Accumulator& a : accs) {
-    for (int m = 0; m < 3; ++m) report.obstacle[m].merge(a.obstacle[m]);
-    for (int m = 0; m < 2; ++m) report.self[m].merge(a.self[m]);
+    for (int m = 0; m < kObstacleRows; ++m) report.obstacle[m].merge(a.obstacle[m]);
+    for (int m = 0; m < kSelfRows; ++m) report.self[m].merge(a.self[m]);
     for (std::size_t k = 0; k < report.density.size(); ++k) {
       report.density[k].points_method.merge(a.density[2 * k]);
       report.density[k].certified.merge(a.density[2 * k + 1]);

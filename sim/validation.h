@@ -10,6 +10,9 @@
 
 namespace manipcd::sim {
 
+/// Rows of ValidationReport::obstacle and ::self.
+inline constexpr int kObstacleRows = 4, kSelfRows = 3;
+
 struct ValidationOptions {
   std::size_t configs = 2000;  ///< random configurations, uniform within the joint limits
   std::uint64_t seed = 1;      ///< configuration i is drawn from its own stream (seed, i)
@@ -65,8 +68,8 @@ struct ValidationReport {
   /// Conflicts without a checkable certificate (counted as colliding).
   std::uint64_t reference_failures = 0;
   std::uint64_t gjk_calls = 0;  ///< pairs that passed the exact AABB prefilter (2 GJK queries each)
-  std::vector<MethodStats> obstacle;     ///< lp, points, certified
-  std::vector<MethodStats> self;         ///< lp, sat
+  std::vector<MethodStats> obstacle;     ///< exact, lp, points, certified
+  std::vector<MethodStats> self;         ///< exact, lp, sat
   std::vector<DensityRow> density;
   double seconds = 0.0;
 
@@ -79,9 +82,9 @@ struct ValidationReport {
 /// whose world AABBs, the obstacle's grown by its ρ + 1e-6 m, overlap; every other pair is
 /// separated by more than ρ, so the reference says free without a query (an exact prefilter:
 /// no method may report such a pair, and one that does is counted as a false positive).
-/// Methods run through Checker (self-collision off): lp (method 1), points (method 2, IV-B),
-/// points certified. Self pairs in I: method 1 and SAT on the link boxes against GJK on the same
-/// boxes. Throws Error when an obstacle is not convex (the reference needs the exact solid).
+/// Methods run through Checker: exact (the default), lp (method 1), points (method 2, IV-B),
+/// points certified (self-collision off). Self pairs in I against GJK on the same boxes: exact
+/// (Checker's exact self pairs), method 1 and the paper's SAT on the link boxes. Throws Error when an obstacle is not convex (the reference needs the exact solid).
 ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
                                const ValidationOptions& options);
 

@@ -6,6 +6,7 @@
 #include <LinearMath/btPoolAllocator.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -52,7 +53,9 @@ struct UserWorld {
   btCollisionDispatcher dispatcher{&configuration};
   btDbvtBroadphase broadphase;
   btCollisionWorld world{&dispatcher, &broadphase, &configuration};
-  UserWorld() { btLinkObstacleCollisionAlgorithm::registerAlgorithm(&dispatcher); }
+  explicit UserWorld(LinkObstacleTest test = LinkObstacleTest::kExact) {
+    btLinkObstacleCollisionAlgorithm::registerAlgorithm(&dispatcher, test);
+  }
 };
 
 std::unique_ptr<btCollisionObject> makeObject(btCollisionShape* shape, const Iso3& X, bool kinematic) {
@@ -113,15 +116,14 @@ int manifoldPoints(btCollisionDispatcher& d, double* deepest = nullptr) {
 
 class WorldOnScene : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(WorldOnScene, SameVerdictsAsMethod2RunDirectly) {
+TEST_P(WorldOnScene, SameVerdictsAsTheCheckerRunDirectly) {
   const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
   const Checker checker(w.robot, w.scene);
   btManipulatorWorld world(w.robot, w.scene);
   test::Random rng(test::testSeed());
   int colliding = 0, self_hits = 0;
-  Request req;
-  req.method = Method::kPoints;
-  req.contacts = ContactMode::kPerPair;  // all pairs listed; self pairs by method 1
+  Request req;  // the default (exact), as the world's
+  req.contacts = ContactMode::kPerPair;  // all pairs listed
   for (int n = 0; n < 150; ++n) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     world.setConfiguration(q, /*teleport=*/n % 2 == 0);
@@ -228,37 +230,57 @@ TEST(BulletExtension, BothPairOrdersAndBothTablesReachOurAlgorithm) {
   }
 }
 
+// contactPairTest and contactTest reach our algorithm in both argument orders. With the points
+// test the contacts are the samples inside the box; with the exact test (the default) the pair
+// collides exactly when method 1's LP says the two boxes meet, and carries the samples inside or,
+// without any, one contact of the separating-axis test.
 TEST(BulletExtension, ContactPairTestReachesOurAlgorithmInBothOrders) {
-  UserWorld u;
-  auto cube = btSampledObstacleShape::box(btVector3(0.1, 0.1, 0.1), 10, 0);
-  Obb box_L;
-  box_L.half_extents = Vec3(0.15, 0.03, 0.03);
-  btLinkPolyhedronShape link_shape(box_L, 0);
-  test::Random rng(test::testSeed());
-  const Iso3 X_WO = rng.pose(0.5);
-  auto obstacle = makeObject(cube.get(), X_WO, false);
-  auto link = makeObject(&link_shape, X_WO, true);
-  u.world.addCollisionObject(obstacle.get());
-  u.world.addCollisionObject(link.get());
-  int hits = 0;
-  for (int n = 0; n < 40; ++n) {
-    const Iso3 X_WL = X_WO * rng.pose(0.18);
-    link->setWorldTransform(pose(X_WL));
-    double deepest = 0;
-    const int expect = samplesInside(*cube, X_WO, box_L, X_WL, &deepest);
-    for (bool link_first : {true, false}) {
-      CountContacts cb;
-      if (link_first) u.world.contactPairTest(link.get(), obstacle.get(), cb);
-      else u.world.contactPairTest(obstacle.get(), link.get(), cb);
-      EXPECT_EQ(cb.count, expect) << "pose " << n;
-      EXPECT_NEAR(cb.deepest, deepest, 1e-12);
+  for (LinkObstacleTest test : {LinkObstacleTest::kPoints, LinkObstacleTest::kExact}) {
+    UserWorld u(test);
+    auto cube = btSampledObstacleShape::box(btVector3(0.1, 0.1, 0.1), 10, 0);
+    Obb box_L;
+    box_L.half_extents = Vec3(0.15, 0.03, 0.03);
+    btLinkPolyhedronShape link_shape(box_L, 0);
+    test::Random rng(test::testSeed());
+    const Iso3 X_WO = rng.pose(0.5);
+    Obb cube_W;
+    cube_W.half_extents = Vec3::Constant(0.1);
+    cube_W.X_FB = X_WO;
+    auto obstacle = makeObject(cube.get(), X_WO, false);
+    auto link = makeObject(&link_shape, X_WO, true);
+    u.world.addCollisionObject(obstacle.get());
+    u.world.addCollisionObject(link.get());
+    int hits = 0, sat_only = 0;
+    for (int n = 0; n < 60; ++n) {
+      const Iso3 X_WL = X_WO * rng.pose(0.18);
+      link->setWorldTransform(pose(X_WL));
+      double deepest = 0;
+      int expect = samplesInside(*cube, X_WO, box_L, X_WL, &deepest);
+      if (test == LinkObstacleTest::kExact && expect == 0 &&
+          intersectPolyhedra(Polyhedron::fromObb(box_L.transformed(X_WL)),
+                             Polyhedron::fromObb(cube_W))
+              .intersecting) {
+        expect = 1;  // the separating-axis contact
+        deepest = std::nan("");
+        ++sat_only;
+      }
+      for (bool link_first : {true, false}) {
+        CountContacts cb;
+        if (link_first) u.world.contactPairTest(link.get(), obstacle.get(), cb);
+        else u.world.contactPairTest(obstacle.get(), link.get(), cb);
+        EXPECT_EQ(cb.count, expect) << "pose " << n;
+        if (!std::isnan(deepest)) EXPECT_NEAR(cb.deepest, deepest, 1e-12);
+        else EXPECT_LT(cb.deepest, 0.0);
+      }
+      CountContacts any;
+      u.world.contactTest(link.get(), any);
+      EXPECT_EQ(any.count, expect);
+      hits += expect > 0;
     }
-    CountContacts any;
-    u.world.contactTest(link.get(), any);
-    EXPECT_EQ(any.count, expect);
-    hits += expect > 0;
+    EXPECT_GT(hits, 3);
+    std::printf("%s: %d of 60 poses in contact, %d with no sample inside\n",
+                test == LinkObstacleTest::kExact ? "exact" : "points", hits, sat_only);
   }
-  EXPECT_GT(hits, 3);
 }
 
 TEST(BulletExtension, NoStaleContactsAfterALinkMovesAway) {

@@ -61,6 +61,7 @@ TEST_P(CertifiedOnScene, NoFalseNegativeAgainstMethod1AndContainsPlainPoints) {
   Request lp, pts, cert;
   lp.method = Method::kLp;
   cert.certified = true;
+  cert.method = Method::kPoints;
   for (Request* r : {&lp, &pts, &cert}) {
     r->contacts = ContactMode::kPerPair;
     r->self_collision = false;
@@ -97,7 +98,11 @@ TEST(Certified, CatchesALinkWhollyInsideAnObstacle) {
   pts.contacts = cert.contacts = ContactMode::kPerPair;
   pts.self_collision = cert.self_collision = false;
   cert.certified = true;
+  pts.method = cert.method = Method::kPoints;
   EXPECT_FALSE(checker.check(q, pts).colliding) << "plain points miss a link inside the solid";
+  Request exact = pts;
+  exact.method = Method::kExact;
+  EXPECT_TRUE(checker.check(q, exact).colliding) << "the exact method sees a link inside the solid";
   const Result r = checker.check(q, cert);
   EXPECT_EQ(r.pairs.size(), w.robot.collisionLinks().size());
   for (const Contact& c : r.contacts) {
@@ -114,6 +119,7 @@ TEST(Certified, RefusesWithoutACoveringBoundOrWithAnotherMethod) {
   const std::vector<double> q(static_cast<std::size_t>(w.robot.numDof()), 0.0);
   Request cert;
   cert.certified = true;
+  cert.method = Method::kPoints;
   EXPECT_THROW(checker.check(q, cert), Error);
   const Checker fine(w.robot, w.scene);
   EXPECT_NO_THROW(fine.check(q, cert));

@@ -82,6 +82,7 @@ TEST_P(CheckerOnScene, PointsMatchBruteForceAndImplyLp) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     const double margin = (n % 3 == 0) ? rng.uniform(0.0, 0.03) : 0.0;
     Request req;
+    req.method = Method::kPoints;
     req.margin = margin;
     req.contacts = ContactMode::kPerPair;
     const Result per_pair = checker.check(q, req);
@@ -154,6 +155,7 @@ TEST_P(CheckerOnScene, ContactsFollowBulletConvention) {
   for (int n = 0; n < 200 && checked < 2000; ++n) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     Request req;
+    req.method = Method::kPoints;
     req.contacts = ContactMode::kAll;
     req.self_collision = false;
     const Result r = checker.check(q, req);
@@ -269,6 +271,7 @@ TEST(Checker, MarginCatchesPointsJustOutside) {
   for (int n = 0; n < 2000 && found < 20; ++n) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     Request req;
+    req.method = Method::kPoints;
     req.self_collision = false;
     if (checker.check(q, req).colliding) continue;
     // Closest sample to any link box: with a margin just above its distance the pair collides.
@@ -300,6 +303,8 @@ TEST(Checker, RejectsWrongSizeAndBadMargin) {
 }
 
 TEST(Checker, ParsesMethodNames) {
+  EXPECT_EQ(parseMethod("exact"), Method::kExact);
+  EXPECT_EQ(Request{}.method, Method::kExact);
   EXPECT_EQ(parseMethod("lp"), Method::kLp);
   EXPECT_EQ(parseMethod("points"), Method::kPoints);
   EXPECT_EQ(parseMethod("link-points"), Method::kLinkPoints);

@@ -264,6 +264,7 @@ TEST(DistanceQuery, AgreesWithThePointsChecker) {
     for (int it = 0; it < 60; ++it) {
       const std::vector<double> q = test::randomConfiguration(w.robot, rng);
       Request creq;
+      creq.method = Method::kPoints;
       creq.margin = it % 2 ? 0.0 : rng.uniform(0.0, 0.03);
       creq.contacts = ContactMode::kPerPair;
       const Result r = checker.check(q, creq);
@@ -382,8 +383,11 @@ TEST(CheckDistanceCli, PrintsAndWritesTheLibrarysDistances) {
     const fs::path dir = test::scratchDir("dist");
     const fs::path json = dir / (std::string(name) + ".json");
     const fs::path plain_json = dir / (std::string(name) + "_plain.json");
-    const CliRun plain = manipcd(std::string("check --scene ") + name + " --json " + plain_json.string());
-    const CliRun with = manipcd(std::string("check --distance --scene ") + name + " --json " + json.string());
+    // The points method: its verdicts are what the sample distances below decide.
+    const CliRun plain = manipcd(std::string("check --method points --scene ") + name + " --json " +
+                                 plain_json.string());
+    const CliRun with = manipcd(std::string("check --method points --distance --scene ") + name +
+                                " --json " + json.string());
     ASSERT_EQ(plain.code, 0) << plain.err;
     ASSERT_EQ(with.code, 0) << with.err;
     EXPECT_EQ(plain.out.find("distance"), std::string::npos) << "unchanged without --distance";

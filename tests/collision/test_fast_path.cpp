@@ -50,20 +50,29 @@ void expectSameResult(const Result& fast, const Result& naive, const std::string
   }
 }
 
+// The indexed path against every pair and every sample, for the points method (certified or
+// not) and, when not certified, the exact method too. *colliding counts the points verdicts.
 void compareModes(const Checker& checker, std::span<const double> q, double margin, bool certified,
                   const std::string& what, bool with_contacts, int* colliding) {
-  for (ContactMode mode : {ContactMode::kNone, ContactMode::kPerPair, ContactMode::kAll}) {
-    if (mode != ContactMode::kNone && !with_contacts) continue;
-    Request req;
-    req.margin = margin;
-    req.certified = certified;
-    req.contacts = mode;
-    req.use_index = false;
-    const Result naive = checker.check(q, req);
-    req.use_index = true;
-    const Result fast = checker.check(q, req);
-    expectSameResult(fast, naive, what + " mode " + std::to_string(static_cast<int>(mode)));
-    if (mode == ContactMode::kNone && colliding) *colliding += naive.colliding;
+  for (Method method : {Method::kPoints, Method::kExact}) {
+    if (certified && method != Method::kPoints) continue;
+    for (ContactMode mode : {ContactMode::kNone, ContactMode::kPerPair, ContactMode::kAll}) {
+      if (mode != ContactMode::kNone && !with_contacts) continue;
+      Request req;
+      req.method = method;
+      req.margin = margin;
+      req.certified = certified;
+      req.contacts = mode;
+      req.use_index = false;
+      const Result naive = checker.check(q, req);
+      req.use_index = true;
+      const Result fast = checker.check(q, req);
+      expectSameResult(fast, naive,
+                       what + " " + methodName(method) + " mode " +
+                           std::to_string(static_cast<int>(mode)));
+      if (method == Method::kPoints && mode == ContactMode::kNone && colliding)
+        *colliding += naive.colliding;
+    }
   }
 }
 

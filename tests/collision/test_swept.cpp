@@ -127,6 +127,7 @@ TEST(Swept, CertifiedFreeMeansFreeAtEveryDenseSample) {
   const Checker checker(sc.robot, sc.scene);
   Request cert;
   cert.certified = true;
+  cert.method = Method::kPoints;
   int free = 0;
   for (int e = 0; e < 25; ++e) {
     std::vector<double> a = randomQ(sc.robot, rng);
@@ -311,6 +312,7 @@ TEST(Swept, CatchesCollisionBetweenFreeEndpoints) {
   EXPECT_TRUE(checkMotions(gpu_checker, q_a, q_b, req).at(0).colliding);
   Request cert;
   cert.certified = true;
+  cert.method = Method::kPoints;
   EXPECT_TRUE(checkMotion(checker, q_a, q_b, cert).colliding);
   std::filesystem::remove_all(dir);
 }

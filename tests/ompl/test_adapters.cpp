@@ -56,6 +56,7 @@ TEST(OmplAdapters, ValidityCheckerIsTheChecker) {
     // are always within a few millimetres of each other.
     req.margin = certified ? 0.0 : 0.003;
     req.certified = certified;
+    if (certified) req.method = Method::kPoints;
     CheckerValidityChecker vc(f.si, f.checker, req);
     ob::ScopedState<> s(f.space);
     int valid = 0, invalid = 0;

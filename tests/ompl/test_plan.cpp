@@ -99,11 +99,13 @@ TEST_F(Plan, KeepsTheMarginAndCertifiedMode) {
 
   o.request.margin = 0.0;
   o.request.certified = true;
+  o.request.method = Method::kPoints;
   const PlanResult c = planning::planPath(checker, start, goal, o);
   ASSERT_TRUE(c.solved);
   expectPathFree(checker, c, 0.0);
   Request cert;
   cert.certified = true;
+  cert.method = Method::kPoints;
   for (std::size_t e = 0; e + 1 < c.path.size(); ++e)
     EXPECT_FALSE(checkMotion(checker, c.path[e], c.path[e + 1], cert,
                              withDelta(c.delta))

@@ -336,7 +336,7 @@ std::vector<Row> rows() {
       {"cli repeat zero", {}, check + "--repeat 0", 2, "--repeat"},
       {"cli unknown backend", {}, check + "--backend tpu", 2, "--backend: 'tpu' is not cpu, gpu or auto"},
       {"cli gpu backend with method lp", {}, check + "--method lp --backend gpu", 2,
-       "only method points runs on the GPU"},
+       "only methods exact and points run on the GPU"},
       {"cli points-gpu with backend cpu", {}, check + "--method points-gpu --backend cpu", 2,
        "cannot be combined with --backend cpu"},
       // ---- outputs ----

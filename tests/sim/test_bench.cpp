@@ -47,7 +47,8 @@ TEST(Bench, ShortModeRunsAndEveryVerdictAgrees) {
       EXPECT_TRUE(row.at("median_us").is_number() || row.at("mean_us").is_number());
     }
     for (const char* m :
-         {"naive", "lp", "gpu", "fast", "fast_mt", "certified", "bullet", "fcl_prim", "fcl_mesh"})
+         {"naive", "lp", "gpu", "exact", "fast", "fast_mt", "certified", "bullet", "fcl_prim",
+          "fcl_prim_fk", "fcl_mesh"})
       EXPECT_TRUE(methods.count(m)) << "no row for " << m;
     // The Fig.-4 plot is a PNG.
     const std::string png = slurp(dir / scene.at("plot").get<std::string>());

@@ -62,7 +62,7 @@ TEST(Cli, CheckDefaultRunsSceneOneTrajectory) {
   EXPECT_NE(r.out.find("step   99"), std::string::npos);
   EXPECT_NE(r.out.find("COLLIDING"), std::string::npos);
   EXPECT_NE(r.out.find("free"), std::string::npos);
-  EXPECT_NE(r.out.find("timing (points"), std::string::npos);
+  EXPECT_NE(r.out.find("timing (exact"), std::string::npos);
 }
 
 TEST(Cli, NaiveAndIndexedPathsPrintTheSameVerdicts) {
@@ -85,7 +85,7 @@ TEST(Cli, NaiveAndIndexedPathsPrintTheSameVerdicts) {
 TEST(Cli, PointsGpuGivesTheCpuVerdictsAndSaysWhereItRan) {
   const bool gpu = gpu::gpuAvailable();
   for (const char* scene : {"scene1", "scene2", "scene3"}) {
-    const CliRun cpu = manipcd(std::string("check --contacts --scene ") + scene);
+    const CliRun cpu = manipcd(std::string("check --contacts --method points --scene ") + scene);
     const CliRun g = manipcd(std::string("check --contacts --method points-gpu --scene ") + scene);
     ASSERT_EQ(cpu.code, 0) << cpu.err;
     ASSERT_EQ(g.code, 0) << g.err;

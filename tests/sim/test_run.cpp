@@ -60,9 +60,9 @@ void expectNoTemporaries(const fs::path& dir) {
 
 class ReplayOnScene : public ::testing::TestWithParam<const char*> {};
 
-// The replay's verdicts equal method 2 run directly on the same configurations, are implied by
-// method 1 (exact for these polyhedral obstacles), and where method 1 alone collides the
-// penetration is shallower than the covering radius (the sampled method's documented miss).
+// The replay's verdicts (the exact method, the default) equal the exact method run directly and
+// method 1's (the LP: another exact test of the same convex solids); method 2 (points) implies
+// them, and where it misses, the penetration is shallower than the covering radius.
 TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
   const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
   const sim::Trajectory t = sim::loadTrajectoryCsv(*w.scene.trajectory, w.robot, false);
@@ -82,15 +82,18 @@ TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
   double rho = 0.0;
   for (const Obstacle& ob : w.scene.obstacles) rho = std::max(rho, ob.samples.covering_radius);
   long first_lp = -1, first_points = -1;
-  int misses = 0;
+  int misses = 0, sat_contacts = 0;
   for (std::size_t s = 0; s < t.q.size(); ++s) {
-    const Result points = checker.check(t.q[s]);  // method 2, verdict only
-    Request lp_req;
+    const Result exact = checker.check(t.q[s]);  // the default: exact, verdict only
+    Request points_req, lp_req;
+    points_req.method = Method::kPoints;
     lp_req.method = Method::kLp;
     lp_req.contacts = ContactMode::kPerPair;
+    const Result points = checker.check(t.q[s], points_req);
     const Result lp = checker.check(t.q[s], lp_req);
-    EXPECT_EQ(rep.verdicts[s], points.colliding) << "step " << s;
-    EXPECT_EQ(lines[s]["colliding"].get<bool>(), points.colliding) << "step " << s;
+    EXPECT_EQ(rep.verdicts[s], exact.colliding) << "step " << s;
+    EXPECT_EQ(lines[s]["colliding"].get<bool>(), exact.colliding) << "step " << s;
+    EXPECT_EQ(exact.colliding, lp.colliding) << "step " << s;
     EXPECT_TRUE(!points.colliding || lp.colliding) << "step " << s;
     if (lp.colliding && !points.colliding) {
       ++misses;
@@ -99,7 +102,8 @@ TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
     if (lp.colliding && first_lp < 0) first_lp = static_cast<long>(s);
     if (points.colliding && first_points < 0) first_points = static_cast<long>(s);
 
-    // Every obstacle contact of the replay lies inside its link box, and p + n * depth on it.
+    // Every obstacle contact of the replay has p + n * depth on its link box's surface; a
+    // sample's contact lies inside the box, an exact-test contact on the obstacle.
     const sim::StepOutcome so = engine.step(t.q[s], t.time.empty() ? 0.0 : t.time[s]);
     const std::vector<Iso3> X_WL = forwardKinematics(w.robot, t.q[s]);
     for (std::size_t l = 0; l < X_WL.size(); ++l)
@@ -108,17 +112,28 @@ TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
       if (c.obstacle < 0) continue;
       const Obb box_W = w.robot.links()[c.link].obb_L->transformed(X_WL[c.link]);
       EXPECT_LE(c.depth, 0.0);
-      EXPECT_TRUE(box_W.contains(c.p_W, 1e-9)) << "step " << s;
+      if (c.point >= 0) {
+        EXPECT_TRUE(box_W.contains(c.p_W, 1e-9)) << "step " << s;
+      } else {
+        // The separating-axis contact: along n the link's projection starts depth before the
+        // obstacle's ends (moving the link by -depth * n separates them on that axis).
+        ++sat_contacts;
+        double lo_link = 1e300, hi_obstacle = -1e300;
+        for (const Vec3& v : box_W.corners()) lo_link = std::min(lo_link, c.normal_W.dot(v));
+        for (const Vec3& v : w.scene.obstacles[c.obstacle].polyhedron_W.vertices)
+          hi_obstacle = std::max(hi_obstacle, c.normal_W.dot(v));
+        EXPECT_NEAR(lo_link - hi_obstacle, c.depth, 1e-9) << "step " << s;
+      }
       const Polyhedron P = Polyhedron::fromObb(box_W);
       EXPECT_NEAR(P.maxSlack(c.p_W + c.normal_W * c.depth), 0.0, 1e-9) << "step " << s;
     }
   }
-  EXPECT_EQ(rep.first_contact_step, first_points);
+  EXPECT_EQ(rep.first_contact_step, first_lp);
   EXPECT_LE(misses, 3);
-  // The sampled method may start later than method 1 only across missed (shallow) steps.
   ASSERT_GE(first_points, first_lp);
-  std::cout << GetParam() << ": first contact at step " << first_points << " (method 1: step "
-            << first_lp << "), " << misses << " step(s) missed by the sampled method\n";
+  std::cout << GetParam() << ": first contact at step " << first_lp << " (points: step "
+            << first_points << "), " << misses << " step(s) missed by the points method, "
+            << sat_contacts << " contact(s) from the exact test\n";
   EXPECT_LE(first_points - first_lp, misses);
 }
 

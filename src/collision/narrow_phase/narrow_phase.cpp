@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "collision/link_box_chain.h"
 #include "collision/points_in_box_cpu.h"
@@ -148,7 +149,9 @@ bool decideCertified(const raw::BoxW<double>& b, const ObstacleShape& shape, con
   const Vec3 centre = centreOf(b);
   // (b) first: one plane test, and it settles a link wholly inside the obstacle's solid (its
   // hull when not convex).
-  const double centre_slack = shape.solid.maxSlack(centre);
+  const double centre_slack = shape.kind == ObstacleShape::Kind::kPoints
+                                  ? std::numeric_limits<double>::infinity()
+                                  : shape.solid.maxSlack(centre);
   const bool contained = centre_slack <= kCertifiedSlack;
   ++out.tests;
   if (q.contacts == ContactMode::kNone) {
@@ -248,8 +251,10 @@ bool decideExactMesh(const raw::BoxW<double>& b, const ObstacleShape& shape, con
     return true;
   };
   // (1) The samples: one inside decides; none within ρ (a bound) rules out every surface point.
-  const bool bound = s.covering_radius_is_bound && std::isfinite(s.covering_radius);
-  const double reach = bound ? s.covering_radius + kCertifiedSlack : 0.0;
+  const double rho_reach = s.covering_radius + kCertifiedSlack;
+  const bool bound = s.covering_radius_is_bound && std::isfinite(s.covering_radius) &&
+                     (!s.use_candidates || s.candidates_reach >= rho_reach);
+  const double reach = bound ? rho_reach : 0.0;
   bool inside = false, near = false;
   if (want_contacts) {
     inside = addSampleContacts(b, s, link, obstacle, pair, out);
@@ -335,9 +340,11 @@ bool decidePair(const raw::BoxW<double>& b, const ObstacleShape& shape, const Sa
     case Mode::kPoints: return decidePoints(b, s, q, link, obstacle, out);
     case Mode::kCertified: return decideCertified(b, shape, s, q, link, obstacle, out);
     case Mode::kExact:
-      return shape.kind == ObstacleShape::Kind::kMesh
-                 ? decideExactMesh(b, shape, s, q, link, obstacle, out)
-                 : decideExactConvex(b, shape, s, q, link, obstacle, out);
+      switch (shape.kind) {
+        case ObstacleShape::Kind::kMesh: return decideExactMesh(b, shape, s, q, link, obstacle, out);
+        case ObstacleShape::Kind::kPoints: return decidePoints(b, s, q, link, obstacle, out);
+        default: return decideExactConvex(b, shape, s, q, link, obstacle, out);
+      }
   }
   return false;
 }

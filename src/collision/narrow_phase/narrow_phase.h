@@ -19,6 +19,8 @@
 //        otherwise every triangle whose cell may meet the box gets the box-triangle SAT, and a
 //        closed mesh's containment test settles a box that meets none. An open mesh is a
 //        surface only (nothing is "inside" it).
+//      points only (no solid, no surface: a scan): the points are the geometry, so a point
+//        inside the box decides, as in kPoints.
 //    "Exact" is exact for the link model (the fitted OBB grown by the margin), not for the
 //    link's visual mesh.
 //  - kPoints: Algorithm 1 (paper IV-B): a sample inside the box. Misses thin contacts between
@@ -57,6 +59,9 @@ struct Samples {
   /// (Algorithm 1 as written).
   std::span<const std::int64_t> candidates;
   bool use_candidates = false;
+  /// The candidates hold every sample within this distance of the box (0: inside it only).
+  /// A mesh pair rules out the surface from "no sample near" only when this covers ρ.
+  double candidates_reach = 0.0;
 };
 
 /// What is asked of one pair.

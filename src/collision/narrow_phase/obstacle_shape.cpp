@@ -206,6 +206,10 @@ ObstacleShape makeObstacleShape(const std::string& name, const Polyhedron& solid
   for (const Vec3& v : solid_F.vertices) scale = std::max(scale, v.cwiseAbs().maxCoeff());
   for (const Vec3& v : surface_F.vertices) scale = std::max(scale, v.cwiseAbs().maxCoeff());
   s.scale = std::max(1.0, scale);
+  if (solid_F.A.rows() == 0 && surface_F.faces.empty()) {
+    s.kind = ObstacleShape::Kind::kPoints;
+    return s;
+  }
   if (convex) {
     s.kind = asBox(solid_F, &s.box) ? ObstacleShape::Kind::kBox : ObstacleShape::Kind::kConvex;
     for (const Vec3& v : solid_F.vertices) {
@@ -246,6 +250,7 @@ ObstacleShape makeObstacleShape(const Obstacle& o) {
 }
 
 bool ObstacleShape::containsPoint(const Vec3& p) const {
+  if (kind == Kind::kPoints) return false;
   if (kind != Kind::kMesh) return solid.maxSlack(p) <= 0.0;
   if (!closed) return false;
   // Generalised winding number: the solid angles of the triangles seen from p, summed (Van

@@ -58,6 +58,7 @@ struct ObstacleShape {
     kBox,     ///< a box: closed-form 15-axis SAT
     kConvex,  ///< a convex polytope: SAT on its faces and edges (LP above kSatMaxVertices)
     kMesh,    ///< a non-convex triangle mesh: triangle SAT + containment when closed
+    kPoints,  ///< no solid and no surface, only points (a scan): the points are the geometry
   };
   /// Hulls with more vertices are decided by method 1's LP instead of face x edge axes (whose
   /// number grows with the edges and each costs a pass over the vertices).
