@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.24)
-project(manipcd VERSION 0.1.0 DESCRIPTION "Collision detection for robotic manipulators on Bullet"
+project(manipcd VERSION 0.2.0 DESCRIPTION "Collision detection for robotic manipulators on Bullet"
         LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -217,6 +217,17 @@ void runValidate(const ValidateCliOptions& o) {
                  static_cast<unsigned long long>(missed), missed == 1 ? "" : "s", deepest);
     throw ExitStatus{1};
   }
+  // The guarantee of the exact method (the default): no miss, and no false alarm outside the
+  // band, for link-obstacle and self pairs alike.
+  for (const MethodStats* m : {&r.obstacleMethod("exact"), &r.self.front()}) {
+    if (m->pairs.fn == 0 && m->pairs.fp == 0) continue;
+    std::fprintf(stderr,
+                 "manipcd validate: the exact method disagrees with the reference outside the "
+                 "%.3g m band: %llu missed and %llu false colliding pairs\n",
+                 r.band, static_cast<unsigned long long>(m->pairs.fn),
+                 static_cast<unsigned long long>(m->pairs.fp));
+    throw ExitStatus{1};
+  }
 }
 
 }  // namespace
@@ -225,8 +236,9 @@ void addValidateCommand(CLI::App& app) {
   auto o = std::make_shared<ValidateCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "validate",
-      "Compare method 1, method 2 and certified mode with Bullet's GJK+EPA on random "
-      "configurations (exit 1 if certified mode misses a contact)");
+      "Compare the exact method, method 1, method 2 and certified mode with Bullet's GJK+EPA on "
+      "random configurations (exit 1 if the exact method disagrees outside the band or certified "
+      "mode misses a contact)");
   cmd->add_option("--scene", o->scene, "Scene YAML or built-in name (default scene1)");
   cmd->add_option("--configs", o->configs, "Random configurations (uniform in joint limits)")
       ->capture_default_str();

@@ -533,5 +533,56 @@ TEST(NarrowPhase, CheckerExactAgreesWithFclOnBuiltinScenes) {
   }
 }
 
+// A scene of non-convex meshes (assets/scenes/meshes.yaml: a closed U, an open U, a thin plate):
+// the Checker's exact verdict per pair against FCL's BVH on the surface plus ray parity of the
+// link centre for the closed mesh (a box that meets no triangle is wholly inside or outside).
+TEST(NarrowPhase, CheckerExactAgreesWithFclAndRayParityOnMeshes) {
+  const test::LoadedScenario& s = test::loadBuiltinScenario("meshes");
+  const Checker checker(s.robot, s.scene);
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> geometry;
+  std::vector<bool> solid;
+  for (const Obstacle& o : s.scene.obstacles) {
+    geometry.push_back(o.convex ? fclConvex(o.polyhedron_W, o.surface_W) : fclMesh(o.surface_W));
+    solid.push_back(o.name != "u_open");
+  }
+  std::vector<int> slot(s.robot.links().size(), -1);
+  for (std::size_t i = 0; i < s.robot.collisionLinks().size(); ++i)
+    slot[s.robot.collisionLinks()[i]] = static_cast<int>(i);
+  Random rng(test::testSeed());
+  Request req;
+  req.self_collision = false;
+  req.contacts = ContactMode::kPerPair;  // every colliding pair
+  const std::size_t no = s.scene.obstacles.size();
+  int pairs_hit = 0, inside_only = 0;
+  std::vector<int> per_obstacle(no, 0);
+  for (int n = 0; n < 3000; ++n) {
+    const std::vector<double> q = test::randomConfiguration(s.robot, rng);
+    const Result r = checker.check(q, req);
+    std::vector<char> ours(s.robot.collisionLinks().size() * no, 0);
+    for (const PairHit& p : r.pairs) ours[slot[p.link] * no + p.obstacle] = 1;
+    const std::vector<Iso3> X = forwardKinematics(s.robot, q);
+    for (std::size_t li = 0; li < s.robot.collisionLinks().size(); ++li) {
+      const int l = s.robot.collisionLinks()[li];
+      const Obb b = s.robot.links()[l].obb_L->transformed(X[l]);
+      for (std::size_t oi = 0; oi < no; ++oi) {
+        bool theirs = fclCollide(b, geometry[oi]);
+        if (!theirs && solid[oi] && !s.scene.obstacles[oi].convex &&
+            rayParityInside(s.scene.obstacles[oi].surface_W, b.X_FB.translation(), rng)) {
+          theirs = true;
+          ++inside_only;
+        }
+        EXPECT_EQ(static_cast<bool>(ours[li * no + oi]), theirs)
+            << "configuration " << n << " link " << s.robot.links()[l].name << " obstacle "
+            << s.scene.obstacles[oi].name;
+        pairs_hit += theirs;
+        per_obstacle[oi] += theirs;
+      }
+    }
+  }
+  std::printf("meshes: %d colliding pairs (%d/%d/%d per obstacle), %d wholly inside the closed U\n",
+              pairs_hit, per_obstacle[0], per_obstacle[1], per_obstacle[2], inside_only);
+  for (std::size_t oi = 0; oi < no; ++oi) EXPECT_GT(per_obstacle[oi], 10) << s.scene.obstacles[oi].name;
+}
+
 }  // namespace
 }  // namespace manipcd
