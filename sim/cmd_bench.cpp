@@ -488,14 +488,19 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   }
 
   std::vector<std::unique_ptr<Baseline>> baselines;
-  auto baselineRun = [&](const std::string& name, const std::string& key,
-                         std::unique_ptr<Baseline> b, const std::string& missing) {
+  auto baselineRow = [&](const std::string& name, const std::string& key,
+                         const std::string& note) -> MethodRun& {
     runs.emplace_back();
     MethodRun& r = runs.back();
     r.name = name;
     r.key = key;
     r.reference = "lp-obst";
-    r.note = "link-obstacle pairs only, FK excluded";
+    r.note = note;
+    return r;
+  };
+  auto baselineRun = [&](const std::string& name, const std::string& key,
+                         std::unique_ptr<Baseline> b, const std::string& missing) {
+    MethodRun& r = baselineRow(name, key, "link-obstacle pairs only, FK excluded");
     if (!b) {
       r.available = false;
       r.note = missing;
@@ -518,12 +523,7 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
       boxes[i] = obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]);
   };
   auto baselineWithFkRun = [&](const std::string& name, const std::string& key, Baseline* b) {
-    runs.emplace_back();
-    MethodRun& r = runs.back();
-    r.name = name;
-    r.key = key;
-    r.reference = "lp-obst";
-    r.note = "link-obstacle pairs only, FK included";
+    MethodRun& r = baselineRow(name, key, "link-obstacle pairs only, FK included");
     auto job = [b, withFk](const std::vector<std::vector<double>>* qs) {
       return [b, withFk, qs](std::size_t i) {
         thread_local std::vector<Obb> boxes;
@@ -540,11 +540,11 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     fk.name = "FK + link boxes (Eigen), for ref.";
     fk.key = "fk_eigen";
     fk.note = "not a collision check: what a baseline's caller adds per configuration";
-    auto fkOnce = [&](const std::vector<double>& q) {
-      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
+    auto fkOnce = [withFk](const std::vector<double>& q) {
+      thread_local std::vector<Obb> boxes;
+      withFk(q, boxes);
       double acc = 0.0;
-      for (std::size_t i = 0; i < obb_L.size(); ++i)
-        acc += obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]).X_FB.translation().x();
+      for (const Obb& b : boxes) acc += b.X_FB.translation().x();
       return acc > 1e300;
     };
     runs.push_back(std::move(fk));

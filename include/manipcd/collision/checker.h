@@ -19,8 +19,9 @@ struct CandidateAccess;
 
 enum class Method {
   /// The default: the verdict of the exact geometry, the link box (grown by the margin) against
-  /// the obstacle's solid: never a miss, and a false alarm only for solids closer than about
-  /// 1e-12 m (docs/validation.md measures the band). Box and convex obstacles by separating
+  /// the obstacle's solid: never a miss, and a false alarm only for solids closer than the band,
+  /// 1e-9 m as tested (separation is claimed above 1e-12 m + 1e-14 of the coordinates' size;
+  /// docs/validation.md has the measurement). Box and convex obstacles by separating
   /// axes (the LP for hulls of more than 64 vertices), non-convex meshes by their samples as a
   /// filter, box-triangle tests and containment for closed meshes (open meshes are surfaces).
   /// Self pairs by the 15-axis box SAT. Exact for the link model (the fitted OBB), not for the
@@ -91,8 +92,9 @@ struct Request {
 ///    same least-overlap contact of link against other_link.
 ///  - kLinkPoints: the link surface point lies inside the obstacle; p_W is its projection on the
 ///    nearest obstacle face, normal_W that face's outward normal.
-///  - kLp and self-collision (methods other than kExact): p_W is the LP witness, depth = t* (minus the radius of the largest
-///    ball inside both solids), normal_W is zero (the LP gives no direction).
+///  - kLp, and self pairs under methods other than kExact: p_W is the LP witness, depth = t*
+///    (minus the radius of the largest ball inside both solids), normal_W is zero (the LP gives
+///    no direction).
 struct Contact {
   int link = -1;      ///< link index in RobotModel::links
   int obstacle = -1;  ///< obstacle index; -1 for a self-collision contact
