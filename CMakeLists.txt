@@ -19,6 +19,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ManipcdDependencies)
 include(ManipcdCuda)
 include(ManipcdSanitizers)
+include(ManipcdPython)
 
 # Every target of ours gets the same warnings.
 add_library(manipcd_warnings INTERFACE)
@@ -40,6 +41,9 @@ add_subdirectory(src)
 add_subdirectory(cuda)
 add_subdirectory(render)
 add_subdirectory(sim)
+if(MANIPCD_HAVE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(MANIPCD_BUILD_TESTS)
   enable_testing()

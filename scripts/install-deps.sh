@@ -10,5 +10,6 @@ packages=(
   libosmesa6-dev libpng-dev
   libfcl-dev
   libompl-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 exec "$(dirname "$0")/apt-install-missing.sh" install-deps "${packages[@]}"

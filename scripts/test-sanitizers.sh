@@ -10,6 +10,9 @@
 #   scripts/test-sanitizers.sh            # both
 #   scripts/test-sanitizers.sh asan -R Cli   # one job; extra arguments go to ctest (asan only)
 # Build directories: ASAN_BUILD_DIR (default build-asan), TSAN_BUILD_DIR (default build-tsan).
+# The Python module and its pytest suite are left out of both builds (MANIPCD_PYTHON=OFF): an
+# instrumented extension cannot be loaded into the uninstrumented /usr/bin/python3 without
+# preloading the sanitizer runtime into the interpreter; scripts/test.sh runs them.
 # Third-party code is not instrumented; LeakSanitizer ignores assimp's own leaks on malformed
 # files (fuzz/lsan.supp).
 set -euo pipefail
@@ -25,7 +28,7 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 
 configure() {  # <dir> <sanitizers>
   CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DMANIPCD_WITH_CUDA=OFF -DMANIPCD_BUILD_TESTS=ON -DMANIPCD_SANITIZE="$2" >/dev/null
+    -DMANIPCD_WITH_CUDA=OFF -DMANIPCD_BUILD_TESTS=ON -DMANIPCD_PYTHON=OFF -DMANIPCD_SANITIZE="$2" >/dev/null
 }
 
 if [ "$job" = asan ] || [ "$job" = all ]; then

@@ -1,5 +1,5 @@
 # The command-line tool and the replay/scenario code around it.
-add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp dynamics.cpp)
+add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp dynamics.cpp run.cpp)
 target_include_directories(manipcd_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render manipcd_bullet_ext
                       PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)

@@ -12,8 +12,8 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "sim/commands.h"
-#include "sim/dynamics.h"
 #include "sim/replay.h"
+#include "sim/run.h"
 #include "sim/scenario.h"
 #include "sim/trajectory.h"
 
@@ -83,41 +83,22 @@ void runRun(const RunOptions& o) {
   int width = 0, height = 0;
   parseSize(o.size, width, height);
   if (o.every < 1) fail("--every", "must be >= 1");
-  if (o.rate < 0.0) fail("--rate", "must be positive (or 0 for the waypoints as they are)");
-  if (!(o.waypoint_dt > 0.0)) fail("--waypoint-dt", "must be positive");
-  if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto")
-    fail("--backend", "'" + o.backend + "' is not cpu, gpu or auto");
-  if (o.engine != "checker" && o.engine != "bullet")
-    fail("--engine", "'" + o.engine + "' is not checker or bullet");
-  if (o.dynamics && o.engine != "bullet")
-    fail("--dynamics", "the physics replay runs in Bullet; drop --engine checker");
-  const Backend requested = o.backend == "cpu"   ? Backend::kCpu
-                            : o.backend == "gpu" ? Backend::kGpu
-                                                 : Backend::kAuto;
-
-  const Scenario world = loadScenario(o.scene);
-  std::string traj_file = o.trajectory;
-  if (traj_file.empty()) {
-    if (!world.scene.trajectory)
-      fail(world.scene.source.string(), "scene names no trajectory; pass --trajectory");
-    traj_file = world.scene.trajectory->string();
-  }
-  const Trajectory waypoints = loadTrajectoryCsv(traj_file, world.robot, o.clamp);
-  const Trajectory traj = resampleTrajectory(waypoints, o.rate, o.waypoint_dt);
-  std::unique_ptr<Checker> checker;
-  std::unique_ptr<StepEngine> engine_ptr;
-  if (o.dynamics) {
-    engine_ptr = std::make_unique<DynamicsStepEngine>(world.robot, world.scene);
-  } else if (o.engine == "checker") {
-    checker = std::make_unique<Checker>(world.robot, world.scene);
-    engine_ptr = std::make_unique<CheckerStepEngine>(*checker);
-  } else {
-    std::string warning;
-    const Backend backend = resolveBackend(requested, &warning);
-    if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
-    engine_ptr = std::make_unique<BulletStepEngine>(world.robot, world.scene, backend);
-  }
-  StepEngine& engine = *engine_ptr;
+  RunSettings settings;
+  settings.scene = o.scene;
+  settings.trajectory = o.trajectory;
+  settings.engine = o.engine;
+  settings.backend = o.backend;
+  settings.dynamics = o.dynamics;
+  settings.rate_hz = o.rate;
+  settings.waypoint_dt_s = o.waypoint_dt;
+  settings.clamp = o.clamp;
+  std::string warning;
+  const std::unique_ptr<PreparedRun> run = prepareRun(settings, &warning);
+  if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+  const Scenario& world = run->world;
+  const Trajectory& traj = run->trajectory;
+  const std::string& traj_file = run->trajectory_file;
+  StepEngine& engine = *run->engine;
 
   ReplayOptions ro;
   ro.out_dir = o.out;

@@ -343,6 +343,27 @@ render::Image contactSheet(const std::vector<std::pair<KeyFrame, render::Image>>
 
 }  // namespace
 
+render::Camera frameReplay(const RobotModel& robot, const Scene& scene,
+                           std::span<const StepOutcome> outcomes, double aspect) {
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  auto grow = [&](const Vec3& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const Obstacle& ob : scene.obstacles) {
+    grow(ob.aabb_min_W);
+    grow(ob.aabb_max_W);
+  }
+  for (const StepOutcome& so : outcomes)
+    for (std::size_t l = 0; l < so.X_WL.size(); ++l) {
+      grow(so.X_WL[l].translation());
+      if (const auto& obb = robot.links()[l].obb_L)
+        for (const Vec3& c : obb->transformed(so.X_WL[l]).corners()) grow(c);
+    }
+  grow(Vec3::Zero());
+  return render::frameBox(lo, hi, aspect);
+}
+
 ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine& engine,
                        const ReplayOptions& o) {
   if (o.every < 1) fail("--every", "must be >= 1");
@@ -409,28 +430,9 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
     rep.render_note = "no frames rendered: " + why;
   if (o.render && !interrupted && rep.render_note.empty() && !outcomes.empty()) {
     const render::RobotMeshes meshes = render::RobotMeshes::load(world.robot);
-    render::Camera camera;
-    if (user_camera) {
-      camera = *user_camera;
-    } else {
-      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-      auto grow = [&](const Vec3& p) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      };
-      for (const Obstacle& ob : world.scene.obstacles) {
-        grow(ob.aabb_min_W);
-        grow(ob.aabb_max_W);
-      }
-      for (const StepOutcome& so : outcomes)
-        for (std::size_t l = 0; l < so.X_WL.size(); ++l) {
-          grow(so.X_WL[l].translation());
-          if (const auto& obb = world.robot.links()[l].obb_L)
-            for (const Vec3& c : obb->transformed(so.X_WL[l]).corners()) grow(c);
-        }
-      grow(Vec3::Zero());
-      camera = render::frameBox(lo, hi, double(o.width) / double(o.height));
-    }
+    const render::Camera camera =
+        user_camera ? *user_camera
+                    : frameReplay(world.robot, world.scene, outcomes, double(o.width) / double(o.height));
     camera_json = {{"eye", vec(camera.eye_W)},
                    {"target", vec(camera.target_W)},
                    {"up", vec(camera.up_W)},

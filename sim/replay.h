@@ -18,6 +18,9 @@
 namespace manipcd {
 class btManipulatorWorld;
 }
+namespace manipcd::render {
+struct Camera;
+}
 
 namespace manipcd::sim {
 
@@ -123,6 +126,12 @@ struct ReplayReport {
   std::string render_note;     ///< why frames were not rendered, when they were not
   std::string video_note;
 };
+
+/// The camera of a replay without a camera file: render::frameBox around the obstacles' bounds,
+/// the world origin and every link box at every outcome's poses, for images of `aspect`
+/// (width / height).
+render::Camera frameReplay(const RobotModel& robot, const Scene& scene,
+                           std::span<const StepOutcome> outcomes, double aspect);
 
 /// Runs the replay and writes under options.out_dir (created; stale frames removed):
 ///  contacts.jsonl (one line per step), summary.json (also written at the start, marked

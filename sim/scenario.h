@@ -22,6 +22,11 @@ struct Scenario {
   RobotModel robot;
 };
 
+/// Replaces the robot's self-collision set I by the scene's `self_collision_pairs` when the scene
+/// has them (link names looked up in `robot`); leaves it as it is otherwise. Throws Error naming
+/// the scene file for an unknown link or a pair setSelfCollisionPairs refuses.
+void applySceneSelfCollisionPairs(const Scene& scene, RobotModel& robot);
+
 /// Loads the scene and its robot, applying the scene's self-collision override.
 Scenario loadScenario(const std::string& scene_arg);
 

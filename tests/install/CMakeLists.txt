@@ -10,6 +10,8 @@ if(NOT MANIPCD_SANITIZE)
       -DEXAMPLE_SOURCE=${PROJECT_SOURCE_DIR}/sim/examples/bullet_example.cpp
       -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
       -DGENERATOR=${CMAKE_GENERATOR}
+      "-DPYTHON_EXECUTABLE=$<$<BOOL:${MANIPCD_HAVE_PYTHON}>:${Python_EXECUTABLE}>"
+      -DPYTHON_DIR=${MANIPCD_PYTHON_INSTALL_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_install_test.cmake)
   set_tests_properties(Install.ConsumerBuildsAndRunsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
 endif()

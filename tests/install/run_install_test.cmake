@@ -30,5 +30,19 @@ step("running the Bullet example" ${WORK_DIR}/consumer/bullet_example)
 if(NOT step_output MATCHES "step 2: link at \\(0.500, 0, 0.100\\): manifold 4 points")
   message(FATAL_ERROR "unexpected Bullet example output:\n${step_output}")
 endif()
+# The Python module (when built): importable from the installed dist-packages directory, with
+# its type stubs beside it.
+if(PYTHON_EXECUTABLE)
+  if(NOT EXISTS ${prefix}/${PYTHON_DIR}/manipcd.pyi)
+    message(FATAL_ERROR "cmake --install put no manipcd.pyi into ${prefix}/${PYTHON_DIR}")
+  endif()
+  step("importing the installed Python module" ${CMAKE_COMMAND} -E env
+       PYTHONPATH=${prefix}/${PYTHON_DIR} MANIPCD_ASSETS_DIR=${prefix}/share/manipcd/assets
+       ${PYTHON_EXECUTABLE} -c
+       "import manipcd; print(manipcd.__file__); print(manipcd.load_scene('scene1').name)")
+  if(NOT step_output MATCHES "^${prefix}/${PYTHON_DIR}/manipcd[^\n]*\.so\nscene1")
+    message(FATAL_ERROR "unexpected Python import output:\n${step_output}")
+  endif()
+endif()
 message(STATUS "installed package: consumer and Bullet example built and ran")
 file(REMOVE_RECURSE ${WORK_DIR})

@@ -1,0 +1,356 @@
+// Checker, GpuChecker and Result: single checks and batches of configurations.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <exception>
+#include <thread>
+
+#include "arrays.h"
+#include "bindings.h"
+#include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_checker.h"
+
+namespace manipcd::python {
+
+namespace {
+
+// Records of the numpy structured arrays (field names are the Python API).
+struct PairRecord {
+  std::int32_t link, obstacle, other_link;
+};
+struct BatchPairRecord {
+  std::int32_t link, obstacle, other_link;
+  std::int64_t sample;
+};
+struct ContactRecord {
+  std::int32_t link, obstacle, other_link;
+  std::int64_t sample;
+  double p_W[3];
+  double normal_W[3];
+  double depth;
+};
+
+}  // namespace
+
+Request makeRequest(const std::string& method, double margin, bool self_collision, bool certified,
+                    const std::string& contacts, bool use_index) {
+  Request r;
+  r.method = parseMethod(method);  // its message names --method, as the CLI prints it
+  r.margin = margin;
+  r.self_collision = self_collision;
+  r.certified = certified;
+  r.use_index = use_index;
+  if (contacts == "none") r.contacts = ContactMode::kNone;
+  else if (contacts == "per_pair") r.contacts = ContactMode::kPerPair;
+  else if (contacts == "all") r.contacts = ContactMode::kAll;
+  else fail("contacts", "'" + contacts + "' is not none, per_pair or all");
+  return r;
+}
+
+namespace {
+
+// The one method the GPU path runs; others are answered by the CPU.
+const std::string kGpuMethod = methodName(Method::kPoints);
+
+py::array_t<PairRecord> pairArray(const std::vector<PairHit>& pairs) {
+  py::array_t<PairRecord> a(static_cast<py::ssize_t>(pairs.size()));
+  auto v = a.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    v(static_cast<py::ssize_t>(i)) = {pairs[i].link, pairs[i].obstacle, pairs[i].other_link};
+  return a;
+}
+
+py::array_t<ContactRecord> contactArray(const std::vector<Contact>& contacts) {
+  py::array_t<ContactRecord> a(static_cast<py::ssize_t>(contacts.size()));
+  auto v = a.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    ContactRecord& r = v(static_cast<py::ssize_t>(i));
+    r.link = c.link;
+    r.obstacle = c.obstacle;
+    r.other_link = c.other_link;
+    r.sample = c.point;
+    for (int k = 0; k < 3; ++k) {
+      r.p_W[k] = c.p_W[k];
+      r.normal_W[k] = c.normal_W[k];
+    }
+    r.depth = c.depth;
+  }
+  return a;
+}
+
+py::list pairNames(const PyResult& r) {
+  py::list out;
+  for (const PairHit& p : r.result.pairs)
+    out.append(py::make_tuple(r.names->links[p.link], p.obstacle >= 0
+                                                          ? r.names->obstacles[p.obstacle]
+                                                          : r.names->links[p.other_link]));
+  return out;
+}
+
+py::array_t<bool> verdictArray(const std::uint8_t* v, std::size_t n) {
+  py::array_t<bool> a(static_cast<py::ssize_t>(n));
+  bool* out = a.mutable_data();
+  for (std::size_t i = 0; i < n; ++i) out[i] = v[i] != 0;
+  return a;
+}
+
+// Runs fn(lo, hi) over [0, rows) in contiguous chunks on `threads` threads (<= 0: hardware
+// concurrency), as Checker::checkBatch splits its rows; rethrows the first error.
+template <class Fn>
+void forRowChunks(std::size_t rows, int threads, Fn fn) {
+  std::size_t n = threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
+  n = std::max<std::size_t>(1, std::min(n, rows));
+  if (n == 1) {
+    fn(std::size_t{0}, rows);
+    return;
+  }
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(n);
+  for (std::size_t t = 0; t < n; ++t)
+    pool.emplace_back([&, t] {
+      try {
+        fn(rows * t / n, rows * (t + 1) / n);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  for (std::thread& th : pool) th.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+void requireThreads(int threads) {
+  if (threads < 0) fail("threads", "must be >= 0 (0: one per hardware thread)");
+}
+
+constexpr const char* kBatchDoc = R"doc(Verdicts of N configurations: Q is an (N, dof) numpy array (radians / metres).
+Returns an (N,) bool array, True where the row collides, equal to check(row, ...).colliding
+(contacts are not computed). With return_pairs=True returns (verdicts, pairs): pairs is an (N,)
+structured array (link, obstacle, other_link, sample) holding the first colliding pair of each
+row as check() reports it, link = -1 for a free row (sample is -1 here; GpuChecker fills it).
+
+Memory: a float64, C-contiguous, aligned array is read in place (no copy); any other
+floating-point dtype (float32, float16, longdouble) or memory order (Fortran, strided views)
+costs one converted copy. Anything else (a list, an integer or bool dtype, another shape) raises
+manipcd.Error, as does a row with a NaN, an infinity or a joint outside its limits (naming the
+row). batch_input(Q) returns the array this call reads. The GIL is released while the rows are
+checked, and the array must not be written meanwhile. threads: 0 = one per hardware thread.)doc";
+
+// The GIL-free part of Checker.check_batch.
+py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string& method,
+                      double margin, bool self_collision, bool certified, int threads,
+                      bool return_pairs) {
+  requireThreads(threads);
+  const Request req = makeRequest(method, margin, self_collision, certified);
+  const Batch b = asBatch(Q, c.checker.robot(), "Q");
+  const std::span<const double> q = b.values();
+  if (!return_pairs) {
+    std::vector<std::uint8_t> v;
+    {
+      py::gil_scoped_release release;
+      v = c.checker.checkBatch(q, req, threads);
+    }
+    return verdictArray(v.data(), v.size());
+  }
+  std::vector<std::uint8_t> v(b.rows, 0);
+  std::vector<PairHit> first(b.rows);
+  {
+    py::gil_scoped_release release;
+    Request one = req;
+    one.contacts = ContactMode::kNone;
+    forRowChunks(b.rows, threads, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Result r = c.checker.check(q.subspan(i * b.dof, b.dof), one);
+        v[i] = r.colliding ? 1 : 0;
+        if (!r.pairs.empty()) first[i] = r.pairs.front();
+      }
+    });
+  }
+  py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(b.rows));
+  auto pv = pairs.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < b.rows; ++i)
+    pv(static_cast<py::ssize_t>(i)) = {first[i].link, first[i].obstacle, first[i].other_link, -1};
+  return py::make_tuple(verdictArray(v.data(), v.size()), pairs);
+}
+
+py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::string& method,
+                         double margin, bool self_collision, bool certified, bool return_pairs) {
+  const Request req = makeRequest(method, margin, self_collision, certified);
+  const Batch b = asBatch(Q, c.checker.cpu().robot(), "Q");
+  std::vector<std::uint8_t> v(b.rows, 0);
+  std::vector<gpu::BatchHit> hits(return_pairs ? b.rows : 0);
+  {
+    py::gil_scoped_release release;
+    c.checker.checkBatch(b.values(), v, req, hits);
+  }
+  if (!return_pairs) return verdictArray(v.data(), v.size());
+  py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(b.rows));
+  auto pv = pairs.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < b.rows; ++i)
+    pv(static_cast<py::ssize_t>(i)) = {hits[i].pair.link, hits[i].pair.obstacle,
+                                       hits[i].pair.other_link, hits[i].point};
+  return py::make_tuple(verdictArray(v.data(), v.size()), pairs);
+}
+
+template <class C>
+PyResult checkOne(const C& c, const RobotModel& robot, const py::handle& q_obj,
+                  const std::string& method, double margin, bool self_collision, bool certified,
+                  const std::string& contacts, bool use_index) {
+  const Request req = makeRequest(method, margin, self_collision, certified, contacts, use_index);
+  const std::vector<double> q = asConfiguration(q_obj, robot, "q");
+  PyResult out;
+  out.names = c.names;
+  py::gil_scoped_release release;
+  out.result = c.checker.check(q, req);
+  return out;
+}
+
+constexpr const char* kCheckDoc = R"doc(Checks one configuration q (dof values, radians / metres).
+method: 'lp', 'points', 'link-points' (manipcd.DEFAULT_METHOD, the C++ Request's, by default);
+margin: metres added around every link; self_collision: test the pairs of the set I;
+certified: no contact of the exact geometry is missed (method points only); contacts: 'none'
+(verdict and first pair only), 'per_pair' (the deepest contact of every colliding pair) or 'all'.
+Raises manipcd.Error for a bad q (wrong size, NaN, outside the joint limits) or bad options.)doc";
+
+}  // namespace
+
+void bindChecker(py::module_& m) {
+  // Structured dtypes of the records (registered with numpy at import).
+  PYBIND11_NUMPY_DTYPE(PairRecord, link, obstacle, other_link);
+  PYBIND11_NUMPY_DTYPE(BatchPairRecord, link, obstacle, other_link, sample);
+  PYBIND11_NUMPY_DTYPE(ContactRecord, link, obstacle, other_link, sample, p_W,
+                     normal_W, depth);
+  m.attr("DEFAULT_METHOD") = kDefaultMethod;
+  m.attr("METHODS") = py::make_tuple(methodName(Method::kLp), methodName(Method::kPoints),
+                                     methodName(Method::kLinkPoints));
+
+  py::class_<PyResult>(m, "Result", "The outcome of one check.")
+      .def_property_readonly("colliding", [](const PyResult& r) { return r.result.colliding; })
+      .def_property_readonly(
+          "pairs", [](const PyResult& r) { return pairArray(r.result.pairs); },
+          "Colliding pairs as a structured array (link, obstacle, other_link): indices into "
+          "link_names / obstacle_names; obstacle = -1 for a self pair, other_link = -1 for an "
+          "obstacle pair. Only the first pair with contacts='none'.")
+      .def_property_readonly("pair_names", &pairNames,
+                             "The pairs as (link name, obstacle or other link name) tuples.")
+      .def_property_readonly(
+          "contacts", [](const PyResult& r) { return contactArray(r.result.contacts); },
+          "Contacts as a structured array (link, obstacle, other_link, sample, p_W (3,), "
+          "normal_W (3,), depth), Bullet's convention: p_W lies on the obstacle, normal_W points "
+          "from the obstacle toward the link, depth < 0 is penetration (metres, world frame); "
+          "sample is the obstacle sample index (-1 for self pairs).")
+      .def_property_readonly("tests", [](const PyResult& r) { return r.result.tests; },
+                             "Point or LP tests performed.")
+      .def("__bool__", [](const PyResult& r) { return r.result.colliding; })
+      .def("__repr__", [](const PyResult& r) {
+        return std::string("<manipcd.Result ") + (r.result.colliding ? "colliding" : "free") +
+               ", " + std::to_string(r.result.pairs.size()) + " pairs, " +
+               std::to_string(r.result.contacts.size()) + " contacts>";
+      });
+
+  py::class_<PyChecker>(m, "Checker",
+                        "Checks configurations of one robot against one static scene (CPU). The "
+                        "scene's self_collision_pairs replace the robot's set I, as in the CLI. "
+                        "Every method is thread-safe.")
+      .def(py::init([](const RobotModel& robot, const Scene& scene) {
+             py::gil_scoped_release release;
+             return std::make_unique<PyChecker>(robot, scene);
+           }),
+           py::arg("robot"), py::arg("scene"))
+      .def(
+          "check",
+          [](const PyChecker& c, const py::handle& q, const std::string& method, double margin,
+             bool self_collision, bool certified, const std::string& contacts, bool use_index) {
+            return checkOne(c, c.checker.robot(), q, method, margin, self_collision, certified,
+                            contacts, use_index);
+          },
+          py::arg("q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
+          py::arg("self_collision") = true, py::arg("certified") = false,
+          py::arg("contacts") = "none", py::arg("use_index") = true, kCheckDoc)
+      .def("check_batch", &checkBatch, py::arg("Q"), py::kw_only(),
+           py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
+           py::arg("self_collision") = true, py::arg("certified") = false, py::arg("threads") = 0,
+           py::arg("return_pairs") = false, kBatchDoc)
+      .def(
+          "batch_input",
+          [](const PyChecker& c, const py::handle& Q) {
+            const Batch b = asBatch(Q, c.checker.robot(), "Q");
+            return py::make_tuple(b.array, b.copied);
+          },
+          py::arg("Q"),
+          "(array, copied): the float64 array check_batch(Q) reads, and whether it is a copy "
+          "(False: Q itself is read in place). Raises manipcd.Error where check_batch would.")
+      .def(
+          "_time_check_batch",
+          [](const PyChecker& c, const py::handle& Q, const std::string& method, int threads,
+             int repeats) {
+            // C++ Checker::checkBatch alone, for the overhead benchmark (python/bench/).
+            const Request req = makeRequest(method, 0.0, true, false);
+            const Batch b = asBatch(Q, c.checker.robot(), "Q");
+            if (repeats < 1) fail("repeats", "must be >= 1");
+            py::gil_scoped_release release;
+            std::vector<double> s;
+            for (int k = 0; k < repeats; ++k) {
+              const auto t0 = std::chrono::steady_clock::now();
+              const auto v = c.checker.checkBatch(b.values(), req, threads);
+              s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            }
+            return s;
+          },
+          py::arg("Q"), py::arg("method") = kDefaultMethod, py::arg("threads") = 0,
+          py::arg("repeats") = 1,
+          "Seconds taken by each of `repeats` calls of the C++ Checker::checkBatch on Q, timed in "
+          "C++ (benchmarking only).")
+      .def_property_readonly("robot", [](const PyChecker& c) { return c.checker.robot(); },
+                             "A copy of the robot the checker uses (scene's set I applied).")
+      .def_property_readonly("link_names", [](const PyChecker& c) { return c.names->links; })
+      .def_property_readonly("obstacle_names", [](const PyChecker& c) { return c.names->obstacles; })
+      .def_property_readonly("dof", [](const PyChecker& c) { return c.checker.robot().numDof(); });
+
+  m.def("gpu_available", [] { return gpu::gpuAvailable(); },
+        "True when this build has the CUDA backend and a usable device.");
+  m.def("gpu_description", &gpu::gpuDescription);
+
+  py::class_<PyGpuChecker>(
+      m, "GpuChecker",
+      "The points method on the GPU (float kernels: a sample within about 1e-5 m of a box face may "
+      "get the other verdict). Without a usable device (or a build without CUDA) it prints one "
+      "line to stderr at construction and every call is answered by the CPU Checker; uses_gpu "
+      "then is False. Calls are serialised: use one GpuChecker per thread for concurrent queries.")
+      .def(py::init([](const RobotModel& robot, const Scene& scene) {
+             py::gil_scoped_release release;
+             return std::make_unique<PyGpuChecker>(robot, scene);
+           }),
+           py::arg("robot"), py::arg("scene"))
+      .def_property_readonly("uses_gpu", [](const PyGpuChecker& c) { return c.checker.usesGpu(); })
+      .def_property_readonly("status", [](const PyGpuChecker& c) { return c.checker.status(); },
+                             "The device, or why the CPU answers.")
+      .def_property(
+          "culling", [](const PyGpuChecker& c) { return c.checker.culling(); },
+          [](PyGpuChecker& c, bool on) { c.checker.setCulling(on); },
+          "Spatial culling of check_batch (same verdicts; on by default).")
+      .def(
+          "check",
+          [](const PyGpuChecker& c, const py::handle& q, const std::string& method, double margin,
+             bool self_collision, bool certified, const std::string& contacts) {
+            return checkOne(c, c.checker.cpu().robot(), q, method, margin, self_collision,
+                            certified, contacts, true);
+          },
+          py::arg("q"), py::kw_only(), py::arg("method") = kGpuMethod, py::arg("margin") = 0.0,
+          py::arg("self_collision") = true, py::arg("certified") = false,
+          py::arg("contacts") = "none",
+          "As Checker.check; the GPU answers method points with contacts='none', the CPU the rest.")
+      .def("check_batch", &gpuCheckBatch, py::arg("Q"), py::kw_only(),
+           py::arg("method") = kGpuMethod, py::arg("margin") = 0.0,
+           py::arg("self_collision") = true, py::arg("certified") = false,
+           py::arg("return_pairs") = false,
+           "As Checker.check_batch (same input rules; no threads argument: one device stream). "
+           "With return_pairs the pairs' sample field holds the deciding sample.")
+      .def_property_readonly("link_names", [](const PyGpuChecker& c) { return c.names->links; })
+      .def_property_readonly("obstacle_names", [](const PyGpuChecker& c) { return c.names->obstacles; })
+      .def_property_readonly("dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });
+}
+
+}  // namespace manipcd::python

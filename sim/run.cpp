@@ -1,0 +1,44 @@
+#include "sim/run.h"
+
+#include "manipcd/core/error.h"
+#include "sim/dynamics.h"
+
+namespace manipcd::sim {
+
+std::unique_ptr<PreparedRun> prepareRun(const RunSettings& o, std::string* warning) {
+  if (o.rate_hz < 0.0) fail("--rate", "must be positive (or 0 for the waypoints as they are)");
+  if (!(o.waypoint_dt_s > 0.0)) fail("--waypoint-dt", "must be positive");
+  if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto")
+    fail("--backend", "'" + o.backend + "' is not cpu, gpu or auto");
+  if (o.engine != "checker" && o.engine != "bullet")
+    fail("--engine", "'" + o.engine + "' is not checker or bullet");
+  if (o.dynamics && o.engine != "bullet")
+    fail("--dynamics", "the physics replay runs in Bullet; drop --engine checker");
+  const Backend requested = o.backend == "cpu"   ? Backend::kCpu
+                            : o.backend == "gpu" ? Backend::kGpu
+                                                 : Backend::kAuto;
+
+  auto run = std::unique_ptr<PreparedRun>(new PreparedRun{loadScenario(o.scene), o.trajectory, {}, {}, {}});
+  const Scenario& world = run->world;
+  if (run->trajectory_file.empty()) {
+    if (!world.scene.trajectory)
+      fail(world.scene.source.string(), "scene names no trajectory; pass --trajectory");
+    run->trajectory_file = world.scene.trajectory->string();
+  }
+  const Trajectory waypoints = loadTrajectoryCsv(run->trajectory_file, world.robot, o.clamp);
+  run->trajectory = resampleTrajectory(waypoints, o.rate_hz, o.waypoint_dt_s);
+  if (o.dynamics) {
+    run->engine = std::make_unique<DynamicsStepEngine>(world.robot, world.scene);
+  } else if (o.engine == "checker") {
+    run->checker = std::make_unique<Checker>(world.robot, world.scene);
+    run->engine = std::make_unique<CheckerStepEngine>(*run->checker);
+  } else {
+    std::string why;
+    const Backend backend = resolveBackend(requested, &why);
+    if (warning) *warning = why;
+    run->engine = std::make_unique<BulletStepEngine>(world.robot, world.scene, backend);
+  }
+  return run;
+}
+
+}  // namespace manipcd::sim

@@ -1,0 +1,112 @@
+"""Distances, the swept check, planning and the GpuChecker through the module."""
+import json
+
+import numpy as np
+import pytest
+
+import manipcd
+from conftest import random_configurations, run_cli, write_configs_csv
+
+
+def test_distances_equal_the_cli(cli, tmp_path, scenarios, seed):
+    robot, scene, checker = scenarios["scene1"]
+    dq = manipcd.DistanceQuery(robot, scene)
+    Q = random_configurations(robot, 30, np.random.default_rng(seed))
+    write_configs_csv(tmp_path / "q.csv", robot, Q)
+    code, _, err = run_cli(cli, "check", "--scene", "scene1", "--configs", str(tmp_path / "q.csv"),
+                           "--distance", "--quiet", "--json", str(tmp_path / "d.json"))
+    assert code == 0, err
+    for step in json.loads((tmp_path / "d.json").read_text())["steps"]:
+        d = dq.compute(np.array(step["q"]))
+        where = f"seed {seed} step {step['step']}"
+        assert min(d.min_obstacle, d.min_self) == pytest.approx(step["distance"]["min"], abs=1e-12), where
+        links = step["distance"]["links"]
+        assert len(links) == len(d.per_link), where
+        for rec, row in zip(d.per_link, links):
+            assert checker.link_names[rec["link"]] == row["link"], where
+            assert rec["distance"] == pytest.approx(row["distance"], abs=1e-12), where
+            assert checker.obstacle_names[rec["obstacle"]] == row["obstacle"], where
+            assert rec["sample"] == row["sample"], where
+
+
+def test_distance_sign_agrees_with_the_verdict(scenarios, seed):
+    robot, scene, checker = scenarios["scene2"]
+    dq = manipcd.DistanceQuery(robot, scene)
+    for q in random_configurations(robot, 50, np.random.default_rng(seed)):
+        obstacle_hit = checker.check(q, method="points", self_collision=False).colliding
+        assert obstacle_hit == (dq.compute(q, self_collision=False).min_obstacle <= 0.0)
+
+
+def test_swept_check(scenarios, seed):
+    robot, _, checker = scenarios["scene1"]
+    Q = random_configurations(robot, 200, np.random.default_rng(seed))
+    verdicts = checker.check_batch(Q, method="points")
+    free, hit = Q[~verdicts], Q[verdicts]
+    assert len(free) and len(hit)
+    # A motion that ends in collision is colliding; a motion that stays put is what check says.
+    assert checker.check_motion(free[0], hit[0], method="points").colliding
+    r = checker.check_motion(free[0], free[0], method="points")
+    assert r.pieces == 0 and r.configurations_checked == 1
+    # The batch of motions equals the motions one at a time, with the same delta.
+    A, B = free[:10], np.roll(free[:10], 1, axis=0)
+    many = checker.check_motions(A, B, method="points", delta=0.005)
+    assert len(many) == 10
+    for a, b, m in zip(A, B, many):
+        one = checker.check_motion(a, b, method="points", delta=0.005)
+        assert (one.colliding, one.pieces) == (m.colliding, m.pieces)
+        if one.colliding:
+            assert one.first_colliding_t == m.first_colliding_t
+    with pytest.raises(manipcd.Error, match="^Q_to: 9 rows for the 10 rows of Q_from$"):
+        checker.check_motions(A, B[:9])
+    with pytest.raises(manipcd.Error, match="^q_b: joint"):
+        checker.check_motion(A[0], np.full(robot.dof, np.nan))
+
+
+def test_plan_returns_a_checked_path(scenarios, seed):
+    robot, scene, checker = scenarios["scene1"]
+    Q = random_configurations(robot, 200, np.random.default_rng(seed))
+    free = Q[~checker.check_batch(Q, method="points")]
+    # The free configuration nearest to the start: one RRTConnect reaches well within time_s (two
+    # random ones may lie in different free components of the cell).
+    start = free[0]
+    goal = free[1:][np.argmin(np.linalg.norm(free[1:] - start, axis=1))]
+    r = manipcd.plan(checker, start, goal, time_s=5.0, seed=seed % 1000 + 1, method="points")
+    assert r.solved, f"seed {seed}"
+    path = r.path
+    assert path.ndim == 2 and path.shape[1] == robot.dof and len(path) >= 2
+    np.testing.assert_array_equal(path[0], start)
+    np.testing.assert_array_equal(path[-1], goal)
+    assert len(r.edges) == len(path) - 1 and not any(e.colliding for e in r.edges)
+    for a, b in zip(path[:-1], path[1:]):
+        assert not checker.check_motion(a, b, method="points", delta=r.delta).colliding
+    hit = Q[checker.check_batch(Q, method="points")][0]
+    with pytest.raises(manipcd.Error, match="goal"):
+        manipcd.plan(checker, start, hit, time_s=1.0, method="points")
+    with pytest.raises(manipcd.Error, match="^time_s"):
+        manipcd.plan(checker, start, goal, time_s=0.0)
+
+
+def test_gpu_checker_same_batch_call(scenarios, seed, capfd):
+    robot, scene, checker = scenarios["scene3"]
+    capfd.readouterr()
+    gpu = manipcd.GpuChecker(robot, scene)
+    err = capfd.readouterr().err
+    if not gpu.uses_gpu:
+        # The fallback says so once, on one line, and the CPU answers.
+        assert len(err.strip().splitlines()) == 1 and "CPU" in err, err
+        assert gpu.status
+    Q = random_configurations(robot, 500, np.random.default_rng(seed))
+    cpu_v, cpu_pairs = checker.check_batch(Q, method="points", return_pairs=True)
+    v, pairs = gpu.check_batch(Q, return_pairs=True)
+    assert v.shape == (len(Q),) and v.dtype == np.bool_
+    flips = int((v != cpu_v).sum())
+    # Exact on the CPU fallback; on a device the float kernel may flip a sample within 1e-5 m.
+    assert flips == 0 if not gpu.uses_gpu else flips <= len(Q) // 100
+    same = v == cpu_v
+    for f in ("link", "obstacle", "other_link"):
+        if not gpu.uses_gpu:
+            np.testing.assert_array_equal(pairs[f][same], cpu_pairs[f][same])
+    np.testing.assert_array_equal(gpu.check_batch(Q), v)
+    assert capfd.readouterr().err == ""  # one warning in all, at construction
+    with pytest.raises(manipcd.Error, match="^Q: dtype int64"):
+        gpu.check_batch(np.zeros((2, robot.dof), dtype=np.int64))
