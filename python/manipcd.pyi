@@ -11,9 +11,11 @@ _Batch = npt.NDArray[np.floating[Any]]
 
 __version__: str
 DEFAULT_METHOD: str
-METHODS: Tuple[str, str, str]
+METHODS: Tuple[str, ...]
 
 class Error(ValueError): ...
+
+def _batch_copies() -> int: ...
 
 class Robot:
     @staticmethod
@@ -130,10 +132,10 @@ class GpuChecker:
     @property
     def status(self) -> str: ...
     culling: bool
-    def check(self, q: _Config, *, method: str = "points", margin: float = 0.0,
+    def check(self, q: _Config, *, method: str = ..., margin: float = 0.0,
               self_collision: bool = True, certified: bool = False,
               contacts: str = "none") -> Result: ...
-    def check_batch(self, Q: _Batch, *, method: str = "points", margin: float = 0.0,
+    def check_batch(self, Q: _Batch, *, method: str = ..., margin: float = 0.0,
                     self_collision: bool = True, certified: bool = False,
                     return_pairs: bool = False) -> Any: ...
     @property

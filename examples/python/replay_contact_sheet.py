@@ -43,7 +43,7 @@ def main():
     tiles = []
     for k in keys:
         q = np.array(steps[max(k, 0)]["q"])
-        result = checker.check(q, method="points", contacts="all")
+        result = checker.check(q, contacts="all")  # the default method, every contact
         tiles.append(manipcd.render(robot, scene, q, size=(320, 240), result=result))
     sheet = np.vstack([np.hstack(tiles[:2]), np.hstack(tiles[2:])])
     write_ppm(out / "numpy_sheet.ppm", sheet)

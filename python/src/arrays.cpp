@@ -1,6 +1,8 @@
 #include "arrays.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstring>
 
 #include "manipcd/core/error.h"
@@ -13,6 +15,8 @@ namespace {
 // too, so that the checker only ever reads aligned doubles.
 constexpr int kAligned = 0x0100;
 using Float64Array = py::array_t<double, py::array::c_style | py::array::forcecast | kAligned>;
+
+std::atomic<std::uint64_t> g_batch_copies{0};
 
 std::string shapeText(const py::array& a) {
   std::string s = "(";
@@ -47,9 +51,21 @@ Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string&
   Float64Array arr = Float64Array::ensure(in);
   if (!arr) throw py::error_already_set();
   b.copied = b.rows > 0 && arr.data() != in.data();
+  if (b.copied) ++g_batch_copies;
+  std::vector<double> lower(static_cast<std::size_t>(dof)), upper(lower.size());
+  for (int j = 0; j < dof; ++j) {
+    const Joint& joint = robot.joints()[robot.dofJoints()[j]];
+    lower[j] = joint.lower;
+    upper[j] = joint.upper;
+  }
   std::vector<double> q(static_cast<std::size_t>(dof));
   for (std::size_t i = 0; i < b.rows; ++i) {
     const double* row = arr.data() + i * static_cast<std::size_t>(dof);
+    // Rows that checkConfiguration would pass unchanged skip it (and the message it needs).
+    bool plain = true;
+    for (int j = 0; j < dof; ++j)
+      plain = plain && std::isfinite(row[j]) && row[j] >= lower[j] && row[j] <= upper[j];
+    if (plain) continue;
     std::copy(row, row + dof, q.begin());
     robot.checkConfiguration(q, what + "[" + std::to_string(i) + "]", 0, false);
     if (!std::equal(q.begin(), q.end(), row)) {
@@ -57,6 +73,7 @@ Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string&
       if (!b.copied) {
         arr = Float64Array(py::array(arr).attr("copy")());
         b.copied = true;
+        ++g_batch_copies;
       }
       std::copy(q.begin(), q.end(), arr.mutable_data() + i * static_cast<std::size_t>(dof));
     }
@@ -64,6 +81,8 @@ Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string&
   b.array = arr;
   return b;
 }
+
+std::uint64_t batchCopies() { return g_batch_copies.load(); }
 
 std::vector<double> asConfiguration(const py::handle& obj, const RobotModel& robot,
                                     const std::string& what) {

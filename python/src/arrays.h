@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct Batch {
 /// with RobotModel::checkConfiguration (finite, within the joint limits; values within 1e-9 of a
 /// limit are snapped onto it, which costs the copy if none was made).
 Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string& what);
+
+/// How many conversion copies asBatch has made in this process (Python's manipcd._batch_copies):
+/// the tests' proof that a float64 C-contiguous batch is read in place and any other costs one.
+std::uint64_t batchCopies();
 
 /// One configuration `what` of size dof: a 1-D numpy array of floating-point dtype, or a sequence
 /// of numbers; validated as above. Throws Error otherwise.

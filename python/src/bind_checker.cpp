@@ -50,8 +50,17 @@ Request makeRequest(const std::string& method, double margin, bool self_collisio
 
 namespace {
 
-// The one method the GPU path runs; others are answered by the CPU.
-const std::string kGpuMethod = methodName(Method::kPoints);
+// Every method name of the C++ enum, in enum order: methodName() names each value and answers
+// "?" past the last one, so a method added to Method reaches Python without an edit here.
+py::tuple methodNames() {
+  py::list names;
+  for (int m = 0;; ++m) {
+    const std::string name = methodName(static_cast<Method>(m));
+    if (name == "?") break;
+    names.append(name);
+  }
+  return py::tuple(names);
+}
 
 py::array_t<PairRecord> pairArray(const std::vector<PairHit>& pairs) {
   py::array_t<PairRecord> a(static_cast<py::ssize_t>(pairs.size()));
@@ -208,7 +217,7 @@ PyResult checkOne(const C& c, const RobotModel& robot, const py::handle& q_obj,
 }
 
 constexpr const char* kCheckDoc = R"doc(Checks one configuration q (dof values, radians / metres).
-method: 'lp', 'points', 'link-points' (manipcd.DEFAULT_METHOD, the C++ Request's, by default);
+method: one of manipcd.METHODS (by default manipcd.DEFAULT_METHOD, the C++ Request's default);
 margin: metres added around every link; self_collision: test the pairs of the set I;
 certified: no contact of the exact geometry is missed (method points only); contacts: 'none'
 (verdict and first pair only), 'per_pair' (the deepest contact of every colliding pair) or 'all'.
@@ -223,8 +232,9 @@ void bindChecker(py::module_& m) {
   PYBIND11_NUMPY_DTYPE(ContactRecord, link, obstacle, other_link, sample, p_W,
                      normal_W, depth);
   m.attr("DEFAULT_METHOD") = kDefaultMethod;
-  m.attr("METHODS") = py::make_tuple(methodName(Method::kLp), methodName(Method::kPoints),
-                                     methodName(Method::kLinkPoints));
+  m.attr("METHODS") = methodNames();
+  m.def("_batch_copies", &batchCopies,
+        "Conversion copies made of batch inputs so far in this process (testing only).");
 
   py::class_<PyResult>(m, "Result", "The outcome of one check.")
       .def_property_readonly("colliding", [](const PyResult& r) { return r.result.colliding; })
@@ -315,8 +325,9 @@ void bindChecker(py::module_& m) {
 
   py::class_<PyGpuChecker>(
       m, "GpuChecker",
-      "The points method on the GPU (float kernels: a sample within about 1e-5 m of a box face may "
-      "get the other verdict). Without a usable device (or a build without CUDA) it prints one "
+      "The C++ gpu::GpuChecker: the points method on the GPU (float kernels: a sample within about "
+      "1e-5 m of a box face may get the other verdict). Without a usable device (or a build "
+      "without CUDA) it prints one "
       "line to stderr at construction and every call is answered by the CPU Checker; uses_gpu "
       "then is False. Calls are serialised: use one GpuChecker per thread for concurrent queries.")
       .def(py::init([](const RobotModel& robot, const Scene& scene) {
@@ -338,16 +349,19 @@ void bindChecker(py::module_& m) {
             return checkOne(c, c.checker.cpu().robot(), q, method, margin, self_collision,
                             certified, contacts, true);
           },
-          py::arg("q"), py::kw_only(), py::arg("method") = kGpuMethod, py::arg("margin") = 0.0,
+          py::arg("q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
           py::arg("self_collision") = true, py::arg("certified") = false,
           py::arg("contacts") = "none",
-          "As Checker.check; the GPU answers method points with contacts='none', the CPU the rest.")
+          "As Checker.check (same default method, the C++ Request's); the GPU answers what its "
+          "C++ GpuChecker runs there (method points with contacts='none'), the CPU the rest.")
       .def("check_batch", &gpuCheckBatch, py::arg("Q"), py::kw_only(),
-           py::arg("method") = kGpuMethod, py::arg("margin") = 0.0,
+           py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
            py::arg("self_collision") = true, py::arg("certified") = false,
            py::arg("return_pairs") = false,
-           "As Checker.check_batch (same input rules; no threads argument: one device stream). "
-           "With return_pairs the pairs' sample field holds the deciding sample.")
+           "As Checker.check_batch (same input rules and default method; no threads argument: one "
+           "device stream). Requests the C++ GpuChecker does not run on the device are answered "
+           "by the CPU, as there. With return_pairs the pairs' sample field holds the deciding "
+           "sample.")
       .def_property_readonly("link_names", [](const PyGpuChecker& c) { return c.names->links; })
       .def_property_readonly("obstacle_names", [](const PyGpuChecker& c) { return c.names->obstacles; })
       .def_property_readonly("dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });

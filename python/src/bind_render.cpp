@@ -32,18 +32,30 @@ Vec3 vec3From(const py::handle& v, const std::string& what) {
   return out;
 }
 
+double numberFrom(const py::handle& v, const std::string& what) {
+  try {
+    return v.cast<double>();
+  } catch (const py::cast_error&) {
+    fail("camera", what + " must be a number");
+  }
+}
+
 // camera: a camera YAML path (render::loadCameraYaml) or a dict with the YAML's keys.
 render::Camera cameraFrom(const py::handle& obj) {
-  if (!py::isinstance<py::dict>(obj)) return render::loadCameraYaml(obj.cast<std::filesystem::path>());
+  if (!py::isinstance<py::dict>(obj)) {
+    if (!py::isinstance<py::str>(obj) && !py::hasattr(obj, "__fspath__"))
+      fail("camera", "expected None, a camera YAML path or a dict (eye, target, up, fov, near, far)");
+    return render::loadCameraYaml(obj.cast<std::filesystem::path>());
+  }
   render::Camera c;
   for (const auto& [key_obj, value] : obj.cast<py::dict>()) {
     const std::string key = py::str(key_obj);
     if (key == "eye") c.eye_W = vec3From(value, key);
     else if (key == "target") c.target_W = vec3From(value, key);
     else if (key == "up") c.up_W = vec3From(value, key);
-    else if (key == "fov") c.fov_y_deg = value.cast<double>();
-    else if (key == "near") c.near_m = value.cast<double>();
-    else if (key == "far") c.far_m = value.cast<double>();
+    else if (key == "fov") c.fov_y_deg = numberFrom(value, key);
+    else if (key == "near") c.near_m = numberFrom(value, key);
+    else if (key == "far") c.far_m = numberFrom(value, key);
     else fail("camera", "unknown key '" + key + "' (eye, target, up, fov, near, far)");
   }
   if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0)) fail("camera", "fov must be in (0, 180) degrees");
@@ -100,6 +112,7 @@ py::dict replay(const std::string& scene, const std::string& trajectory,
                 std::optional<std::filesystem::path> camera, bool render, double rate,
                 double waypoint_dt, bool clamp) {
   requireSize(size);
+  if (every < 1) fail("every", "must be >= 1");
   sim::RunSettings s;
   s.scene = scene;
   s.trajectory = trajectory;
@@ -168,7 +181,8 @@ void bindRender(py::module_& m) {
       "an (H, W, 3) uint8 RGB array, top row first. camera: None (the replay's automatic "
       "framing), a camera YAML path, or a dict with its keys (eye, target, up, fov, near, far). "
       "size: (width, height). result: a Result whose pairs and contacts are drawn; None checks q "
-      "with the replay's request (method points, all contacts). Raises manipcd.Error when "
+      "with the request of the replay's checker engine (its method, all contacts). Raises "
+      "manipcd.Error when "
       "off-screen rendering is unavailable.");
   m.def("replay", &replay, py::arg("scene") = "", py::kw_only(), py::arg("trajectory") = "",
         py::arg("out_dir") = "out", py::arg("engine") = "bullet", py::arg("backend") = "auto",

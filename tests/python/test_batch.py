@@ -1,5 +1,6 @@
 """check_batch: equal to a loop of single checks, the zero-copy rule for its input, and threads."""
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -66,6 +67,16 @@ def test_float64_c_contiguous_is_read_in_place(scenarios, seed):
     assert copied is False
     assert used.__array_interface__["data"][0] == Q.__array_interface__["data"][0]
     assert np.shares_memory(used, Q)
+    # check_batch itself makes no copy: the module counts every conversion copy it makes.
+    before = manipcd._batch_copies()
+    checker.check_batch(Q)
+    checker.check_batch(Q, return_pairs=True)
+    checker.check_batch(Q[2:7])  # a C-contiguous slice of rows is read in place too
+    checker.check_batch(np.require(Q, requirements=["C"]).view())  # read-only views alike
+    ro = Q.copy()
+    ro.setflags(write=False)
+    checker.check_batch(ro)
+    assert manipcd._batch_copies() == before
 
 
 @pytest.mark.parametrize("make", [
@@ -87,8 +98,10 @@ def test_other_float_layouts_cost_one_copy(scenarios, seed, make):
     assert not np.shares_memory(used, Q)
     assert used.dtype == np.float64 and used.flags.c_contiguous
     np.testing.assert_array_equal(used, np.asarray(Q, dtype=np.float64))
-    np.testing.assert_array_equal(checker.check_batch(Q),
-                                  checker.check_batch(np.ascontiguousarray(Q, dtype=np.float64)))
+    reference = checker.check_batch(np.ascontiguousarray(Q, dtype=np.float64))
+    before = manipcd._batch_copies()
+    np.testing.assert_array_equal(checker.check_batch(Q), reference)
+    assert manipcd._batch_copies() == before + 1  # exactly one copy per call
 
 
 def test_value_within_round_off_of_a_limit_is_snapped_in_a_copy(scenarios):
@@ -98,6 +111,11 @@ def test_value_within_round_off_of_a_limit_is_snapped_in_a_copy(scenarios):
     used, copied = checker.batch_input(Q)
     assert copied is True and used[1, 2] == robot.upper[2]
     assert Q[1, 2] == robot.upper[2] + 5e-10  # the caller's array is left alone
+    # One copy, also where the input was converted already (the snap reuses the conversion).
+    for q in (Q, Q.astype(np.longdouble), np.asfortranarray(Q)):
+        before = manipcd._batch_copies()
+        checker.check_batch(np.asarray(q))
+        assert manipcd._batch_copies() == before + 1
 
 
 def test_thread_safety_from_python_threads(scenarios, seed):
@@ -122,3 +140,27 @@ def test_thread_safety_from_python_threads(scenarios, seed):
     for (k, _), got in results.items():
         np.testing.assert_array_equal(got, expected[k * 100:])
     assert len(results) == 18
+
+
+def test_check_batch_releases_the_gil(scenarios, seed):
+    # While one thread runs a long check_batch, Python code keeps running in another. With the
+    # GIL held for the whole call, this thread's loop would stall for about the call's duration.
+    robot, _, checker = scenarios["scene1"]
+    Q = random_configurations(robot, 100_000, np.random.default_rng(seed))
+    duration = []
+
+    def work():
+        t0 = time.perf_counter()
+        checker.check_batch(Q, threads=1)
+        duration.append(time.perf_counter() - t0)
+
+    t = threading.Thread(target=work)
+    last = time.perf_counter()
+    t.start()
+    longest_stall = 0.0
+    while t.is_alive():
+        now = time.perf_counter()
+        longest_stall = max(longest_stall, now - last)
+        last = now
+    t.join()
+    assert longest_stall < 0.5 * duration[0], (longest_stall, duration[0])

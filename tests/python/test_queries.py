@@ -97,7 +97,7 @@ def test_gpu_checker_same_batch_call(scenarios, seed, capfd):
         assert gpu.status
     Q = random_configurations(robot, 500, np.random.default_rng(seed))
     cpu_v, cpu_pairs = checker.check_batch(Q, method="points", return_pairs=True)
-    v, pairs = gpu.check_batch(Q, return_pairs=True)
+    v, pairs = gpu.check_batch(Q, method="points", return_pairs=True)
     assert v.shape == (len(Q),) and v.dtype == np.bool_
     flips = int((v != cpu_v).sum())
     # Exact on the CPU fallback; on a device the float kernel may flip a sample within 1e-5 m.
@@ -106,7 +106,12 @@ def test_gpu_checker_same_batch_call(scenarios, seed, capfd):
     for f in ("link", "obstacle", "other_link"):
         if not gpu.uses_gpu:
             np.testing.assert_array_equal(pairs[f][same], cpu_pairs[f][same])
-    np.testing.assert_array_equal(gpu.check_batch(Q), v)
+    np.testing.assert_array_equal(gpu.check_batch(Q, method="points"), v)
+    # The default method is the C++ Request's, as for Checker; the CPU answers what the device
+    # does not run, with the CPU's verdicts.
+    if not gpu.uses_gpu:
+        np.testing.assert_array_equal(gpu.check_batch(Q), checker.check_batch(Q))
+        np.testing.assert_array_equal(gpu.check_batch(Q, method="lp"), checker.check_batch(Q, method="lp"))
     assert capfd.readouterr().err == ""  # one warning in all, at construction
     with pytest.raises(manipcd.Error, match="^Q: dtype int64"):
         gpu.check_batch(np.zeros((2, robot.dof), dtype=np.int64))

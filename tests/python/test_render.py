@@ -45,6 +45,12 @@ def test_render_bad_arguments(scenarios):
         manipcd.render(robot, scene, np.full(robot.dof, np.nan))
     with pytest.raises(manipcd.Error, match="^camera: unknown key 'zoom'"):
         manipcd.render(robot, scene, np.zeros(robot.dof), camera={"zoom": 2})
+    with pytest.raises(manipcd.Error, match="^camera: fov must be a number$"):
+        manipcd.render(robot, scene, np.zeros(robot.dof), camera={"fov": "wide"})
+    with pytest.raises(manipcd.Error, match="^camera: expected None, a camera YAML path or a dict"):
+        manipcd.render(robot, scene, np.zeros(robot.dof), camera=42)
+    with pytest.raises(manipcd.Error, match="nosuch.yaml"):
+        manipcd.render(robot, scene, np.zeros(robot.dof), camera="nosuch.yaml")
 
 
 def strip_timing(step):
