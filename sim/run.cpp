@@ -1,13 +1,18 @@
 #include "sim/run.h"
 
+#include <cmath>
+
 #include "manipcd/core/error.h"
 #include "sim/dynamics.h"
 
 namespace manipcd::sim {
 
 std::unique_ptr<PreparedRun> prepareRun(const RunSettings& o, std::string* warning) {
-  if (o.rate_hz < 0.0) fail("--rate", "must be positive (or 0 for the waypoints as they are)");
-  if (!(o.waypoint_dt_s > 0.0)) fail("--waypoint-dt", "must be positive");
+  // NaN and infinity fail too (a NaN rate passed `< 0` and replayed the waypoints as if 0).
+  if (!(o.rate_hz >= 0.0 && std::isfinite(o.rate_hz)))
+    fail("--rate", "must be a finite rate > 0 (or 0 for the waypoints as they are)");
+  if (!(o.waypoint_dt_s > 0.0 && std::isfinite(o.waypoint_dt_s)))
+    fail("--waypoint-dt", "must be a finite time > 0");
   if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto")
     fail("--backend", "'" + o.backend + "' is not cpu, gpu or auto");
   if (o.engine != "checker" && o.engine != "bullet")

@@ -299,8 +299,10 @@ def test_replay_option_values_carry_the_cli_message(cli, tmp_path):
     for kw, args in (({"backend": "tpu"}, ["--backend", "tpu"]),
                      ({"engine": "magic"}, ["--engine", "magic"]),
                      ({"rate": float("nan")}, ["--rate", "nan"]),
+                     ({"rate": float("inf")}, ["--rate", "inf"]),
                      ({"rate": -1.0}, ["--rate", "-1"]),
-                     ({"waypoint_dt": 0.0}, ["--waypoint-dt", "0"])):
+                     ({"waypoint_dt": 0.0}, ["--waypoint-dt", "0"]),
+                     ({"waypoint_dt": float("inf")}, ["--waypoint-dt", "inf"])):
         expected = cli_error(cli, "run", "--quiet", "--no-render", "--out", str(tmp_path / "c"), *args)
         with pytest.raises(manipcd.Error) as e:
             manipcd.replay("scene1", out_dir=tmp_path / "p", render=False, **kw)
