@@ -6,7 +6,7 @@ if(_manipcd_pytest_missing)
   message(WARNING "${Python_EXECUTABLE} cannot import pytest and numpy: the python_* tests will "
                   "fail (Debian: apt install python3-pytest python3-numpy)")
 endif()
-foreach(file test_cli_equality test_batch test_errors test_queries test_render)
+foreach(file test_cli_equality test_batch test_errors test_queries test_render test_stubs)
   add_test(NAME python_${file}
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/${file}.py
