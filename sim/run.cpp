@@ -23,7 +23,8 @@ std::unique_ptr<PreparedRun> prepareRun(const RunSettings& o, std::string* warni
                             : o.backend == "gpu" ? Backend::kGpu
                                                  : Backend::kAuto;
 
-  auto run = std::unique_ptr<PreparedRun>(new PreparedRun{loadScenario(o.scene), o.trajectory, {}, {}, {}});
+  auto run = std::unique_ptr<PreparedRun>(
+      new PreparedRun{loadScenario(o.scene), o.trajectory, {}, {}, {}});
   const Scenario& world = run->world;
   if (run->trajectory_file.empty()) {
     if (!world.scene.trajectory)

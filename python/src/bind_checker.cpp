@@ -41,10 +41,14 @@ Request makeRequest(const std::string& method, double margin, bool self_collisio
   r.self_collision = self_collision;
   r.certified = certified;
   r.use_index = use_index;
-  if (contacts == "none") r.contacts = ContactMode::kNone;
-  else if (contacts == "per_pair") r.contacts = ContactMode::kPerPair;
-  else if (contacts == "all") r.contacts = ContactMode::kAll;
-  else fail("contacts", "'" + contacts + "' is not none, per_pair or all");
+  if (contacts == "none")
+    r.contacts = ContactMode::kNone;
+  else if (contacts == "per_pair")
+    r.contacts = ContactMode::kPerPair;
+  else if (contacts == "all")
+    r.contacts = ContactMode::kAll;
+  else
+    fail("contacts", "'" + contacts + "' is not none, per_pair or all");
   return r;
 }
 
@@ -109,7 +113,8 @@ py::array_t<bool> verdictArray(const std::uint8_t* v, std::size_t n) {
 // concurrency), as Checker::checkBatch splits its rows; rethrows the first error.
 template <class Fn>
 void forRowChunks(std::size_t rows, int threads, Fn fn) {
-  std::size_t n = threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
+  std::size_t n =
+      threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
   n = std::max<std::size_t>(1, std::min(n, rows));
   if (n == 1) {
     fn(std::size_t{0}, rows);
@@ -134,7 +139,8 @@ void requireThreads(int threads) {
   if (threads < 0) fail("threads", "must be >= 0 (0: one per hardware thread)");
 }
 
-constexpr const char* kBatchDoc = R"doc(Verdicts of N configurations: Q is an (N, dof) numpy array (radians / metres).
+constexpr const char* kBatchDoc =
+    R"doc(Verdicts of N configurations: Q is an (N, dof) numpy array (radians / metres).
 Returns an (N,) bool array, True where the row collides, equal to check(row, ...).colliding
 (contacts are not computed). With return_pairs=True returns (verdicts, pairs): pairs is an (N,)
 structured array (link, obstacle, other_link, sample) holding the first colliding pair of each
@@ -229,8 +235,7 @@ void bindChecker(py::module_& m) {
   // Structured dtypes of the records (registered with numpy at import).
   PYBIND11_NUMPY_DTYPE(PairRecord, link, obstacle, other_link);
   PYBIND11_NUMPY_DTYPE(BatchPairRecord, link, obstacle, other_link, sample);
-  PYBIND11_NUMPY_DTYPE(ContactRecord, link, obstacle, other_link, sample, p_W,
-                     normal_W, depth);
+  PYBIND11_NUMPY_DTYPE(ContactRecord, link, obstacle, other_link, sample, p_W, normal_W, depth);
   m.attr("DEFAULT_METHOD") = kDefaultMethod;
   m.attr("METHODS") = methodNames();
   m.def("_batch_copies", &batchCopies,
@@ -251,8 +256,8 @@ void bindChecker(py::module_& m) {
           "normal_W (3,), depth), Bullet's convention: p_W lies on the obstacle, normal_W points "
           "from the obstacle toward the link, depth < 0 is penetration (metres, world frame); "
           "sample is the obstacle sample index (-1 for self pairs).")
-      .def_property_readonly("tests", [](const PyResult& r) { return r.result.tests; },
-                             "Point or LP tests performed.")
+      .def_property_readonly(
+          "tests", [](const PyResult& r) { return r.result.tests; }, "Point or LP tests performed.")
       .def("__bool__", [](const PyResult& r) { return r.result.colliding; })
       .def("__repr__", [](const PyResult& r) {
         return std::string("<manipcd.Result ") + (r.result.colliding ? "colliding" : "free") +
@@ -305,7 +310,8 @@ void bindChecker(py::module_& m) {
             for (int k = 0; k < repeats; ++k) {
               const auto t0 = std::chrono::steady_clock::now();
               const auto v = c.checker.checkBatch(b.values(), req, threads);
-              s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+              s.push_back(
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             }
             return s;
           },
@@ -313,14 +319,17 @@ void bindChecker(py::module_& m) {
           py::arg("repeats") = 1,
           "Seconds taken by each of `repeats` calls of the C++ Checker::checkBatch on Q, timed in "
           "C++ (benchmarking only).")
-      .def_property_readonly("robot", [](const PyChecker& c) { return c.checker.robot(); },
-                             "A copy of the robot the checker uses (scene's set I applied).")
+      .def_property_readonly(
+          "robot", [](const PyChecker& c) { return c.checker.robot(); },
+          "A copy of the robot the checker uses (scene's set I applied).")
       .def_property_readonly("link_names", [](const PyChecker& c) { return c.names->links; })
-      .def_property_readonly("obstacle_names", [](const PyChecker& c) { return c.names->obstacles; })
+      .def_property_readonly("obstacle_names",
+                             [](const PyChecker& c) { return c.names->obstacles; })
       .def_property_readonly("dof", [](const PyChecker& c) { return c.checker.robot().numDof(); });
 
-  m.def("gpu_available", [] { return gpu::gpuAvailable(); },
-        "True when this build has the CUDA backend and a usable device.");
+  m.def(
+      "gpu_available", [] { return gpu::gpuAvailable(); },
+      "True when this build has the CUDA backend and a usable device.");
   m.def("gpu_description", &gpu::gpuDescription);
 
   py::class_<PyGpuChecker>(
@@ -336,8 +345,9 @@ void bindChecker(py::module_& m) {
            }),
            py::arg("robot"), py::arg("scene"))
       .def_property_readonly("uses_gpu", [](const PyGpuChecker& c) { return c.checker.usesGpu(); })
-      .def_property_readonly("status", [](const PyGpuChecker& c) { return c.checker.status(); },
-                             "The device, or why the CPU answers.")
+      .def_property_readonly(
+          "status", [](const PyGpuChecker& c) { return c.checker.status(); },
+          "The device, or why the CPU answers.")
       .def_property(
           "culling", [](const PyGpuChecker& c) { return c.checker.culling(); },
           [](PyGpuChecker& c, bool on) { c.checker.setCulling(on); },
@@ -363,8 +373,10 @@ void bindChecker(py::module_& m) {
            "by the CPU, as there. With return_pairs the pairs' sample field holds the deciding "
            "sample.")
       .def_property_readonly("link_names", [](const PyGpuChecker& c) { return c.names->links; })
-      .def_property_readonly("obstacle_names", [](const PyGpuChecker& c) { return c.names->obstacles; })
-      .def_property_readonly("dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });
+      .def_property_readonly("obstacle_names",
+                             [](const PyGpuChecker& c) { return c.names->obstacles; })
+      .def_property_readonly(
+          "dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });
 }
 
 }  // namespace manipcd::python

@@ -35,7 +35,8 @@ using Pairs = std::vector<std::pair<std::string, std::string>>;
 
 Pairs selfPairNames(const RobotModel& r) {
   Pairs out;
-  for (const auto& [a, b] : r.selfCollisionPairs()) out.emplace_back(r.links()[a].name, r.links()[b].name);
+  for (const auto& [a, b] : r.selfCollisionPairs())
+    out.emplace_back(r.links()[a].name, r.links()[b].name);
   return out;
 }
 
@@ -51,9 +52,10 @@ py::array_t<double> jointLimits(const RobotModel& r, bool upper) {
 }  // namespace
 
 void bindModel(py::module_& m) {
-  py::class_<RobotModel>(m, "Robot",
-                         "A robot loaded from URDF (and SRDF): links, joints, link boxes (OBBs) and "
-                         "the self-collision pair set I.")
+  py::class_<RobotModel>(
+      m, "Robot",
+      "A robot loaded from URDF (and SRDF): links, joints, link boxes (OBBs) and "
+      "the self-collision pair set I.")
       .def_static(
           "from_urdf",
           [](const std::filesystem::path& urdf, std::optional<std::filesystem::path> srdf,
@@ -67,7 +69,8 @@ void bindModel(py::module_& m) {
           "links minus the SRDF's <disable_collisions>; without, the non-adjacent pairs. Raises "
           "manipcd.Error naming the file on any problem.")
       .def_property_readonly("name", &RobotModel::name)
-      .def_property_readonly("dof", &RobotModel::numDof, "Number of joint values in a configuration.")
+      .def_property_readonly("dof", &RobotModel::numDof,
+                             "Number of joint values in a configuration.")
       .def_property_readonly(
           "link_names",
           [](const RobotModel& r) {
@@ -115,7 +118,8 @@ void bindModel(py::module_& m) {
           [](const RobotModel& r, const py::handle& q) {
             const std::vector<double> v = asConfiguration(q, r, "q");
             const std::vector<Iso3> X_WL = forwardKinematics(r, v);
-            py::array_t<double> out({static_cast<py::ssize_t>(X_WL.size()), py::ssize_t{4}, py::ssize_t{4}});
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(X_WL.size()), py::ssize_t{4}, py::ssize_t{4}});
             auto o = out.mutable_unchecked<3>();
             for (std::size_t l = 0; l < X_WL.size(); ++l) {
               const Mat4 M = X_WL[l].matrix();
@@ -130,15 +134,20 @@ void bindModel(py::module_& m) {
                std::to_string(r.links().size()) + " links>";
       });
 
-  py::class_<Scene>(m, "Scene", "Static obstacles (exact geometry and sample points) and the robot, SRDF and trajectory the scene names.")
+  py::class_<Scene>(m, "Scene",
+                    "Static obstacles (exact geometry and sample points) and the robot, SRDF and "
+                    "trajectory the scene names.")
       .def_property_readonly("name", [](const Scene& s) { return s.name; })
-      .def_property_readonly("source", [](const Scene& s) { return s.source; }, "The YAML file.")
+      .def_property_readonly(
+          "source", [](const Scene& s) { return s.source; }, "The YAML file.")
       .def_property_readonly("robot_urdf", [](const Scene& s) { return s.robot_urdf; })
       .def_property_readonly("robot_srdf", [](const Scene& s) { return s.robot_srdf; })
-      .def_property_readonly("trajectory", [](const Scene& s) { return s.trajectory; },
-                             "The scene's default trajectory CSV, or None.")
-      .def_property_readonly("self_collision_pairs", [](const Scene& s) { return s.self_collision_pairs; },
-                             "The scene's override of the robot's set I (link name pairs), or None.")
+      .def_property_readonly(
+          "trajectory", [](const Scene& s) { return s.trajectory; },
+          "The scene's default trajectory CSV, or None.")
+      .def_property_readonly(
+          "self_collision_pairs", [](const Scene& s) { return s.self_collision_pairs; },
+          "The scene's override of the robot's set I (link name pairs), or None.")
       .def_property_readonly(
           "obstacle_names",
           [](const Scene& s) {
@@ -168,7 +177,8 @@ void bindModel(py::module_& m) {
       },
       py::arg("path_or_builtin"),
       "Loads a scene YAML (docs/scene-format.md), or a built-in scene by name: 'scene1', "
-      "'scene2', 'scene3' (or '1', '2', '3'). Raises manipcd.Error naming the file on any problem.");
+      "'scene2', 'scene3' (or '1', '2', '3'). Raises manipcd.Error naming the file on any "
+      "problem.");
   m.def(
       "load_scenario",
       [](const std::filesystem::path& path_or_builtin) {

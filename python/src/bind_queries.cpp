@@ -27,11 +27,10 @@ struct PairDistanceRecord {
   double p_W[3], p_link_W[3], normal_W[3];
 };
 
-
-
 struct PyDistanceQuery {
   DistanceQuery query;
-  PyDistanceQuery(const RobotModel& robot, const Scene& scene) : query(robotForScene(robot, scene), scene) {}
+  PyDistanceQuery(const RobotModel& robot, const Scene& scene)
+      : query(robotForScene(robot, scene), scene) {}
 };
 
 void copy3(double* dst, const Vec3& v) {
@@ -82,24 +81,29 @@ SweptOptions sweptOptions(double delta, int threads) {
 
 void bindQueries(py::module_& m) {
   // Structured dtypes of the records (registered with numpy at import).
-  PYBIND11_NUMPY_DTYPE(SampleDistanceRecord, link, obstacle, sample, distance, p_W,
-                     p_link_W, normal_W);
-  PYBIND11_NUMPY_DTYPE(PairDistanceRecord, link, other_link, distance, p_W, p_link_W,
-                     normal_W);
-  py::class_<DistanceResult>(m, "DistanceResult",
-                             "Signed distances of one configuration (include/manipcd/collision/distance.h): "
-                             "> 0 apart, <= 0 penetrating; witness p_W on the obstacle (or second "
-                             "link), p_link_W on the link, normal_W from p_W toward the link.")
-      .def_property_readonly("per_link", [](const DistanceResult& d) { return sampleDistances(d.per_link); },
-                             "One record per collision link: its nearest obstacle sample.")
-      .def_property_readonly("link_obstacle", [](const DistanceResult& d) { return sampleDistances(d.link_obstacle); },
-                             "One record per (collision link, obstacle), link-major.")
-      .def_property_readonly("self", [](const DistanceResult& d) { return pairDistances(d.self); },
-                             "One record per pair of the set I.")
-      .def_property_readonly("min_obstacle", [](const DistanceResult& d) { return d.minObstacle().distance; },
-                             "The smallest link-obstacle distance (inf when none was computed).")
-      .def_property_readonly("min_self", [](const DistanceResult& d) { return d.minSelf().distance; },
-                             "The smallest self-pair distance (inf when none was computed).");
+  PYBIND11_NUMPY_DTYPE(SampleDistanceRecord, link, obstacle, sample, distance, p_W, p_link_W,
+                       normal_W);
+  PYBIND11_NUMPY_DTYPE(PairDistanceRecord, link, other_link, distance, p_W, p_link_W, normal_W);
+  py::class_<DistanceResult>(
+      m, "DistanceResult",
+      "Signed distances of one configuration (include/manipcd/collision/distance.h): "
+      "> 0 apart, <= 0 penetrating; witness p_W on the obstacle (or second "
+      "link), p_link_W on the link, normal_W from p_W toward the link.")
+      .def_property_readonly(
+          "per_link", [](const DistanceResult& d) { return sampleDistances(d.per_link); },
+          "One record per collision link: its nearest obstacle sample.")
+      .def_property_readonly(
+          "link_obstacle", [](const DistanceResult& d) { return sampleDistances(d.link_obstacle); },
+          "One record per (collision link, obstacle), link-major.")
+      .def_property_readonly(
+          "self", [](const DistanceResult& d) { return pairDistances(d.self); },
+          "One record per pair of the set I.")
+      .def_property_readonly(
+          "min_obstacle", [](const DistanceResult& d) { return d.minObstacle().distance; },
+          "The smallest link-obstacle distance (inf when none was computed).")
+      .def_property_readonly(
+          "min_self", [](const DistanceResult& d) { return d.minSelf().distance; },
+          "The smallest self-pair distance (inf when none was computed).");
 
   py::class_<PyDistanceQuery>(m, "DistanceQuery",
                               "Signed distances of the link boxes to the obstacle samples and "
@@ -202,9 +206,9 @@ void bindQueries(py::module_& m) {
 
   m.def(
       "plan",
-      [](const PyChecker& c, const py::handle& start_obj, const py::handle& goal_obj,
-         double time_s, std::optional<std::uint32_t> seed, const std::string& method,
-         double margin, bool certified, double delta, bool simplify) {
+      [](const PyChecker& c, const py::handle& start_obj, const py::handle& goal_obj, double time_s,
+         std::optional<std::uint32_t> seed, const std::string& method, double margin,
+         bool certified, double delta, bool simplify) {
         planning::PlanOptions o;
         o.request = makeRequest(method, margin, true, certified);
         o.swept = sweptOptions(delta, 1);
@@ -216,7 +220,8 @@ void bindQueries(py::module_& m) {
         // Limits and collisions of start and goal are planPath's to check (its messages name them).
         const int dof = c.checker.robot().numDof();
         auto raw = [&](const py::handle& h, const char* what) {
-          if (py::isinstance<py::array>(h) && py::reinterpret_borrow<py::array>(h).dtype().kind() != 'f')
+          if (py::isinstance<py::array>(h) &&
+              py::reinterpret_borrow<py::array>(h).dtype().kind() != 'f')
             fail(what, "dtype is not a floating-point type; pass float64 values");
           const auto a = py::array_t<double, py::array::forcecast>::ensure(h);
           if (!a || a.ndim() != 1 || a.shape(0) != dof)

@@ -44,21 +44,30 @@ double numberFrom(const py::handle& v, const std::string& what) {
 render::Camera cameraFrom(const py::handle& obj) {
   if (!py::isinstance<py::dict>(obj)) {
     if (!py::isinstance<py::str>(obj) && !py::hasattr(obj, "__fspath__"))
-      fail("camera", "expected None, a camera YAML path or a dict (eye, target, up, fov, near, far)");
+      fail("camera",
+           "expected None, a camera YAML path or a dict (eye, target, up, fov, near, far)");
     return render::loadCameraYaml(obj.cast<std::filesystem::path>());
   }
   render::Camera c;
   for (const auto& [key_obj, value] : obj.cast<py::dict>()) {
     const std::string key = py::str(key_obj);
-    if (key == "eye") c.eye_W = vec3From(value, key);
-    else if (key == "target") c.target_W = vec3From(value, key);
-    else if (key == "up") c.up_W = vec3From(value, key);
-    else if (key == "fov") c.fov_y_deg = numberFrom(value, key);
-    else if (key == "near") c.near_m = numberFrom(value, key);
-    else if (key == "far") c.far_m = numberFrom(value, key);
-    else fail("camera", "unknown key '" + key + "' (eye, target, up, fov, near, far)");
+    if (key == "eye")
+      c.eye_W = vec3From(value, key);
+    else if (key == "target")
+      c.target_W = vec3From(value, key);
+    else if (key == "up")
+      c.up_W = vec3From(value, key);
+    else if (key == "fov")
+      c.fov_y_deg = numberFrom(value, key);
+    else if (key == "near")
+      c.near_m = numberFrom(value, key);
+    else if (key == "far")
+      c.far_m = numberFrom(value, key);
+    else
+      fail("camera", "unknown key '" + key + "' (eye, target, up, fov, near, far)");
   }
-  if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0)) fail("camera", "fov must be in (0, 180) degrees");
+  if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0))
+    fail("camera", "fov must be in (0, 180) degrees");
   if (!(c.near_m > 0.0 && c.far_m > c.near_m)) fail("camera", "need 0 < near < far");
   if ((c.eye_W - c.target_W).norm() == 0.0) fail("camera", "eye and target must differ");
   return c;
@@ -86,9 +95,12 @@ py::array_t<std::uint8_t> renderFrame(const RobotModel& robot_in, const Scene& s
   if (given) {
     step.result = given->result;
   } else {
-    // No result given: the frame shows what the replay's checker engine would report.
+    // No result given: the default method with every contact, what the replay's checker engine
+    // reports by default.
+    Request request;
+    request.contacts = ContactMode::kAll;
     const Checker checker(robot, scene);
-    step.result = checker.check(q, sim::CheckerStepEngine::defaultRequest());
+    step.result = checker.check(q, request);
   }
   const auto [w, h] = size;
   if (!camera) camera = sim::frameReplay(robot, scene, {&step, 1}, double(w) / double(h));
@@ -154,7 +166,8 @@ py::dict replay(const std::string& scene, const std::string& trajectory,
   d["frames_written"] = rep.frames_written;
   d["complete"] = rep.complete;
   py::array_t<bool> v(static_cast<py::ssize_t>(rep.verdicts.size()));
-  for (std::size_t i = 0; i < rep.verdicts.size(); ++i) v.mutable_at(static_cast<py::ssize_t>(i)) = rep.verdicts[i];
+  for (std::size_t i = 0; i < rep.verdicts.size(); ++i)
+    v.mutable_at(static_cast<py::ssize_t>(i)) = rep.verdicts[i];
   d["verdicts"] = v;
   d["render_note"] = rep.render_note;
   d["engine"] = describe;
@@ -167,28 +180,29 @@ py::dict replay(const std::string& scene, const std::string& trajectory,
 }  // namespace
 
 void bindRender(py::module_& m) {
-  m.def("rendering_available", [] { return render::offscreenRenderingAvailable(); },
-        "True when this build has OSMesa and an off-screen context can be created.");
+  m.def(
+      "rendering_available", [] { return render::offscreenRenderingAvailable(); },
+      "True when this build has OSMesa and an off-screen context can be created.");
   m.def(
       "render",
       [](const RobotModel& robot, const Scene& scene, const py::handle& q, const py::handle& camera,
-         std::pair<int, int> size, const PyResult* result) {
-        return renderFrame(robot, scene, q, camera, size, result);
-      },
+         std::pair<int, int> size,
+         const PyResult* result) { return renderFrame(robot, scene, q, camera, size, result); },
       py::arg("robot"), py::arg("scene"), py::arg("q"), py::arg("camera") = py::none(),
       py::arg("size") = std::make_pair(640, 480), py::arg("result") = py::none(),
       "Renders the robot at q in the scene off-screen (OSMesa) as `manipcd run` draws a frame: "
       "an (H, W, 3) uint8 RGB array, top row first. camera: None (the replay's automatic "
       "framing), a camera YAML path, or a dict with its keys (eye, target, up, fov, near, far). "
       "size: (width, height). result: a Result whose pairs and contacts are drawn; None checks q "
-      "with the request of the replay's checker engine (its method, all contacts). Raises "
-      "manipcd.Error when "
+      "with manipcd.DEFAULT_METHOD and every contact (as the replay's checker engine does by "
+      "default). Raises manipcd.Error when "
       "off-screen rendering is unavailable.");
   m.def("replay", &replay, py::arg("scene") = "", py::kw_only(), py::arg("trajectory") = "",
         py::arg("out_dir") = "out", py::arg("engine") = "bullet", py::arg("backend") = "auto",
-        py::arg("dynamics") = false, py::arg("every") = 1, py::arg("size") = std::make_pair(640, 480),
-        py::arg("camera") = py::none(), py::arg("render") = true, py::arg("rate") = 0.0,
-        py::arg("waypoint_dt") = 0.1, py::arg("clamp") = false,
+        py::arg("dynamics") = false, py::arg("every") = 1,
+        py::arg("size") = std::make_pair(640, 480), py::arg("camera") = py::none(),
+        py::arg("render") = true, py::arg("rate") = 0.0, py::arg("waypoint_dt") = 0.1,
+        py::arg("clamp") = false,
         "Replays a trajectory exactly as `manipcd run` does with the same options, writing the "
         "same files under out_dir: contacts.jsonl, summary.json, frames/frame_NNNN.png and "
         "contact_sheet.png. Returns the report as a dict (steps, colliding_steps, "
