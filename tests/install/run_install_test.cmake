@@ -31,7 +31,8 @@ if(NOT step_output MATCHES "step 2: link at \\(0.500, 0, 0.100\\): manifold 4 po
   message(FATAL_ERROR "unexpected Bullet example output:\n${step_output}")
 endif()
 # The Python module (when built): importable from the installed dist-packages directory, with
-# its type stubs beside it.
+# its type stubs beside it. (The program's lines are separated by newlines: a ';' would split the
+# argument into a list in step()'s ARGN.)
 if(PYTHON_EXECUTABLE)
   if(NOT EXISTS ${prefix}/${PYTHON_DIR}/manipcd.pyi)
     message(FATAL_ERROR "cmake --install put no manipcd.pyi into ${prefix}/${PYTHON_DIR}")
@@ -39,8 +40,8 @@ if(PYTHON_EXECUTABLE)
   step("importing the installed Python module" ${CMAKE_COMMAND} -E env
        PYTHONPATH=${prefix}/${PYTHON_DIR} MANIPCD_ASSETS_DIR=${prefix}/share/manipcd/assets
        ${PYTHON_EXECUTABLE} -c
-       "import manipcd; print(manipcd.__file__); print(manipcd.load_scene('scene1').name)")
-  if(NOT step_output MATCHES "^${prefix}/${PYTHON_DIR}/manipcd[^\n]*\.so\nscene1")
+       "import manipcd\nprint(manipcd.__file__)\nprint(manipcd.load_scene('scene1').name)")
+  if(NOT step_output MATCHES "^${prefix}/${PYTHON_DIR}/manipcd[^\n]*[.]so\nscene1")
     message(FATAL_ERROR "unexpected Python import output:\n${step_output}")
   endif()
 endif()
