@@ -354,6 +354,14 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
 
 namespace manipcd {
 
+namespace {
+// Read once: glibc answers from sysfs, about 10 us a call, which a small batch would pay each time.
+std::size_t hardwareThreads() {
+  static const std::size_t n = std::max(1u, std::thread::hardware_concurrency());
+  return n;
+}
+}  // namespace
+
 std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor,
                                               const Request& request, int threads) const {
   const std::size_t dof = static_cast<std::size_t>(impl_->robot.numDof());
@@ -370,7 +378,7 @@ std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor
       verdicts[i] = check(q_rowmajor.subspan(i * dof, dof), req).colliding ? 1 : 0;
   };
   std::size_t n_threads =
-      threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
+      threads > 0 ? static_cast<std::size_t>(threads) : hardwareThreads();
   n_threads = std::max<std::size_t>(1, std::min(n_threads, rows));
   if (n_threads <= 1) {
     work(0, rows);
