@@ -4,7 +4,7 @@ cmake_minimum_required(VERSION 3.24)
 project(manipcd_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-find_package(manipcd 0.1 REQUIRED)
+find_package(manipcd 0.2 REQUIRED)
 add_executable(consumer consumer.cpp)
 target_link_libraries(consumer PRIVATE manipcd::manipcd manipcd::ompl)
 # The Bullet example of the source tree, built against the installed headers and manipcd::bullet_ext.
