@@ -34,7 +34,7 @@ target_include_directories(manipcd PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(manipcd
   PUBLIC Eigen3::Eigen
-  PRIVATE manipcd_warnings urdfdom::urdfdom_model Qhull::qhull_r yaml-cpp assimp::assimp
+  PRIVATE manipcd_warnings urdfdom::urdfdom_model Qhull::qhull_r yaml-cpp
           nlohmann_json::nlohmann_json)
 add_subdirectory(src)
 add_subdirectory(cuda)

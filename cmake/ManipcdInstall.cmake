@@ -11,6 +11,8 @@ set_target_properties(manipcd_ompl_thirdparty PROPERTIES EXPORT_NAME ompl_thirdp
 install(TARGETS manipcd manipcd_warnings manipcd_bullet manipcd_bullet_ext manipcd_ompl manipcd_ompl_thirdparty
         EXPORT manipcdTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The mesh reader helper, found by the library in ../libexec/manipcd/ from the program or library.
+install(TARGETS manipcd_mesh_reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/manipcd)
 install(DIRECTORY include/manipcd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/manipcd/assets)
 install(EXPORT manipcdTargets NAMESPACE manipcd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/manipcd)

@@ -1,7 +1,9 @@
-// Mesh files through assimp, then on through the scene loader as an obstacle (hull, solid check,
-// sampling). assimp picks the importer by extension, so the first input byte chooses it:
+// Mesh files through the mesh reader helper (assimp in its own process, started per load), then
+// on through the scene loader as an obstacle (hull, solid check, sampling). A crash or hang of
+// assimp ends the helper and must come back as manipcd::Error; anything else is a finding here.
+// assimp picks the importer by extension, so the first input byte chooses it:
 // 's' STL, 'o' OBJ, 'p' PLY, 'f' OFF, 'd' Collada (others: by value modulo 5); the rest is the
-// file. The obstacle is loaded once as convex and once as a general mesh.
+// file. A mesh that loads is then loaded as an obstacle, once convex and once as a general mesh.
 #include "fuzz/fuzz_common.h"
 #include "manipcd/scene/scene.h"
 
@@ -15,7 +17,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (data[0] == kByLetter[i]) format = i;
   const std::string name = std::string("mesh.") + kExt[format];
   const auto mesh = fuzz::writeInput(name, {reinterpret_cast<const char*>(data) + 1, size - 1});
-  fuzz::expectOnlyManipcdErrors([&] { (void)loadMeshFile(mesh); });
+  bool loaded = false;
+  fuzz::expectOnlyManipcdErrors([&] {
+    (void)loadMeshFile(mesh);
+    loaded = true;
+  });
+  // The scene loader reads the same file the same way; a file refused above would be refused
+  // there again, at the cost of two more helper processes.
+  if (!loaded) return 0;
   for (const char* convex : {"true", "false"}) {
     const auto yaml = fuzz::writeInput(
         "scene.yaml", "obstacles:\n  - name: m\n    mesh: {file: " + name + ", convex: " + convex +

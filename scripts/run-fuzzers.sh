@@ -8,9 +8,13 @@
 #   FUZZ_RUNS=200000 scripts/run-fuzzers.sh     # more executions for every target
 #   FUZZ_SECONDS=3600 scripts/run-fuzzers.sh fuzz_scene   # one target for an hour
 #   build-fuzz/fuzz/fuzz_scene build-fuzz/fuzz-artifacts/fuzz_scene/crash-...   # replay one input
+#   FUZZ_SECONDS=7200 FUZZ_MERGE=1 scripts/run-fuzzers.sh fuzz_mesh   # a campaign (docs/reliability.md)
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_RUNS, FUZZ_SECONDS (time per target,
-# instead of runs). Arguments: target names (default: all).
+# instead of runs; with FUZZ_RUNS too, whichever limit comes first), FUZZ_MERGE=1 (afterwards, merge the inputs that add coverage into
+# fuzz/corpus/<target>/ with libFuzzer's -merge=1, so that the next run starts where this one
+# stopped; commit them), FUZZ_NO_BUILD=1 (use the fuzzers already built, e.g. for a second
+# campaign started beside a running one). Arguments: target names (default: all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -24,10 +28,12 @@ targets=("$@")
 declare -A default_runs=([fuzz_urdf]=20000 [fuzz_srdf]=15000 [fuzz_scene]=3000
                          [fuzz_trajectory]=10000 [fuzz_mesh]=2000)
 
-CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$build" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIPCD_WITH_CUDA=OFF -DMANIPCD_BUILD_TESTS=OFF \
-  -DMANIPCD_BUILD_FUZZERS=ON >/dev/null
-cmake --build "$build" --target "${targets[@]}" -j"$(nproc)"
+if [ -z "${FUZZ_NO_BUILD:-}" ]; then
+  CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$build" -G Ninja \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMANIPCD_WITH_CUDA=OFF -DMANIPCD_BUILD_TESTS=OFF \
+    -DMANIPCD_BUILD_FUZZERS=ON >/dev/null
+  cmake --build "$build" --target "${targets[@]}" -j"$(nproc)"
+fi
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
 export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp
@@ -39,11 +45,10 @@ summary=""
 for t in "${targets[@]}"; do
   work="$build/fuzz-work/$t" artifacts="$build/fuzz-artifacts/$t"
   mkdir -p "$work" "$artifacts"
-  if [ -n "${FUZZ_SECONDS:-}" ]; then
-    limit=(-max_total_time="$FUZZ_SECONDS")
-  else
-    limit=(-runs="${FUZZ_RUNS:-${default_runs[$t]}}")
-  fi
+  # Both FUZZ_RUNS and FUZZ_SECONDS: whichever comes first.
+  limit=()
+  [ -z "${FUZZ_SECONDS:-}" ] || limit+=(-max_total_time="$FUZZ_SECONDS")
+  [ -n "${FUZZ_SECONDS:-}" ] && [ -z "${FUZZ_RUNS:-}" ] || limit+=(-runs="${FUZZ_RUNS:-${default_runs[$t]}}")
   log="$build/fuzz-work/$t.log"
   start=$SECONDS
   set +e
@@ -56,6 +61,12 @@ for t in "${targets[@]}"; do
   total=$((total + runs))
   line=$(printf '%-16s %8s executions  %4ss  corpus %s' "$t" "$runs" "$((SECONDS - start))" \
          "$(find "$work" -type f | wc -l)")
+  if [ -n "${FUZZ_MERGE:-}" ] && [ $rc -eq 0 ]; then
+    before=$(find "fuzz/corpus/$t" -type f | wc -l)
+    "$build/fuzz/$t" -merge=1 -timeout=30 -rss_limit_mb=2048 -max_len=16384 "fuzz/corpus/$t" \
+      "$work" >"$build/fuzz-work/$t.merge.log" 2>&1 || rc=$?
+    line+="  merged: fuzz/corpus/$t $before -> $(find "fuzz/corpus/$t" -type f | wc -l) files"
+  fi
   if [ $rc -ne 0 ]; then
     line+="  FAILED (rc $rc, log $log)"
     failed+=("$t")

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -47,8 +48,54 @@ std::string readText(const fs::path& file, const char* what) {
   return text.str();
 }
 
+/// TinyXML (and urdfdom after it) parses and frees elements recursively, one stack frame per level
+/// of nesting: a file of nothing but nested elements (200,000 levels in 1.4 MB) overflowed the
+/// stack and crashed the process. Real URDF and SRDF files nest a handful of levels, so deeper
+/// files are refused before TinyXML sees them. The scan skips what cannot nest (comments, CDATA,
+/// processing instructions, declarations, quoted attribute values); where it is unsure it counts a
+/// level too many, never one too few.
+void checkXmlDepth(const std::string& text, const fs::path& file) {
+  constexpr int kMaxDepth = 256;
+  const auto skipPast = [&](std::size_t from, const char* end) {
+    const std::size_t at = text.find(end, from);
+    return at == std::string::npos ? text.size() : at + std::strlen(end);
+  };
+  int depth = 0;
+  for (std::size_t i = text.find('<'); i < text.size(); i = text.find('<', i)) {
+    if (text.compare(i, 4, "<!--") == 0) {
+      i = skipPast(i + 4, "-->");
+    } else if (text.compare(i, 9, "<![CDATA[") == 0) {
+      i = skipPast(i + 9, "]]>");
+    } else if (text.compare(i, 2, "<?") == 0) {
+      i = skipPast(i + 2, "?>");
+    } else if (text.compare(i, 2, "<!") == 0) {
+      i = skipPast(i + 2, ">");
+    } else if (text.compare(i, 2, "</") == 0) {
+      depth = std::max(0, depth - 1);
+      i = skipPast(i + 2, ">");
+    } else {
+      const std::size_t start = i;
+      char quote = 0;
+      for (++i; i < text.size() && (quote != 0 || text[i] != '>'); ++i) {
+        if (quote == 0 && (text[i] == '"' || text[i] == '\'')) {
+          quote = text[i];
+        } else if (text[i] == quote) {
+          quote = 0;
+        }
+      }
+      const bool self_closing = i < text.size() && text[i - 1] == '/';
+      if (!self_closing && ++depth > kMaxDepth) {
+        const int row = 1 + static_cast<int>(std::count(text.begin(), text.begin() + start, '\n'));
+        fail(file.string(), row,
+             "malformed XML: elements nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      }
+    }
+  }
+}
+
 /// Parses XML with line numbers; syntax errors are reported as "file:row: malformed XML: ...".
 void parseXml(TiXmlDocument& doc, const std::string& text, const fs::path& file) {
+  checkXmlDepth(text, file);
   doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error()) {
     fail(file.string(), doc.ErrorRow(), std::string("malformed XML: ") + doc.ErrorDesc());
@@ -223,8 +270,17 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
   // fuzz/fuzz_urdf). So cycles, and links with two parents, are refused here, before urdfdom
   // sees the file.
   std::map<std::string, std::pair<std::string, int>> parent_of;  // child -> (parent, row)
+  // A manipulator has tens of links. The checks below, urdfdom and the self-collision set grow
+  // faster than linearly with the chain: a 100,000-link chain (10 MB) did not load in minutes.
+  constexpr int kMaxElements = 1000;
+  int links = 0, joints = 0;
   for (const TiXmlElement* e = doc.RootElement()->FirstChildElement(); e != nullptr;
        e = e->NextSiblingElement()) {
+    if ((e->ValueStr() == "link" && ++links > kMaxElements) ||
+        (e->ValueStr() == "joint" && ++joints > kMaxElements)) {
+      fail(source, e->Row(), "more than " + std::to_string(kMaxElements) + " " + e->ValueStr() +
+                                 "s; manipcd supports at most " + std::to_string(kMaxElements));
+    }
     const char* name = e->Attribute("name");
     if (e->ValueStr() == "joint" && name != nullptr) {
       joint_file_order.emplace(name, static_cast<int>(joint_file_order.size()));

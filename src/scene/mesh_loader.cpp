@@ -1,7 +1,5 @@
-// loadMeshFile: any format assimp reads, flattened into one triangle mesh.
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
+// loadMeshFile: any format assimp reads, flattened into one triangle mesh. assimp runs in the
+// helper executable (scene/mesh_reader/), never here; this file checks what it hands back.
 
 #include <algorithm>
 #include <cctype>
@@ -19,6 +17,7 @@
 
 #include "manipcd/core/error.h"
 #include "manipcd/scene/scene.h"
+#include "scene/mesh_reader/client.h"
 
 namespace manipcd {
 namespace {
@@ -42,54 +41,6 @@ struct PositionHash {
     h = h * 0x9E3779B97F4A7C15ull ^ bits(k.z);
     return h;
   }
-};
-
-class MeshBuilder {
- public:
-  explicit MeshBuilder(const Vec3& scale) : scale_(scale) {}
-
-  void addNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent) {
-    const aiMatrix4x4 X = parent * node.mTransformation;
-    for (unsigned m = 0; m < node.mNumMeshes; ++m) addMesh(*scene.mMeshes[node.mMeshes[m]], X);
-    for (unsigned c = 0; c < node.mNumChildren; ++c) addNode(scene, *node.mChildren[c], X);
-  }
-
-  PolygonMesh take() { return std::move(mesh_); }
-
- private:
-  void addMesh(const aiMesh& in, const aiMatrix4x4& X) {
-    std::vector<int> index(in.mNumVertices);
-    for (unsigned v = 0; v < in.mNumVertices; ++v) {
-      const aiVector3D p = X * in.mVertices[v];
-      const Vec3 p_F = Vec3(p.x, p.y, p.z).cwiseProduct(scale_);
-      auto [it, inserted] = ids_.try_emplace(PositionKey{p_F.x(), p_F.y(), p_F.z()},
-                                             static_cast<int>(mesh_.vertices.size()));
-      if (inserted) mesh_.vertices.push_back(p_F);
-      index[v] = it->second;
-    }
-    // A mirroring scale (odd number of negative factors) would turn faces inside out.
-    const bool flip = scale_.prod() < 0.0;
-    // Polygons are fanned here rather than by aiProcess_Triangulate: assimp 5.2's Triangulate
-    // and SortByPType steps abort or crash on some malformed files (found by fuzz/fuzz_mesh).
-    for (unsigned f = 0; f < in.mNumFaces; ++f) {
-      const aiFace& face = in.mFaces[f];
-      if (face.mNumIndices < 3) continue;  // points and lines
-      bool in_range = true;
-      for (unsigned k = 0; k < face.mNumIndices; ++k) in_range &= face.mIndices[k] < in.mNumVertices;
-      if (!in_range) continue;  // ValidateDataStructure rejects these; never index past the end
-      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
-        int a = index[face.mIndices[0]], b = index[face.mIndices[k]],
-            c = index[face.mIndices[k + 1]];
-        if (a == b || b == c || a == c) continue;  // collapsed by joining
-        if (flip) std::swap(b, c);
-        mesh_.faces.push_back({a, b, c});
-      }
-    }
-  }
-
-  Vec3 scale_;
-  PolygonMesh mesh_;
-  std::unordered_map<PositionKey, int, PositionHash> ids_;
 };
 
 /// assimp 5.2's PLY reader never returns on a header without an `end_header` line (found by
@@ -173,27 +124,28 @@ PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale) {
   checkPlyHeader(file, what);
   checkColladaIndexLists(file, what);
 
-  // ValidateDataStructure runs first and rejects what an importer built wrong (face indices out of
-  // range, ...) before the other steps use it: without it, a malformed OFF file made assimp abort
-  // inside post-processing (found by fuzz/fuzz_mesh).
-  Assimp::Importer importer;
-  // Drop normals, colours and texture coordinates first so JoinIdenticalVertices merges on
-  // position (STL stores a normal per face corner, which would keep every corner separate).
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS |
-                                                          aiComponent_TANGENTS_AND_BITANGENTS |
-                                                          aiComponent_COLORS |
-                                                          aiComponent_TEXCOORDS);
-  const aiScene* scene =
-      importer.ReadFile(what, aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
-                                  aiProcess_JoinIdenticalVertices);
-  if (scene == nullptr || scene->mRootNode == nullptr) {
-    std::string reason = importer.GetErrorString();
-    fail(what, "cannot read mesh" + (reason.empty() ? std::string() : ": " + reason));
-  }
+  const mesh_reader::RawMesh raw = mesh_reader::readIsolated(file, what);
 
-  MeshBuilder builder(scale);
-  builder.addNode(*scene, *scene->mRootNode, aiMatrix4x4());
-  PolygonMesh mesh = builder.take();
+  // Joined on position alone across the whole file, after scaling: assimp's JoinIdenticalVertices
+  // works per sub-mesh. The reply's indices are in range (mesh_reader::decode checked them).
+  PolygonMesh mesh;
+  std::unordered_map<PositionKey, int, PositionHash> ids;
+  std::vector<int> index(raw.xyz.size() / 3);
+  for (std::size_t v = 0; v < index.size(); ++v) {
+    const Vec3 p_F = Vec3(raw.xyz[3 * v], raw.xyz[3 * v + 1], raw.xyz[3 * v + 2]).cwiseProduct(scale);
+    auto [it, inserted] = ids.try_emplace(PositionKey{p_F.x(), p_F.y(), p_F.z()},
+                                          static_cast<int>(mesh.vertices.size()));
+    if (inserted) mesh.vertices.push_back(p_F);
+    index[v] = it->second;
+  }
+  // A mirroring scale (odd number of negative factors) would turn faces inside out.
+  const bool flip = scale.prod() < 0.0;
+  for (std::size_t t = 0; t + 2 < raw.triangles.size(); t += 3) {
+    int a = index[raw.triangles[t]], b = index[raw.triangles[t + 1]], c = index[raw.triangles[t + 2]];
+    if (a == b || b == c || a == c) continue;  // collapsed by joining
+    if (flip) std::swap(b, c);
+    mesh.faces.push_back({a, b, c});
+  }
   if (mesh.faces.empty()) fail(what, "mesh has no triangles");
   for (const Vec3& p : mesh.vertices) {
     if (!p.allFinite()) fail(what, "mesh has a non-finite vertex");

@@ -22,7 +22,13 @@ if(NOT dir_line MATCHES "${prefix}/")
   message(FATAL_ERROR "the consumer found manipcd elsewhere: ${dir_line}")
 endif()
 
-step("running the consumer" ${WORK_DIR}/consumer/consumer ${prefix}/share/manipcd/assets)
+# The mesh reader helper is installed, and the consumer (its URDF has STL meshes) reads through it.
+set(helper ${prefix}/libexec/manipcd/manipcd-mesh-reader)
+if(NOT EXISTS ${helper})
+  message(FATAL_ERROR "the mesh reader helper was not installed at ${helper}")
+endif()
+step("running the consumer" ${CMAKE_COMMAND} -E env MANIPCD_MESH_READER=${helper}
+     ${WORK_DIR}/consumer/consumer ${prefix}/share/manipcd/assets)
 if(NOT step_output MATCHES "consumer: 6 dof, 2 obstacles, home colliding 0, OMPL space dimension 6")
   message(FATAL_ERROR "unexpected consumer output:\n${step_output}")
 endif()
@@ -30,5 +36,8 @@ step("running the Bullet example" ${WORK_DIR}/consumer/bullet_example)
 if(NOT step_output MATCHES "step 2: link at \\(0.500, 0, 0.100\\): manifold 4 points")
   message(FATAL_ERROR "unexpected Bullet example output:\n${step_output}")
 endif()
-message(STATUS "installed package: consumer and Bullet example built and ran")
+# The installed tool finds the helper in ../libexec/manipcd/ by itself.
+step("running the installed tool" ${prefix}/bin/manipcd info
+     --scene ${prefix}/share/manipcd/assets/scenes/scene1.yaml)
+message(STATUS "installed package: consumer, Bullet example and tool ran")
 file(REMOVE_RECURSE ${WORK_DIR})

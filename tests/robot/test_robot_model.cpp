@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -424,6 +425,42 @@ TEST(MeshLoader, ScalesAsciiStlAndKeepsOrientation) {
     const Vec3 &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
     EXPECT_GT((b - a).cross(c - a).dot(a - centre), 0.0);
   }
+}
+
+// TinyXML recurses once per nesting level (a deep file overflowed the stack): more than 256 levels
+// are refused before it parses. What cannot nest (comments, CDATA, quoted '>', empty elements)
+// does not count.
+TEST(RobotModel, XmlNestingDepthIsBounded) {
+  const fs::path dir = fs::temp_directory_path() / ("manipcd_depth_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto nested = [](int levels, const std::string& inner) {
+    std::string s = "<robot name=\"r\">";
+    for (int i = 1; i < levels; ++i) s += "<a>";
+    s += inner;
+    for (int i = 1; i < levels; ++i) s += "</a>";
+    return s + "</robot>\n";
+  };
+  const auto errorFor = [&](const std::string& text) {
+    std::ofstream(dir / "r.urdf") << text;
+    return errorOf([&] { RobotModel::loadUrdf(dir / "r.urdf"); });
+  };
+  const std::string deep = "nested deeper than 256 levels";
+  EXPECT_EQ(errorFor(nested(256, "")).find(deep), std::string::npos);
+  EXPECT_EQ(errorFor(nested(257, "")), (dir / "r.urdf").string() + ":1: malformed XML: elements "
+                                                                    "nested deeper than 256 levels");
+  EXPECT_EQ(errorFor(nested(256, "<b/><c x=\"/>\"/><!-- <a><a> --><![CDATA[<a>]]><?p <a>?>")).find(deep),
+            std::string::npos);
+  EXPECT_NE(errorFor(nested(256, "<c x='>'>")).find(deep), std::string::npos);
+  // A real robot description with a deep comment still loads.
+  std::ifstream in(kData / "three_joint_arm.urdf");
+  std::string arm((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string comment = "<!--";
+  for (int i = 0; i < 1000; ++i) comment += "<a>";
+  arm.insert(arm.find("<robot"), comment + "-->\n");
+  std::ofstream(dir / "arm.urdf") << arm;
+  EXPECT_EQ(RobotModel::loadUrdf(dir / "arm.urdf").links().size(),
+            RobotModel::loadUrdf(kData / "three_joint_arm.urdf").links().size());
+  fs::remove_all(dir);
 }
 
 TEST(MeshLoader, ErrorsNameTheFile) {

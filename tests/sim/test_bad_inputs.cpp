@@ -81,6 +81,25 @@ const char* kLShapeObj =
 
 const char* kFlatObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
 
+// <root><a><a>...</a></a></root>, `levels` deep in all, on one line.
+std::string nested(const std::string& root, int levels) {
+  std::string s = "<" + root + " name=\"r\">";
+  for (int i = 1; i < levels; ++i) s += "<a>";
+  for (int i = 1; i < levels; ++i) s += "</a>";
+  return s + "</" + root + ">\n";
+}
+
+// A URDF whose `links` links form one chain of fixed joints, on one line.
+std::string chain(int links) {
+  std::string s = "<robot name=\"r\"><link name=\"l0\"/>";
+  for (int i = 1; i < links; ++i) {
+    const std::string l = std::to_string(i), p = std::to_string(i - 1);
+    s += "<link name=\"l" + l + "\"/><joint name=\"j" + l + "\" type=\"fixed\"><parent link=\"l" +
+         p + "\"/><child link=\"l" + l + "\"/></joint>";
+  }
+  return s + "</robot>\n";
+}
+
 const char* kCsvHeader = "j1,j2,j3,j4,j5,j6\n";
 
 // A Collada file around one <triangles> element whose index list follows (kColladaHead + "<p>...
@@ -100,6 +119,25 @@ const char* kColladaTail =
     "<library_visual_scenes><visual_scene id=\"s\"><node><instance_geometry url=\"#g\"/></node>"
     "</visual_scene></library_visual_scenes>\n"
     "<scene><instance_visual_scene url=\"#s\"/></scene>\n</COLLADA>\n";
+
+// The Collada file of issue 16, as reported: valid but for `jount` in place of `count`.
+const char* kCrashingColladaText = R"(<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<library_geometries><geometry id="g"><mesh>
+<source id="p"><float_array id="pa" jount="12">0 0 0 1 0 0 0 1 0 0 0 1</float_array>
+<technique_common><accessor source="#pa" count="4" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+<triangles count="4"><input semantic="VERTEX" source="#v" offset="0"/><p>0 2 1 0 1 3 0 3 2 1 2 3</p></triangles>
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+<scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)";
+const std::map<std::string, std::string> kCrashingCollada = {
+    {"s.yaml", "obstacles: [{name: part, mesh: {file: part.dae}}]\n"},
+    {"part.dae", kCrashingColladaText}};
+const char* kCrashMessage =
+    "{dir}/part.dae: cannot read mesh: the mesh reader crashed on this file (signal 11";
 
 std::vector<Row> rows() {
   const std::string check = "check --quiet --json {dir}/out.json ";
@@ -183,6 +221,15 @@ std::vector<Row> rows() {
                        "link=\"b\"/></joint><joint name=\"k\" type=\"fixed\"><parent "
                        "link=\"b\"/><child link=\"a\"/></joint></robot>"}},
        "info --scene {dir}/s.yaml", 2, "joints form a cycle through link 'a'"},
+      // Issue 16 (found while hardening the loaders): TinyXML parses and frees nested elements
+      // recursively; 200,000 levels overflowed the stack (SIGSEGV).
+      {"urdf nested 200,000 levels deep",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", nested("robot", 200000)}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/r.urdf:1: malformed XML: elements nested deeper than 256 levels"},
+      // ... and a 100,000-link chain (10 MB) did not load in minutes (quadratic in the chain).
+      {"urdf chain of 100,000 links",
+       {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", chain(100000)}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/r.urdf:1: more than 1000 links; manipcd supports at most 1000"},
       {"urdf empty file", {{"s.yaml", sceneFor("r.urdf")}, {"r.urdf", ""}},
        "info --scene {dir}/s.yaml", 2, "r.urdf"},
       // ---- SRDF ----
@@ -201,6 +248,10 @@ std::vector<Row> rows() {
        {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
         {"r.srdf", "<robot name=\"x\"><disable_collisions link1=\"base\"/></robot>"}},
        "info --scene {dir}/s.yaml", 2, "needs link1 and link2"},
+      {"srdf nested 200,000 levels deep",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
+        {"r.srdf", nested("robot", 200000)}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/r.srdf:1: malformed XML: elements nested deeper than 256 levels"},
       {"srdf missing file",
        {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "gone.srdf")}},
        "info --scene {dir}/s.yaml", 2, "SRDF file not found"},
@@ -308,6 +359,23 @@ std::vector<Row> rows() {
        {{"s.yaml", meshScene("m.dae", false)},
         {"m.dae", std::string(kColladaHead) + "<p>0 2 1 \xda 1 3 0 3 2 1 2 3</p>" + kColladaTail}},
        "info --scene {dir}/s.yaml", 2, "{dir}/m.dae:7: cannot read mesh: Collada <p> index list"},
+      // Issue 16: a typo in a float_array attribute (jount for count) crashes assimp 5.2's
+      // Collada importer (SIGSEGV). assimp runs in the mesh reader helper, so the crash ends
+      // the helper only; every command that loads the scene reports it.
+      {"mesh Collada that crashes assimp (info)", kCrashingCollada, "info --scene {dir}/s.yaml", 2,
+       kCrashMessage},
+      {"mesh Collada that crashes assimp (check)", kCrashingCollada,
+       "check --quiet --scene {dir}/s.yaml --json {dir}/out.json", 2, kCrashMessage},
+      {"mesh Collada that crashes assimp (run)", kCrashingCollada,
+       "run --quiet --no-render --scene {dir}/s.yaml --out {dir}/out", 2, kCrashMessage, {"out"}},
+      {"mesh Collada that crashes assimp (validate)", kCrashingCollada,
+       "validate --quiet --configs 2 --scene {dir}/s.yaml --out {dir}/out", 2, kCrashMessage,
+       {"out"}},
+      {"urdf link mesh Collada that crashes assimp",
+       {{"s.yaml", sceneFor("r.urdf")},
+        {"r.urdf", oneLinkUrdf("<mesh filename=\"part.dae\"/>")},
+        {"part.dae", kCrashingColladaText}},
+       "info --scene {dir}/s.yaml", 2, kCrashMessage},
       {"mesh zipped Collada (.zae)", {{"s.yaml", meshScene("m.zae", false)}, {"m.zae", "PK"}},
        "info --scene {dir}/s.yaml", 2, "unsupported mesh format: zipped Collada"},
       // ---- trajectory / configuration CSV ----

@@ -1,0 +1,138 @@
+// The reply of the mesh reader helper (manipcd-mesh-reader) on its standard output, and the one
+// decoder the library trusts it through. Both ends are built from this header by the same build,
+// so the layout is native (byte order, double, int32); the magic carries a version so that a stale
+// helper from another build is refused instead of misread.
+//
+//   "MCDMESH1"  8 bytes
+//   'M'  u64 vertex count V, u64 triangle count T, V*3 doubles (x y z), T*3 int32 (vertex indices)
+//   'E'  u32 length L, L bytes: why the file cannot be read (one line)
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace manipcd::mesh_reader {
+
+/// What the helper hands back: the file's triangles with every node transform applied, vertex
+/// coordinates in the file's own units, not joined across sub-meshes.
+struct RawMesh {
+  std::vector<double> xyz;           ///< 3 per vertex
+  std::vector<std::int32_t> triangles;  ///< 3 per triangle, indices into the vertices
+};
+
+inline constexpr char kMagic[8] = {'M', 'C', 'D', 'M', 'E', 'S', 'H', '1'};
+// The decoder refuses larger replies before the parent allocates for them: 2^23 vertices and
+// triangles (~300 MB of reply) is far beyond any mesh worth sampling for collision checks.
+inline constexpr std::uint64_t kMaxVertices = std::uint64_t{1} << 23;
+inline constexpr std::uint64_t kMaxTriangles = std::uint64_t{1} << 23;
+inline constexpr std::size_t kMaxMessageBytes = 1024;
+inline constexpr std::size_t kHeaderBytes = sizeof kMagic + 1 + 2 * sizeof(std::uint64_t);
+
+/// The largest reply the decoder accepts; the parent stops reading past it.
+inline constexpr std::size_t kMaxReplyBytes =
+    kHeaderBytes + kMaxVertices * 3 * sizeof(double) + kMaxTriangles * 3 * sizeof(std::int32_t);
+
+inline std::string encodeMesh(const RawMesh& mesh) {
+  const std::uint64_t counts[2] = {mesh.xyz.size() / 3, mesh.triangles.size() / 3};
+  std::string out(kMagic, sizeof kMagic);
+  out += 'M';
+  out.append(reinterpret_cast<const char*>(counts), sizeof counts);
+  out.append(reinterpret_cast<const char*>(mesh.xyz.data()), counts[0] * 3 * sizeof(double));
+  out.append(reinterpret_cast<const char*>(mesh.triangles.data()),
+             counts[1] * 3 * sizeof(std::int32_t));
+  return out;
+}
+
+inline std::string encodeError(std::string_view message) {
+  message = message.substr(0, kMaxMessageBytes);
+  const auto length = static_cast<std::uint32_t>(message.size());
+  std::string out(kMagic, sizeof kMagic);
+  out += 'E';
+  out.append(reinterpret_cast<const char*>(&length), sizeof length);
+  out.append(message);
+  return out;
+}
+
+/// A decoded reply: a mesh, or the helper's reason for refusing the file.
+struct Reply {
+  RawMesh mesh;
+  std::optional<std::string> error;
+};
+
+/// Decodes `bytes` completely or returns nullopt with `why` set: wrong magic or kind, counts over
+/// the caps, a size that does not match the counts exactly, a non-finite coordinate, an index out
+/// of range. A helper's message is made one printable line.
+inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
+  if (bytes.size() < sizeof kMagic + 1 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    why = "reply does not start with the protocol header (a mesh reader of another build?)";
+    return std::nullopt;
+  }
+  const char kind = bytes[sizeof kMagic];
+  bytes.remove_prefix(sizeof kMagic + 1);
+  Reply reply;
+  if (kind == 'E') {
+    std::uint32_t length = 0;
+    if (bytes.size() < sizeof length) {
+      why = "truncated error reply";
+      return std::nullopt;
+    }
+    std::memcpy(&length, bytes.data(), sizeof length);
+    bytes.remove_prefix(sizeof length);
+    if (length > kMaxMessageBytes || bytes.size() != length) {
+      why = "error reply of the wrong length";
+      return std::nullopt;
+    }
+    std::string message(bytes);
+    for (char& c : message) {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = ' ';
+    }
+    reply.error = message.empty() ? std::string("unknown error") : message;
+    return reply;
+  }
+  if (kind != 'M') {
+    why = "unknown reply kind";
+    return std::nullopt;
+  }
+  std::uint64_t counts[2];
+  if (bytes.size() < sizeof counts) {
+    why = "truncated reply";
+    return std::nullopt;
+  }
+  std::memcpy(counts, bytes.data(), sizeof counts);
+  bytes.remove_prefix(sizeof counts);
+  if (counts[0] > kMaxVertices || counts[1] > kMaxTriangles) {
+    why = "mesh has more than " + std::to_string(kMaxVertices) + " vertices or " +
+          std::to_string(kMaxTriangles) + " triangles";
+    return std::nullopt;
+  }
+  const std::size_t xyz_bytes = counts[0] * 3 * sizeof(double);
+  const std::size_t index_bytes = counts[1] * 3 * sizeof(std::int32_t);
+  if (bytes.size() != xyz_bytes + index_bytes) {
+    why = "reply size does not match its vertex and triangle counts";
+    return std::nullopt;
+  }
+  reply.mesh.xyz.resize(counts[0] * 3);
+  reply.mesh.triangles.resize(counts[1] * 3);
+  std::memcpy(reply.mesh.xyz.data(), bytes.data(), xyz_bytes);
+  std::memcpy(reply.mesh.triangles.data(), bytes.data() + xyz_bytes, index_bytes);
+  for (const double v : reply.mesh.xyz) {
+    if (!std::isfinite(v)) {
+      why = "mesh has a non-finite vertex";
+      return std::nullopt;
+    }
+  }
+  for (const std::int32_t i : reply.mesh.triangles) {
+    if (i < 0 || static_cast<std::uint64_t>(i) >= counts[0]) {
+      why = "mesh reader returned a vertex index out of range";
+      return std::nullopt;
+    }
+  }
+  return reply;
+}
+
+}  // namespace manipcd::mesh_reader
