@@ -61,7 +61,8 @@ double medianMs(int runs, F&& f) {
   for (int i = 0; i < runs; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
@@ -71,14 +72,14 @@ double medianMs(int runs, F&& f) {
 
 int main(int argc, char** argv) {
   using namespace manipcd;
-  fs::path file = argc > 1 ? fs::path(argv[1]) : fs::temp_directory_path() / "manipcd_torus_66k.stl";
+  fs::path file =
+      argc > 1 ? fs::path(argv[1]) : fs::temp_directory_path() / "manipcd_torus_66k.stl";
   if (argc <= 1) writeTorus(file);
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 21;
   try {
     std::size_t triangles = 0;
-    const double in_process = medianMs(runs, [&] {
-      triangles = mesh_reader::readWithAssimp(file.string()).triangles.size() / 3;
-    });
+    const double in_process = medianMs(
+        runs, [&] { triangles = mesh_reader::readWithAssimp(file.string()).triangles.size() / 3; });
     const double helper =
         medianMs(runs, [&] { (void)mesh_reader::readIsolated(file, file.string()); });
     const double loader = medianMs(runs, [&] { (void)loadMeshFile(file); });

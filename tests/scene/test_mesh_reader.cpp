@@ -84,10 +84,22 @@ TEST_F(MeshReader, RealHelperReadsAnStlAndTheLoaderJoinsItsCorners) {
 }
 
 TEST_F(MeshReader, ValidReplyFromAStandInIsUsed) {
-  const RawMesh raw = readIsolated(file_, "m.stl", replying(dir_, "ok", encodeMesh(tetrahedron())),
-                                   kShort);
+  const RawMesh raw =
+      readIsolated(file_, "m.stl", replying(dir_, "ok", encodeMesh(tetrahedron())), kShort);
   EXPECT_EQ(raw.xyz, tetrahedron().xyz);
   EXPECT_EQ(raw.triangles, tetrahedron().triangles);
+}
+
+// A file assimp reads as nothing at all (found by fuzz/fuzz_mesh): an empty reply decodes, and the
+// loader refuses the mesh.
+TEST_F(MeshReader, EmptyReplyDecodesAndTheLoaderRefusesIt) {
+  const RawMesh raw = readIsolated(file_, "m.stl", replying(dir_, "empty", encodeMesh({})), kShort);
+  EXPECT_TRUE(raw.xyz.empty());
+  EXPECT_TRUE(raw.triangles.empty());
+  ::setenv("MANIPCD_MESH_READER", (dir_ / "empty").c_str(), 1);
+  const std::string e = errorOf([&] { (void)loadMeshFile(file_); });
+  ::unsetenv("MANIPCD_MESH_READER");
+  EXPECT_EQ(e, file_.string() + ": mesh has no triangles");
 }
 
 TEST_F(MeshReader, HelperCrashIsAnErrorNamingTheFile) {
@@ -99,15 +111,16 @@ TEST_F(MeshReader, HelperCrashIsAnErrorNamingTheFile) {
 
 TEST_F(MeshReader, HangingHelperIsKilledAtTheDeadlineAndReaped) {
   const std::string e = readWith(script(dir_, "hang", "exec sleep 600"), {0.5, 2, 1u << 31});
-  EXPECT_EQ(e, "m.stl: cannot read mesh: the mesh reader did not finish in 0.5 s (the file is "
-               "malformed or too large)");
+  EXPECT_EQ(e,
+            "m.stl: cannot read mesh: the mesh reader did not finish in 0.5 s (the file is "
+            "malformed or too large)");
   // Nothing left to reap: the helper was killed and waited for.
   EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
 }
 
 TEST_F(MeshReader, HelperThatClosesItsOutputAndHangsIsKilledToo) {
-  const std::string e = readWith(script(dir_, "quiet", "exec >&-; exec sleep 600"),
-                                 {0.5, 2, 1u << 31});
+  const std::string e =
+      readWith(script(dir_, "quiet", "exec >&-; exec sleep 600"), {0.5, 2, 1u << 31});
   EXPECT_NE(e.find("did not finish"), std::string::npos) << e;
   EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
 }
@@ -148,30 +161,40 @@ TEST_F(MeshReader, RepliesThatDoNotDecodeAreRefused) {
   };
   int n = 0;
   for (const auto& [bytes, expected] : cases) {
-    const std::string e = readWith(replying(dir_, "r" + std::to_string(n++), bytes));
+    const std::string e = readWith(replying(dir_, std::string("r") + std::to_string(n++), bytes));
     EXPECT_EQ(e.rfind("m.stl: cannot read mesh: ", 0), 0u) << e;
     EXPECT_NE(e.find(expected), std::string::npos) << "expected '" << expected << "' in " << e;
   }
 }
 
-TEST_F(MeshReader, EndlessReplyIsCutOffAtTheCap) {
-  const std::string e = readWith(script(dir_, "endless", "exec cat /dev/zero"), {60, 60, 1u << 31});
-  EXPECT_NE(e.find("larger than any accepted mesh"), std::string::npos) << e;
+// The parent stops reading where the header says the reply ends (or at once without a header),
+// so that no helper makes it buffer more than the largest acceptable mesh.
+TEST_F(MeshReader, EndlessReplyIsCutOffWhereItsHeaderEnds) {
+  const Limits patient{60, 60, 1u << 31};
+  std::string e = readWith(script(dir_, "zeros", "exec cat /dev/zero"), patient);
+  EXPECT_NE(e.find("does not start with the protocol header"), std::string::npos) << e;
+  std::ofstream(dir_ / "head.bin", std::ios::binary) << encodeMesh(tetrahedron());
+  e = readWith(
+      script(dir_, "long", "cat '" + (dir_ / "head.bin").string() + "'; exec cat /dev/zero"),
+      patient);
+  EXPECT_NE(e.find("size does not match"), std::string::npos) << e;
 }
 
 TEST_F(MeshReader, MissingOrNonExecutableHelperFromTheEnvironmentIsNamed) {
   ::setenv("MANIPCD_MESH_READER", (dir_ / "nosuch").c_str(), 1);
-  const std::string e = errorOf([&] { (void)loadMeshFile(kData / "robots" / "meshes" / "wedge.stl"); });
+  const std::string e =
+      errorOf([&] { (void)loadMeshFile(kData / "robots" / "meshes" / "wedge.stl"); });
   ::unsetenv("MANIPCD_MESH_READER");
-  EXPECT_NE(e.find("wedge.stl: cannot read mesh: MANIPCD_MESH_READER=" + (dir_ / "nosuch").string() +
-                   " is not an executable file"),
+  EXPECT_NE(e.find("wedge.stl: cannot read mesh: MANIPCD_MESH_READER=" +
+                   (dir_ / "nosuch").string() + " is not an executable file"),
             std::string::npos)
       << e;
 }
 
 TEST_F(MeshReader, EnvironmentOverrideIsUsed) {
   ::setenv("MANIPCD_MESH_READER", script(dir_, "crash", "kill -SEGV $$").c_str(), 1);
-  const std::string e = errorOf([&] { (void)loadMeshFile(kData / "robots" / "meshes" / "wedge.stl"); });
+  const std::string e =
+      errorOf([&] { (void)loadMeshFile(kData / "robots" / "meshes" / "wedge.stl"); });
   ::unsetenv("MANIPCD_MESH_READER");
   EXPECT_NE(e.find("crashed on this file"), std::string::npos) << e;
 }
@@ -189,7 +212,9 @@ TEST(MeshReaderThreads, ConcurrentLoadsAllSucceed) {
   std::vector<std::thread> threads;
   std::vector<std::size_t> faces(8, 0);
   for (std::size_t i = 0; i < faces.size(); ++i)
-    threads.emplace_back([&, i] { faces[i] = loadMeshFile(kData / "robots" / "meshes" / "wedge.stl").faces.size(); });
+    threads.emplace_back([&, i] {
+      faces[i] = loadMeshFile(kData / "robots" / "meshes" / "wedge.stl").faces.size();
+    });
   for (std::thread& t : threads) t.join();
   for (const std::size_t f : faces) EXPECT_EQ(f, 8u);
 }

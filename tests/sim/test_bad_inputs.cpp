@@ -353,6 +353,17 @@ std::vector<Row> rows() {
                   "z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 "
                   "0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 1 2 3\n"}},
        "info --scene {dir}/s.yaml", 2, "obstacle 'm': a convex solid needs at least 4 vertices"},
+      // Regression (fuzz_mesh, issue 16 campaign): assimp reads this broken PLY as a mesh without
+      // a single vertex; decoding that empty reply passed a null pointer to memcpy (UBSan).
+      {"mesh PLY read as no vertices at all",
+       {{"s.yaml", meshScene("m.ply", false)},
+        {"m.ply", std::string("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\npropert"
+                              "y float y\npoat x\nproperty float y\nproperty float z\nelement fac"
+                              "e 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 "
+                              "0 0\n0 1 0\n0 0OFF3 0 2roperty float z\nelement face 4\nproperty l"
+                              "ist uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0"
+                              " 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n", 344)}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/m.ply: mesh has no triangles"},
       // Regression (fuzz_mesh): a non-digit in a Collada index list made assimp 5.2 append
       // indices forever (memory exhausted); rejected before assimp reads the file.
       {"mesh Collada index list with a non-integer",

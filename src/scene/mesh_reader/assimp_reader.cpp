@@ -1,9 +1,9 @@
 #include "scene/mesh_reader/assimp_reader.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <assimp/Importer.hpp>
 #include <cstdint>
 #include <stdexcept>
 
@@ -29,7 +29,8 @@ void addNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent
       const aiFace& face = in.mFaces[f];
       if (face.mNumIndices < 3) continue;  // points and lines
       bool in_range = true;
-      for (unsigned k = 0; k < face.mNumIndices; ++k) in_range &= face.mIndices[k] < in.mNumVertices;
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        in_range &= face.mIndices[k] < in.mNumVertices;
       if (!in_range) continue;  // ValidateDataStructure rejects these; never index past the end
       for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
         if (out.triangles.size() / 3 >= kMaxTriangles) {
@@ -53,10 +54,9 @@ RawMesh readWithAssimp(const std::string& file) {
   Assimp::Importer importer;
   // Drop normals, colours and texture coordinates first so JoinIdenticalVertices merges on
   // position (STL stores a normal per face corner, which would keep every corner separate).
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS |
-                                                          aiComponent_TANGENTS_AND_BITANGENTS |
-                                                          aiComponent_COLORS |
-                                                          aiComponent_TEXCOORDS);
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
+                              aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
+                                  aiComponent_COLORS | aiComponent_TEXCOORDS);
   const aiScene* scene =
       importer.ReadFile(file, aiProcess_ValidateDataStructure | aiProcess_RemoveComponent |
                                   aiProcess_JoinIdenticalVertices);

@@ -51,7 +51,8 @@ std::string signalName(int sig) {
 /// out of readIsolated (an exception included) leaves a child or a zombie behind.
 class Child {
  public:
-  Child(const fs::path& helper, const fs::path& file, const Limits& limits, const std::string& what) {
+  Child(const fs::path& helper, const fs::path& file, const Limits& limits,
+        const std::string& what) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) fail(what, "cannot read mesh: cannot create a pipe");
     read_fd_ = fds[0];
@@ -108,6 +109,7 @@ class Child {
 
   /// Waits for the exit until `deadline`; nullopt when it is still running then.
   std::optional<int> waitUntil(std::chrono::steady_clock::time_point deadline) {
+    if (pid_ <= 0) return std::nullopt;
     for (auto pause = std::chrono::microseconds(50);; pause = std::min(pause * 2, kMaxPause)) {
       int status = 0;
       const pid_t r = ::waitpid(pid_, &status, WNOHANG);
@@ -127,6 +129,7 @@ class Child {
   bool running() const { return pid_ > 0; }
 
   void killAndReap() {
+    if (pid_ <= 0) return;
     ::kill(pid_, SIGKILL);
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
@@ -147,7 +150,8 @@ Limits limitsFor(std::uintmax_t file_bytes) {
   Limits limits;
   limits.wall_seconds = 10.0 + mib;
   limits.cpu_seconds = static_cast<std::uint64_t>(std::ceil(limits.wall_seconds));
-  limits.address_space_bytes = (std::uint64_t{2} << 30) + 32 * static_cast<std::uint64_t>(file_bytes);
+  limits.address_space_bytes =
+      (std::uint64_t{2} << 30) + 32 * static_cast<std::uint64_t>(file_bytes);
   return limits;
 }
 
@@ -193,20 +197,22 @@ RawMesh readIsolated(const fs::path& file, const std::string& what) {
 RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::path& helper,
                      const Limits& limits) {
   using Clock = std::chrono::steady_clock;
-  const auto deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(limits.wall_seconds));
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(limits.wall_seconds));
   char seconds[32];
   std::snprintf(seconds, sizeof seconds, "%.1f", limits.wall_seconds);
-  const std::string timed_out = std::string("cannot read mesh: the mesh reader did not finish in ") +
-                                seconds + " s (the file is malformed or too large)";
+  const std::string timed_out =
+      std::string("cannot read mesh: the mesh reader did not finish in ") + seconds +
+      " s (the file is malformed or too large)";
 
   Child child(helper, file, limits, what);
   // Read everything before waiting for the exit: a helper blocked on a full pipe never exits.
   std::string reply;
+  bool cut_off = false;
   constexpr std::size_t kChunk = 1 << 20;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) fail(what, timed_out);
     pollfd p{child.readFd(), POLLIN, 0};
     const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count() + 1, 1000)));
@@ -220,18 +226,28 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
     if (n < 0 && errno != EINTR && errno != EAGAIN) {
       fail(what, "cannot read mesh: reading from the mesh reader failed");
     }
-    if (reply.size() > kMaxReplyBytes) {
-      fail(what, "cannot read mesh: the mesh reader's reply is larger than any accepted mesh");
+    if (reply.size() > replyLengthBound(reply)) {
+      cut_off = true;
+      break;
     }
   }
   child.closeRead();
+  std::string why;
+  if (cut_off) {
+    // More than the header allows, or no header at all: the helper need not finish, and what is
+    // wrong is decode's to say.
+    child.killAndReap();
+    if (!decode(reply, why)) fail(what, "cannot read mesh: " + why);
+    fail(what, "cannot read mesh: the mesh reader's reply is longer than its header says");
+  }
   const std::optional<int> status = child.waitUntil(deadline);
   if (!status && child.running()) fail(what, timed_out);
   if (status && WIFSIGNALED(*status)) {
     const int sig = WTERMSIG(*status);
     if (sig == SIGXCPU) {
       fail(what, "cannot read mesh: the mesh reader ran out of CPU time (" +
-                     std::to_string(limits.cpu_seconds) + " s; the file is malformed or too large)");
+                     std::to_string(limits.cpu_seconds) +
+                     " s; the file is malformed or too large)");
     }
     if (sig == SIGKILL) fail(what, "cannot read mesh: the mesh reader was killed (out of memory?)");
     fail(what, "cannot read mesh: the mesh reader crashed on this file (" + signalName(sig) +
@@ -250,7 +266,6 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
     fail(what, "cannot read mesh: the mesh reader failed (exit status " +
                    std::to_string(WEXITSTATUS(*status)) + ")");
   }
-  std::string why;
   std::optional<Reply> decoded = decode(reply, why);
   if (!decoded) fail(what, "cannot read mesh: " + why);
   if (decoded->error) fail(what, *decoded->error);

@@ -12,8 +12,8 @@ namespace manipcd::mesh_reader {
 
 /// How long and how much the helper may take for one file.
 struct Limits {
-  double wall_seconds;               ///< the parent kills the helper after this
-  std::uint64_t cpu_seconds;         ///< RLIMIT_CPU in the helper
+  double wall_seconds;                ///< the parent kills the helper after this
+  std::uint64_t cpu_seconds;          ///< RLIMIT_CPU in the helper
   std::uint64_t address_space_bytes;  ///< RLIMIT_AS in the helper (not in sanitizer builds)
 };
 

@@ -55,14 +55,16 @@ bool writeAll(const std::string& bytes) {
 
 void limit(int resource, rlim_t value) {
   const rlimit r{value, value};
-  if (::setrlimit(resource, &r) != 0) reply(manipcd::mesh_reader::encodeError("cannot read mesh: mesh reader cannot set its limits"));
+  if (::setrlimit(resource, &r) != 0)
+    reply(manipcd::mesh_reader::encodeError("cannot read mesh: mesh reader cannot set its limits"));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace manipcd::mesh_reader;
-  if (argc != 4) reply(encodeError("cannot read mesh: usage: manipcd-mesh-reader FILE CPU_SECONDS AS_BYTES"));
+  if (argc != 4)
+    reply(encodeError("cannot read mesh: usage: manipcd-mesh-reader FILE CPU_SECONDS AS_BYTES"));
   char* end = nullptr;
   const unsigned long long cpu = std::strtoull(argv[2], &end, 10);
   const bool cpu_ok = *argv[2] != '\0' && *end == '\0';

@@ -8,6 +8,7 @@
 //   'E'  u32 length L, L bytes: why the file cannot be read (one line)
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -21,7 +22,7 @@ namespace manipcd::mesh_reader {
 /// What the helper hands back: the file's triangles with every node transform applied, vertex
 /// coordinates in the file's own units, not joined across sub-meshes.
 struct RawMesh {
-  std::vector<double> xyz;           ///< 3 per vertex
+  std::vector<double> xyz;              ///< 3 per vertex
   std::vector<std::int32_t> triangles;  ///< 3 per triangle, indices into the vertices
 };
 
@@ -33,18 +34,42 @@ inline constexpr std::uint64_t kMaxTriangles = std::uint64_t{1} << 23;
 inline constexpr std::size_t kMaxMessageBytes = 1024;
 inline constexpr std::size_t kHeaderBytes = sizeof kMagic + 1 + 2 * sizeof(std::uint64_t);
 
-/// The largest reply the decoder accepts; the parent stops reading past it.
-inline constexpr std::size_t kMaxReplyBytes =
-    kHeaderBytes + kMaxVertices * 3 * sizeof(double) + kMaxTriangles * 3 * sizeof(std::int32_t);
+/// The length a reply starting with `head` can have at most: its exact length once the header is
+/// complete, the largest acceptable reply before; 0 when `head` already cannot be a reply (wrong
+/// magic or kind, counts over the caps). The parent stops reading past it, so that no helper
+/// makes it buffer more than the largest mesh it would accept; decode() then says what is wrong.
+inline std::size_t replyLengthBound(std::string_view head) {
+  constexpr std::size_t kMaxReplyBytes =
+      kHeaderBytes + kMaxVertices * 3 * sizeof(double) + kMaxTriangles * 3 * sizeof(std::int32_t);
+  const std::size_t magic = std::min(head.size(), sizeof kMagic);
+  if (std::memcmp(head.data(), kMagic, magic) != 0) return 0;
+  if (head.size() <= sizeof kMagic) return kMaxReplyBytes;
+  const char kind = head[sizeof kMagic];
+  if (kind == 'E') {
+    std::uint32_t length = 0;
+    if (head.size() < sizeof kMagic + 1 + sizeof length) return kMaxReplyBytes;
+    std::memcpy(&length, head.data() + sizeof kMagic + 1, sizeof length);
+    return length > kMaxMessageBytes ? 0 : sizeof kMagic + 1 + sizeof length + length;
+  }
+  if (kind != 'M') return 0;
+  if (head.size() < kHeaderBytes) return kMaxReplyBytes;
+  std::uint64_t counts[2];
+  std::memcpy(counts, head.data() + sizeof kMagic + 1, sizeof counts);
+  if (counts[0] > kMaxVertices || counts[1] > kMaxTriangles) return 0;
+  return kHeaderBytes + counts[0] * 3 * sizeof(double) + counts[1] * 3 * sizeof(std::int32_t);
+}
 
 inline std::string encodeMesh(const RawMesh& mesh) {
   const std::uint64_t counts[2] = {mesh.xyz.size() / 3, mesh.triangles.size() / 3};
   std::string out(kMagic, sizeof kMagic);
   out += 'M';
   out.append(reinterpret_cast<const char*>(counts), sizeof counts);
-  out.append(reinterpret_cast<const char*>(mesh.xyz.data()), counts[0] * 3 * sizeof(double));
-  out.append(reinterpret_cast<const char*>(mesh.triangles.data()),
-             counts[1] * 3 * sizeof(std::int32_t));
+  if (counts[0] > 0)
+    out.append(reinterpret_cast<const char*>(mesh.xyz.data()), counts[0] * 3 * sizeof(double));
+  if (counts[1] > 0) {
+    out.append(reinterpret_cast<const char*>(mesh.triangles.data()),
+               counts[1] * 3 * sizeof(std::int32_t));
+  }
   return out;
 }
 
@@ -118,8 +143,11 @@ inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
   }
   reply.mesh.xyz.resize(counts[0] * 3);
   reply.mesh.triangles.resize(counts[1] * 3);
-  std::memcpy(reply.mesh.xyz.data(), bytes.data(), xyz_bytes);
-  std::memcpy(reply.mesh.triangles.data(), bytes.data() + xyz_bytes, index_bytes);
+  // An empty vector's data() may be null, which memcpy must not get even for 0 bytes (found by
+  // fuzz/fuzz_mesh: a PLY that assimp reads as no vertices at all).
+  if (xyz_bytes > 0) std::memcpy(reply.mesh.xyz.data(), bytes.data(), xyz_bytes);
+  if (index_bytes > 0)
+    std::memcpy(reply.mesh.triangles.data(), bytes.data() + xyz_bytes, index_bytes);
   for (const double v : reply.mesh.xyz) {
     if (!std::isfinite(v)) {
       why = "mesh has a non-finite vertex";
