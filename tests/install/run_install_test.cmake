@@ -36,8 +36,20 @@ step("running the Bullet example" ${WORK_DIR}/consumer/bullet_example)
 if(NOT step_output MATCHES "step 2: link at \\(0.500, 0, 0.100\\): manifold 4 points")
   message(FATAL_ERROR "unexpected Bullet example output:\n${step_output}")
 endif()
-# The installed tool finds the helper in ../libexec/manipcd/ by itself.
-step("running the installed tool" ${prefix}/bin/manipcd info
-     --scene ${prefix}/share/manipcd/assets/scenes/scene1.yaml)
+# The installed tool finds the helper in ../libexec/manipcd/ by itself (MANIPCD_MESH_READER unset),
+# before the build tree's: with a stand-in there that exits 7, loading the robot's meshes fails.
+set(scene ${prefix}/share/manipcd/assets/scenes/scene1.yaml)
+file(RENAME ${helper} ${helper}.real)
+file(WRITE ${WORK_DIR}/stand-in/manipcd-mesh-reader "#!/bin/sh\nexit 7\n")
+file(COPY ${WORK_DIR}/stand-in/manipcd-mesh-reader DESTINATION ${prefix}/libexec/manipcd
+     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=MANIPCD_MESH_READER ${prefix}/bin/manipcd
+                info --scene ${scene} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "cannot read mesh: the mesh reader failed \\(exit status 7\\)")
+  message(FATAL_ERROR "the installed tool did not use the helper in libexec/manipcd (${rc}):\n${out}${err}")
+endif()
+file(RENAME ${helper}.real ${helper})
+step("running the installed tool" ${CMAKE_COMMAND} -E env --unset=MANIPCD_MESH_READER
+     ${prefix}/bin/manipcd info --scene ${scene})
 message(STATUS "installed package: consumer, Bullet example and tool ran")
 file(REMOVE_RECURSE ${WORK_DIR})

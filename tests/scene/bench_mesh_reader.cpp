@@ -3,6 +3,8 @@
 // (helper plus the joining and checks). Not a test: it prints medians, documented in
 // docs/reliability.md. Without an argument it writes a 66,000-triangle torus first.
 //   build/tests/scene/bench_mesh_reader [FILE.stl] [RUNS]
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -55,17 +57,37 @@ void writeTorus(const fs::path& file) {
   }
 }
 
+// CPU time (user + system) of this process and of its reaped children (the helper), in ms.
+double cpuMs() {
+  double ms = 0;
+  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    ::getrusage(who, &u);
+    for (const timeval& t : {u.ru_utime, u.ru_stime}) ms += t.tv_sec * 1e3 + t.tv_usec * 1e-3;
+  }
+  return ms;
+}
+
+struct Timing {
+  double wall_ms, cpu_ms;  ///< medians over the runs
+};
+
+// Medians of the wall-clock time and of the CPU time (both processes): on a shared, loaded
+// machine the wall clock mostly measures waiting for a core, the CPU time what the work costs.
 template <class F>
-double medianMs(int runs, F&& f) {
-  std::vector<double> ms;
+Timing median(int runs, F&& f) {
+  std::vector<double> wall, cpu;
   for (int i = 0; i < runs; ++i) {
+    const double c0 = cpuMs();
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    ms.push_back(
+    wall.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    cpu.push_back(cpuMs() - c0);
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
 }  // namespace
@@ -78,17 +100,21 @@ int main(int argc, char** argv) {
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 21;
   try {
     std::size_t triangles = 0;
-    const double in_process = medianMs(
+    const Timing in_process = median(
         runs, [&] { triangles = mesh_reader::readWithAssimp(file.string()).triangles.size() / 3; });
-    const double helper =
-        medianMs(runs, [&] { (void)mesh_reader::readIsolated(file, file.string()); });
-    const double loader = medianMs(runs, [&] { (void)loadMeshFile(file); });
+    const Timing helper =
+        median(runs, [&] { (void)mesh_reader::readIsolated(file, file.string()); });
+    const Timing loader = median(runs, [&] { (void)loadMeshFile(file); });
     std::printf("%s: %zu triangles, %ju bytes, median of %d runs\n", file.c_str(), triangles,
                 static_cast<std::uintmax_t>(fs::file_size(file)), runs);
-    std::printf("  assimp in this process   %8.2f ms\n", in_process);
-    std::printf("  through the helper       %8.2f ms  (+%.2f ms, %+.0f%%)\n", helper,
-                helper - in_process, 100.0 * (helper - in_process) / in_process);
-    std::printf("  loadMeshFile (helper, joining, checks) %8.2f ms\n", loader);
+    std::printf("                                         wall ms   CPU ms (both processes)\n");
+    std::printf("  assimp in this process                %8.1f %8.1f\n", in_process.wall_ms,
+                in_process.cpu_ms);
+    std::printf("  through the helper                    %8.1f %8.1f   (+%.1f ms wall, +%.1f ms CPU)\n",
+                helper.wall_ms, helper.cpu_ms, helper.wall_ms - in_process.wall_ms,
+                helper.cpu_ms - in_process.cpu_ms);
+    std::printf("  loadMeshFile (helper, joining, checks) %7.1f %8.1f\n", loader.wall_ms,
+                loader.cpu_ms);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

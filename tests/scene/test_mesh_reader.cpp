@@ -153,6 +153,11 @@ TEST_F(MeshReader, RepliesThatDoNotDecodeAreRefused) {
       {ok + "x", "size does not match"},
       {ok.substr(0, 12), "truncated reply"},
       {std::string(kMagic, 8) + "Q", "unknown reply kind"},
+      // A helper of another protocol version (a stale install beside a newer library).
+      {"MCDMESH0" + ok.substr(8), "does not start with the protocol header (a mesh reader of "
+                                  "another build?)"},
+      {encodeError(std::string(kMaxMessageBytes, 'x')).substr(0, 13) + "x", "error reply of the "
+                                                                             "wrong length"},
       {encodeError("x").substr(0, 11), "truncated error reply"},
       {encodeMesh(nan), "non-finite vertex"},
       {encodeMesh(out_of_range), "index out of range"},
@@ -180,6 +185,30 @@ TEST_F(MeshReader, EndlessReplyIsCutOffWhereItsHeaderEnds) {
   EXPECT_NE(e.find("size does not match"), std::string::npos) << e;
 }
 
+// Every way out leaves no child behind: a crash, a reply cut off while the helper still writes,
+// a reply that does not decode.
+TEST_F(MeshReader, NoZombieIsLeftOnAnyPath) {
+  const Limits patient{60, 60, 1u << 31};
+  EXPECT_NE(readWith(script(dir_, "crash", "kill -SEGV $$")), "");
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+  EXPECT_NE(readWith(script(dir_, "zeros", "exec cat /dev/zero"), patient), "");
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+  EXPECT_NE(readWith(replying(dir_, "short", "MCDMESH1M")), "");
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+  EXPECT_EQ(readIsolated(file_, "m.stl", replying(dir_, "ok", encodeMesh(tetrahedron())), kShort)
+                .triangles.size(),
+            12u);
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+}
+
+// A helper path that cannot be started (the process does not even begin) is a one-line error.
+TEST_F(MeshReader, HelperThatCannotBeStartedIsNamed) {
+  const fs::path missing = dir_ / "nosuch-reader";
+  EXPECT_EQ(readWith(missing), "m.stl: cannot read mesh: cannot start " + missing.string() +
+                                   ": No such file or directory");
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+}
+
 TEST_F(MeshReader, MissingOrNonExecutableHelperFromTheEnvironmentIsNamed) {
   ::setenv("MANIPCD_MESH_READER", (dir_ / "nosuch").c_str(), 1);
   const std::string e =
@@ -189,6 +218,17 @@ TEST_F(MeshReader, MissingOrNonExecutableHelperFromTheEnvironmentIsNamed) {
                    (dir_ / "nosuch").string() + " is not an executable file"),
             std::string::npos)
       << e;
+}
+
+TEST_F(MeshReader, HelperFromTheEnvironmentThatIsADirectoryOrNotExecutableIsNamed) {
+  std::ofstream(dir_ / "plain") << "#!/bin/sh\n";
+  for (const fs::path& p : {dir_, dir_ / "plain"}) {
+    ::setenv("MANIPCD_MESH_READER", p.c_str(), 1);
+    const std::string e = errorOf([&] { (void)loadMeshFile(file_); });
+    ::unsetenv("MANIPCD_MESH_READER");
+    EXPECT_EQ(e, file_.string() + ": cannot read mesh: MANIPCD_MESH_READER=" + p.string() +
+                     " is not an executable file");
+  }
 }
 
 TEST_F(MeshReader, EnvironmentOverrideIsUsed) {

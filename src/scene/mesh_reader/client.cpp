@@ -56,6 +56,10 @@ class Child {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) fail(what, "cannot read mesh: cannot create a pipe");
     read_fd_ = fds[0];
+    // A 1 MiB pipe (the unprivileged maximum by default) instead of 64 KiB: a typical reply then
+    // passes in one or two hand-overs instead of dozens, each a context switch on a loaded
+    // machine. Best effort: the default size works too.
+    (void)::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
     posix_spawn_file_actions_t actions;
     posix_spawnattr_t attr;
     ::posix_spawn_file_actions_init(&actions);
