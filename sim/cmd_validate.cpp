@@ -84,6 +84,10 @@ void runValidate(const ValidateCliOptions& o) {
   opts.band = o.band;
   opts.density_subdivisions = o.density;
   opts.density_configs = o.density_configs;
+  // The scene first: an input that does not load leaves no output directory behind (issue 16).
+  // The directory is still made before the (long) validation run, so that an unwritable one fails
+  // at once.
+  const Scenario world = loadScenario(o.scene);
   std::filesystem::path out_dir;
   if (!o.out.empty()) {
     out_dir = o.out;
@@ -92,7 +96,6 @@ void runValidate(const ValidateCliOptions& o) {
     if (ec || !std::filesystem::is_directory(out_dir))
       fail(o.out, "cannot create output directory: " + ec.message());
   }
-  const Scenario world = loadScenario(o.scene);
   if (!o.quiet)
     std::printf("validating %s: %zu configurations (seed %llu, %d thread%s)...\n",
                 world.scene.name.c_str(), o.configs, static_cast<unsigned long long>(o.seed),

@@ -37,8 +37,11 @@ if(NOT step_output MATCHES "step 2: link at \\(0.500, 0, 0.100\\): manifold 4 po
   message(FATAL_ERROR "unexpected Bullet example output:\n${step_output}")
 endif()
 # The installed tool finds the helper in ../libexec/manipcd/ by itself (MANIPCD_MESH_READER unset),
-# before the build tree's: with a stand-in there that exits 7, loading the robot's meshes fails.
-set(scene ${prefix}/share/manipcd/assets/scenes/scene1.yaml)
+# before the build tree's: with a stand-in there that exits 7, loading a mesh obstacle fails.
+set(scene ${WORK_DIR}/mesh-scene.yaml)
+set(rv2fq ${prefix}/share/manipcd/assets/robots/rv2fq)
+file(WRITE ${scene} "robot: ${rv2fq}/rv2fq.urdf\nsrdf: ${rv2fq}/rv2fq.srdf\n"
+     "obstacles: [{name: part, pose: {xyz: [2, 0, 0]}, mesh: {file: ${rv2fq}/meshes/link1.stl}}]\n")
 file(RENAME ${helper} ${helper}.real)
 file(WRITE ${WORK_DIR}/stand-in/manipcd-mesh-reader "#!/bin/sh\nexit 7\n")
 file(COPY ${WORK_DIR}/stand-in/manipcd-mesh-reader DESTINATION ${prefix}/libexec/manipcd
@@ -51,5 +54,8 @@ endif()
 file(RENAME ${helper}.real ${helper})
 step("running the installed tool" ${CMAKE_COMMAND} -E env --unset=MANIPCD_MESH_READER
      ${prefix}/bin/manipcd info --scene ${scene})
+if(NOT step_output MATCHES "part")
+  message(FATAL_ERROR "the installed tool did not list the mesh obstacle:\n${step_output}")
+endif()
 message(STATUS "installed package: consumer, Bullet example and tool ran")
 file(REMOVE_RECURSE ${WORK_DIR})

@@ -139,7 +139,7 @@ const std::map<std::string, std::string> kCrashingCollada = {
 const char* kCrashMessage =
     "{dir}/part.dae: cannot read mesh: the mesh reader crashed on this file (signal 11";
 
-std::vector<Row> rows() {
+std::vector<Row> makeRows() {
   const std::string check = "check --quiet --json {dir}/out.json ";
   const std::string traj = check + "--scene scene1 --trajectory {dir}/t.csv";
   const std::string self_pairs = "self_collision_pairs: [[link1, nosuchlink]]\n";
@@ -428,6 +428,13 @@ std::vector<Row> rows() {
       {"output path is a directory", {{"out.json/keep", "x"}}, "check --quiet --json {dir}/out.json",
        2, "{dir}/out.json: cannot rename into place", {}},
   };
+}
+
+// Built once: some rows hold megabytes (a 200,000-level nesting, a 100,000-link chain), and the
+// test names call this once per row (ctest's test discovery has a 5 s limit).
+const std::vector<Row>& rows() {
+  static const std::vector<Row> kRows = makeRows();
+  return kRows;
 }
 
 class BadInputs : public ::testing::TestWithParam<std::size_t> {};
