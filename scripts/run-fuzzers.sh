@@ -14,7 +14,9 @@
 # instead of runs; with FUZZ_RUNS too, whichever limit comes first), FUZZ_MERGE=1 (afterwards, merge the inputs that add coverage into
 # fuzz/corpus/<target>/ with libFuzzer's -merge=1, so that the next run starts where this one
 # stopped; commit them), FUZZ_NO_BUILD=1 (use the fuzzers already built, e.g. for a second
-# campaign started beside a running one). Arguments: target names (default: all).
+# campaign started beside a running one), FUZZ_TIMEOUT (seconds one input may take before it
+# counts as a hang, default 30; a campaign at nice 19 on a loaded shared machine needs more: there
+# an input of 0.6 s CPU took 34 s of wall clock). Arguments: target names (default: all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -52,7 +54,7 @@ for t in "${targets[@]}"; do
   log="$build/fuzz-work/$t.log"
   start=$SECONDS
   set +e
-  "$build/fuzz/$t" "${limit[@]}" -timeout=30 -rss_limit_mb=2048 -max_len=16384 \
+  "$build/fuzz/$t" "${limit[@]}" -timeout="${FUZZ_TIMEOUT:-30}" -rss_limit_mb=2048 -max_len=16384 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 "$work" "fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
@@ -63,7 +65,7 @@ for t in "${targets[@]}"; do
          "$(find "$work" -type f | wc -l)")
   if [ -n "${FUZZ_MERGE:-}" ] && [ $rc -eq 0 ]; then
     before=$(find "fuzz/corpus/$t" -type f | wc -l)
-    "$build/fuzz/$t" -merge=1 -timeout=30 -rss_limit_mb=2048 -max_len=16384 "fuzz/corpus/$t" \
+    "$build/fuzz/$t" -merge=1 -timeout="${FUZZ_TIMEOUT:-30}" -rss_limit_mb=2048 -max_len=16384 "fuzz/corpus/$t" \
       "$work" >"$build/fuzz-work/$t.merge.log" 2>&1 || rc=$?
     line+="  merged: fuzz/corpus/$t $before -> $(find "fuzz/corpus/$t" -type f | wc -l) files"
   fi

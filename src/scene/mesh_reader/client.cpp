@@ -88,7 +88,20 @@ class Child {
     std::string address_space = std::to_string(limits.address_space_bytes);
     std::string helper_arg = helper.string(), file_arg = file.string();
     char* argv[] = {helper_arg.data(), file_arg.data(), cpu.data(), address_space.data(), nullptr};
-    const int rc = ::posix_spawn(&pid_, helper.c_str(), &actions, &attr, argv, environ);
+    // The helper is a fresh process whose heap starts empty: on the 66,000-triangle STL of
+    // docs/reliability.md two thirds of its CPU time went to page faults. glibc's malloc with
+    // transparent huge pages and a 64 MiB top pad faults a twentieth as often (253 -> 84 ms CPU).
+    // A GLIBC_TUNABLES of the caller's is left as it is.
+    std::vector<char*> env;
+    bool has_tunables = false;
+    for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
+      env.push_back(*e);
+      has_tunables = has_tunables || std::strncmp(*e, "GLIBC_TUNABLES=", 15) == 0;
+    }
+    std::string tunables = "GLIBC_TUNABLES=glibc.malloc.hugetlb=1:glibc.malloc.top_pad=67108864";
+    if (!has_tunables) env.push_back(tunables.data());
+    env.push_back(nullptr);
+    const int rc = ::posix_spawn(&pid_, helper.c_str(), &actions, &attr, argv, env.data());
     ::posix_spawn_file_actions_destroy(&actions);
     ::posix_spawnattr_destroy(&attr);
     ::close(fds[1]);
