@@ -82,6 +82,10 @@ Trajectory loadTrajectoryCsv(const std::filesystem::path& csv, const RobotModel&
           }
         }
         if (name == "time" || name == "t") {
+          // A second time column would leave the first one read as a joint with no dof index
+          // (found by fuzz/fuzz_trajectory: q[-1] written, a heap overflow).
+          if (time_column >= 0)
+            fail(src, line_no, "column '" + cells[c] + "' is a second time column");
           time_column = static_cast<int>(c);
           column_dof.push_back(-1);
           column_degrees.push_back(false);

@@ -404,6 +404,10 @@ std::vector<Row> makeRows() {
        traj, 2, "not a number"},
       {"csv unknown joint", {{"t.csv", "j1,j2,j3,j4,j5,j7\n0,0,0.2,0,0,0\n"}}, traj, 2,
        "'j7' is not an actuated joint"},
+      // Regression (fuzz_trajectory, issue 16 campaign): with two time columns the first was
+      // stored as a joint of dof index -1 (UBSan; an out-of-bounds write in a release build).
+      {"csv two time columns", {{"t.csv", "time,t,j1,j2,j3,j4,j5,j6\n0,0,0,0,0.2,0,0,0\n"}}, traj,
+       2, "{dir}/t.csv:1: column 't' is a second time column"},
       {"csv empty file", {{"t.csv", ""}}, traj, 2, "empty file"},
       {"csv header only", {{"t.csv", kCsvHeader}}, traj, 2, "no configurations"},
       {"csv missing file", {}, traj, 2, "cannot open trajectory file"},
