@@ -93,8 +93,29 @@ void checkXmlDepth(const std::string& text, const fs::path& file) {
   }
 }
 
+/// TinyXML (UTF-8 mode) skips the continuation bytes a lead byte announces without looking at
+/// them, so a multi-byte sequence cut short at the end of the text made it read past the buffer
+/// (found by fuzz/fuzz_srdf, ASan). Text that is not well-formed UTF-8 is refused first.
+void checkUtf8(const std::string& text, const fs::path& file) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    const std::size_t n = b < 0x80 ? 1 : b >= 0xC2 && b <= 0xDF ? 2 : b >= 0xE0 && b <= 0xEF ? 3
+                          : b >= 0xF0 && b <= 0xF4                ? 4
+                                                                  : 0;
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k)
+      ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    if (!ok) {
+      const int row = 1 + static_cast<int>(std::count(text.begin(), text.begin() + i, '\n'));
+      fail(file.string(), row, "malformed XML: not valid UTF-8");
+    }
+    i += n;
+  }
+}
+
 /// Parses XML with line numbers; syntax errors are reported as "file:row: malformed XML: ...".
 void parseXml(TiXmlDocument& doc, const std::string& text, const fs::path& file) {
+  checkUtf8(text, file);
   checkXmlDepth(text, file);
   doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error()) {

@@ -252,6 +252,12 @@ std::vector<Row> makeRows() {
        {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
         {"r.srdf", nested("robot", 200000)}},
        "info --scene {dir}/s.yaml", 2, "{dir}/r.srdf:1: malformed XML: elements nested deeper than 256 levels"},
+      // Regression (fuzz_srdf, issue 16 campaign): a UTF-8 lead byte as the last byte of the
+      // file made TinyXML read past its buffer (ASan); text that is not UTF-8 is refused first.
+      {"srdf truncated UTF-8 sequence at the end",
+       {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "r.srdf")},
+        {"r.srdf", "<robot name=\"r\"><a>&&&\xc5\xc5&>\xe2"}},
+       "info --scene {dir}/s.yaml", 2, "{dir}/r.srdf:1: malformed XML: not valid UTF-8"},
       {"srdf missing file",
        {{"s.yaml", sceneFor("{data}/robots/three_joint_arm.urdf", "gone.srdf")}},
        "info --scene {dir}/s.yaml", 2, "SRDF file not found"},
