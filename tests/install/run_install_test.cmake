@@ -22,7 +22,13 @@ if(NOT dir_line MATCHES "${prefix}/")
   message(FATAL_ERROR "the consumer found manipcd elsewhere: ${dir_line}")
 endif()
 
-step("running the consumer" ${WORK_DIR}/consumer/consumer ${prefix}/share/manipcd/assets)
+# The mesh reader helper is installed, and the consumer (its URDF has STL meshes) reads through it.
+set(helper ${prefix}/libexec/manipcd/manipcd-mesh-reader)
+if(NOT EXISTS ${helper})
+  message(FATAL_ERROR "the mesh reader helper was not installed at ${helper}")
+endif()
+step("running the consumer" ${CMAKE_COMMAND} -E env MANIPCD_MESH_READER=${helper}
+     ${WORK_DIR}/consumer/consumer ${prefix}/share/manipcd/assets)
 if(NOT step_output MATCHES "consumer: 6 dof, 2 obstacles, home colliding 0, OMPL space dimension 6")
   message(FATAL_ERROR "unexpected consumer output:\n${step_output}")
 endif()
@@ -45,5 +51,26 @@ if(PYTHON_EXECUTABLE)
     message(FATAL_ERROR "unexpected Python import output:\n${step_output}")
   endif()
 endif()
-message(STATUS "installed package: consumer and Bullet example built and ran")
+# The installed tool finds the helper in ../libexec/manipcd/ by itself (MANIPCD_MESH_READER unset),
+# before the build tree's: with a stand-in there that exits 7, loading a mesh obstacle fails.
+set(scene ${WORK_DIR}/mesh-scene.yaml)
+set(rv2fq ${prefix}/share/manipcd/assets/robots/rv2fq)
+file(WRITE ${scene} "robot: ${rv2fq}/rv2fq.urdf\nsrdf: ${rv2fq}/rv2fq.srdf\n"
+     "obstacles: [{name: part, pose: {xyz: [2, 0, 0]}, mesh: {file: ${rv2fq}/meshes/link1.stl}}]\n")
+file(RENAME ${helper} ${helper}.real)
+file(WRITE ${WORK_DIR}/stand-in/manipcd-mesh-reader "#!/bin/sh\nexit 7\n")
+file(COPY ${WORK_DIR}/stand-in/manipcd-mesh-reader DESTINATION ${prefix}/libexec/manipcd
+     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=MANIPCD_MESH_READER ${prefix}/bin/manipcd
+                info --scene ${scene} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "cannot read mesh: the mesh reader failed \\(exit status 7\\)")
+  message(FATAL_ERROR "the installed tool did not use the helper in libexec/manipcd (${rc}):\n${out}${err}")
+endif()
+file(RENAME ${helper}.real ${helper})
+step("running the installed tool" ${CMAKE_COMMAND} -E env --unset=MANIPCD_MESH_READER
+     ${prefix}/bin/manipcd info --scene ${scene})
+if(NOT step_output MATCHES "part")
+  message(FATAL_ERROR "the installed tool did not list the mesh obstacle:\n${step_output}")
+endif()
+message(STATUS "installed package: consumer, Bullet example, tool and Python module (when built) ran")
 file(REMOVE_RECURSE ${WORK_DIR})
