@@ -312,10 +312,11 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
         const double d = ref.distance;
         const bool lp = intersectPolyhedra(P_a, P_b).intersecting;
         const bool sat = obbsOverlapSat(box_W[sa], box_W[sb]);
+        const int lo = std::min(a, b), hi = std::max(a, b);  // (clang 14 cannot capture a, b)
         const bool exact =
             std::any_of(exact_result.pairs.begin(), exact_result.pairs.end(), [&](const PairHit& p) {
-              return p.obstacle < 0 && std::min(p.link, p.other_link) == std::min(a, b) &&
-                     std::max(p.link, p.other_link) == std::max(a, b);
+              return p.obstacle < 0 && std::min(p.link, p.other_link) == lo &&
+                     std::max(p.link, p.other_link) == hi;
             });
         tallyPair(acc.self[0], cfg_exact, d <= 0.0, exact, d, options.band);
         tallyPair(acc.self[1], cfg_lp, d <= 0.0, lp, d, options.band);
