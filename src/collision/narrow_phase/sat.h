@@ -78,18 +78,30 @@ struct AxisState {
 /// One axis L (frame F, any length): the link box's interval is [-rb, rb] and the obstacle's
 /// [lo_o, hi_o], both projections relative to the link centre (so scaled by |L|). True when L
 /// separates by more than tol (+ band).
+///
+/// The band must also cover the rounding of the axis itself: a float pass tests the axis L~
+/// computed from rounded inputs, not the double pass's L, and |L~ - L| is about eps times the
+/// product of the factors' lengths (`factors`, 0 for a face axis), not eps |L|: for nearly
+/// parallel edges |L| is tiny and the separations on L~ and L differ by up to about
+/// (coordinates' size) x |L~ - L|, far more than band |L|. So the undecided zone is
+/// band x max(|L|, factors), and an axis that is zero in this precision (exactly parallel edges
+/// here, perhaps not in double) is undecided under a band. With band = 0 none of this applies.
 
 template <typename T, bool kTrack>
 MANIPCD_HD inline bool testAxis(T lx, T ly, T lz, T rb, T lo_o, T hi_o, T tol, T band,
-                                AxisState<T>& st, SatOut<T>* out) {
+                                T factors, AxisState<T>& st, SatOut<T>* out) {
   const T len2 = lx * lx + ly * ly + lz * lz;
-  if (!(len2 > T(0))) return false;  // a zero axis (parallel edges) tests nothing
+  if (!(len2 > T(0))) {  // a zero axis (parallel edges) tests nothing
+    if (band > T(0)) st.undecided = true;
+    return false;
+  }
   const T len = std::sqrt(len2);
   const T sep_pos = lo_o - rb;   // obstacle above the link
   const T sep_neg = -rb - hi_o;  // obstacle below the link
   const T sep = sep_pos > sep_neg ? sep_pos : sep_neg;
   const T thr = tol * len;
-  if (sep > thr + band * len) {
+  const T zone = band * (factors > len ? factors : len);
+  if (sep > thr + zone) {
     if constexpr (kTrack) {
       // The link lies on the positive side of the axis when the obstacle is below it.
       const T s = sep_pos > sep_neg ? T(-1) : T(1);
@@ -100,7 +112,7 @@ MANIPCD_HD inline bool testAxis(T lx, T ly, T lz, T rb, T lo_o, T hi_o, T tol, T
     }
     return true;
   }
-  if (sep > thr - band * len) st.undecided = true;
+  if (sep > thr - zone) st.undecided = true;
   if constexpr (kTrack) {
     // Overlap on this axis is -sep; the normal points from the obstacle toward the link.
     const T overlap = -sep / len;
@@ -172,25 +184,31 @@ MANIPCD_HD inline SatVerdict satBoxConvex(const BoxW<T>& b, const ConvexView<T>&
   for (int k = 0; k < 3; ++k) {
     const T lx = b.axis[k][0], ly = b.axis[k][1], lz = b.axis[k][2];
     convexInterval(b, P, lx, ly, lz, &lo, &hi);
-    if (testAxis<T, kTrack>(lx, ly, lz, b.h[k], lo, hi, tol, band, st, out))
+    if (testAxis<T, kTrack>(lx, ly, lz, b.h[k], lo, hi, tol, band, T(0), st, out))
       return SatVerdict::kSeparated;
   }
   // The polytope's face normals.
   for (int f = 0; f < P.num_faces; ++f) {
     const T lx = P.fx[f], ly = P.fy[f], lz = P.fz[f];
     convexInterval(b, P, lx, ly, lz, &lo, &hi);
-    if (testAxis<T, kTrack>(lx, ly, lz, boxRadius(b, lx, ly, lz), lo, hi, tol, band, st, out))
+    if (testAxis<T, kTrack>(lx, ly, lz, boxRadius(b, lx, ly, lz), lo, hi, tol, band, T(0), st,
+                            out))
       return SatVerdict::kSeparated;
   }
   // Box edge x polytope edge.
   for (int k = 0; k < 3; ++k)
     for (int e = 0; e < P.num_edges; ++e) {
+      // |u| = 1 for the box axes, so the factors' product is |e| (needed only under a band).
+      const T factors = band > T(0) ? std::sqrt(P.ex[e] * P.ex[e] + P.ey[e] * P.ey[e] +
+                                                P.ez[e] * P.ez[e])
+                                    : T(0);
       const T* u = b.axis[k];
       const T lx = u[1] * P.ez[e] - u[2] * P.ey[e];
       const T ly = u[2] * P.ex[e] - u[0] * P.ez[e];
       const T lz = u[0] * P.ey[e] - u[1] * P.ex[e];
       convexInterval(b, P, lx, ly, lz, &lo, &hi);
-      if (testAxis<T, kTrack>(lx, ly, lz, boxRadius(b, lx, ly, lz), lo, hi, tol, band, st, out))
+      if (testAxis<T, kTrack>(lx, ly, lz, boxRadius(b, lx, ly, lz), lo, hi, tol, band, factors,
+                              st, out))
         return SatVerdict::kSeparated;
     }
   return finish<T, kTrack>(false, st, out);
@@ -206,21 +224,23 @@ MANIPCD_HD inline SatVerdict satBoxBox(const BoxW<T>& b, const BoxW<T>& o, T tol
   using namespace sat_detail;
   AxisState<T> st = freshState<T>();
   const T t[3] = {o.c[0] - b.c[0], o.c[1] - b.c[1], o.c[2] - b.c[2]};
-  auto test = [&](T lx, T ly, T lz) {
+  // factors: 0 for a face axis, 1 for the cross product of two unit axes.
+  auto test = [&](T lx, T ly, T lz, T factors) {
     const T d = t[0] * lx + t[1] * ly + t[2] * lz;
     const T ro = boxRadius(o, lx, ly, lz);
     return testAxis<T, kTrack>(lx, ly, lz, boxRadius(b, lx, ly, lz), d - ro, d + ro, tol, band,
-                               st, out);
+                               factors, st, out);
   };
   for (int k = 0; k < 3; ++k)
-    if (test(b.axis[k][0], b.axis[k][1], b.axis[k][2])) return SatVerdict::kSeparated;
+    if (test(b.axis[k][0], b.axis[k][1], b.axis[k][2], T(0))) return SatVerdict::kSeparated;
   for (int k = 0; k < 3; ++k)
-    if (test(o.axis[k][0], o.axis[k][1], o.axis[k][2])) return SatVerdict::kSeparated;
+    if (test(o.axis[k][0], o.axis[k][1], o.axis[k][2], T(0))) return SatVerdict::kSeparated;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       const T* u = b.axis[i];
       const T* v = o.axis[j];
-      if (test(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]))
+      if (test(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0],
+               T(1)))
         return SatVerdict::kSeparated;
     }
   return finish<T, kTrack>(false, st, out);
