@@ -9,7 +9,9 @@ if(MANIPCD_HAVE_CUDA)
     gpu_distance.cpp
     distance_kernels.cu
     point_set_query.cpp
-    pair_kernels.cu)
+    pair_kernels.cu
+    exact_model.cpp
+    exact_kernels.cu)
   target_include_directories(manipcd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Static runtime: the library needs only the driver on the target machine.
   target_link_libraries(manipcd PRIVATE CUDA::cudart_static)

@@ -20,6 +20,7 @@
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
+#include "exact_launch.h"
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/point_set_query.h"
 
@@ -140,6 +141,16 @@ struct DeviceState {
   detail::PinnedBuffer<double> q_host;
   detail::PinnedBuffer<std::uint64_t> keys_host;
   detail::PinnedBuffer<unsigned int> done_host{1};
+  // Exact mode: the scene's shapes (uploaded once), the kernel's own keys (each written once, so
+  // the other kernels' kNoHit-on-entry keys stay untouched) and the double-pass counter.
+  detail::DeviceBuffer<detail::ExactObstacle> exact_obstacles;
+  detail::DeviceBuffer<float> exact_f;
+  detail::DeviceBuffer<double> exact_d;
+  detail::DeviceExactScene exact_scene;
+  detail::DeviceBuffer<std::uint64_t> exact_keys;
+  detail::PinnedBuffer<std::uint64_t> exact_keys_host;
+  detail::DeviceBuffer<unsigned long long> exact_count{1};
+  detail::PinnedBuffer<unsigned long long> exact_count_host{1};
   std::uint64_t* keys_host_dev = nullptr;
   double* q_host_dev = nullptr;
   // Resident mode (setResident): the kernel on its own stream, so the other paths' syncs never
@@ -225,6 +236,8 @@ struct GpuChecker::Impl {
   Fault fault = injectedFault();
   bool single_graph = singleCheckByGraph();
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
+  detail::HostExactScene exact;       // the scene's exact shapes (exact.unsupported: CPU decides)
+  mutable std::uint64_t last_double_passes = 0;
   double max_reach = 0.0;             // certified mode: largest obstacle reach
 
   Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {}
@@ -239,6 +252,13 @@ struct GpuChecker::Impl {
   bool gpuPath(const Request& r, bool batch = false) const {
     return dev && r.method == Method::kPoints && (batch || r.contacts == ContactMode::kNone) && !r.certified;
   }
+  /// Exact mode's plain verdicts (any contact mode in a batch) on the device's SAT.
+  bool exactPath(const Request& r, bool batch = false) const {
+    return dev && exact.unsupported.empty() && r.method == Method::kExact && !r.certified &&
+           (batch || r.contacts == ContactMode::kNone);
+  }
+  /// Runs the exact kernel on n configurations; returns the host copy of the keys.
+  const std::uint64_t* runExact(std::span<const double> q, std::size_t n, const Request& r) const;
   /// Contacts or certified mode for one configuration: candidates on the device.
   bool candidatePath(const Request& r) const {
     return dev && sets && sets->usesGpu() && r.method == Method::kPoints;
@@ -273,6 +293,11 @@ struct GpuChecker::Impl {
       h.pair.link = a;
       h.pair.other_link = b;
     }
+    return h;
+  }
+  BatchHit decodeExact(std::uint64_t key) const {
+    BatchHit h = decode(key);
+    h.point = -1;  // exact mode decides pairs, not samples
     return h;
   }
   void checkSize(std::size_t n, const char* what) const {
@@ -447,6 +472,51 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
     if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "kernel left a verdict unwritten");
 }
 
+const std::uint64_t* GpuChecker::Impl::runExact(std::span<const double> q, std::size_t n,
+                                               const Request& r) const {
+  DeviceState& d = *dev;
+  d.stopResident();
+  if (fault == Fault::kBatch)
+    throw GpuError(cudaErrorMemoryAllocation, "batch buffers: out of memory (injected by MANIPCD_GPU_FAULT)");
+  d.reserve(n, chain.num_dof);
+  if (d.exact_keys.size() < n) {
+    const std::size_t cap = std::max<std::size_t>(n, 1024);
+    d.exact_keys.resize(cap);
+    d.exact_keys_host.resize(cap);
+  }
+  const std::size_t q_bytes = n * static_cast<std::size_t>(chain.num_dof) * sizeof(double);
+  std::memcpy(d.q_host.get(), q.data(), q_bytes);
+  std::uint64_t* out = d.exact_keys_host.get();
+  std::fill(out, out + n, kPoison);
+  *d.exact_count_host.get() = ~0ull;
+  detail::ExactLaunch a;
+  a.model = d.model.get();
+  a.num_dof = chain.num_dof;
+  a.num_boxes = chain.num_boxes;
+  a.num_steps = chain.num_steps;
+  a.num_pairs = chain.num_pairs;
+  a.q = d.q.get();
+  a.num_configs = static_cast<int>(n);
+  a.margin = r.margin;
+  a.self_collision = r.self_collision;
+  a.keys = d.exact_keys.get();
+  a.double_passes = d.exact_count.get();
+  cudaStream_t s = d.stream.get();
+  if (q_bytes > 0) MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.q.get(), d.q_host.get(), q_bytes, cudaMemcpyHostToDevice, s));
+  MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.exact_count.get(), 0, sizeof(unsigned long long), s));
+  if (fault == Fault::kLaunch)
+    throw GpuError(cudaErrorLaunchFailure, "check kernel failed: unspecified launch failure (injected by MANIPCD_GPU_FAULT)");
+  detail::launchExactBatch(a, d.exact_scene, s);
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(out, d.exact_keys.get(), n * sizeof(std::uint64_t), cudaMemcpyDeviceToHost, s));
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.exact_count_host.get(), d.exact_count.get(), sizeof(unsigned long long),
+                                     cudaMemcpyDeviceToHost, s));
+  d.stream.sync();
+  for (std::size_t i = 0; i < n; ++i)
+    if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
+  last_double_passes = *d.exact_count_host.get();
+  return out;
+}
+
 GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     : impl_(std::make_unique<Impl>(robot, scene)) {
   Impl& m = *impl_;
@@ -455,6 +525,7 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
   const detail::HostPoints pts =
       detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints);
   m.num_points = static_cast<std::size_t>(pts.num_points);
+  m.exact = detail::flattenExactScene(scene);
   try {
     auto d = std::make_unique<DeviceState>();
     d->prop = selectDevice();
@@ -473,6 +544,12 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     upload(d->warp_bounds, pts.warp_bounds);
     upload(d->obstacle_begin, pts.obstacle_begin);
     upload(d->obstacle_bounds, pts.obstacle_bounds);
+    upload(d->exact_obstacles, m.exact.obstacles);
+    upload(d->exact_f, m.exact.data_f);
+    upload(d->exact_d, m.exact.data_d);
+    d->exact_scene = {d->exact_obstacles.get(), static_cast<int>(m.exact.obstacles.size()),
+                      {d->exact_f.get(), m.exact.nv, m.exact.nf, m.exact.ne},
+                      {d->exact_d.get(), m.exact.nv, m.exact.nf, m.exact.ne}};
     d->scene = {d->x.get(), d->y.get(), d->z.get(), d->warp_bounds.get(), d->obstacle_begin.get(),
                 d->obstacle_bounds.get(), m.num_obstacles, pts.num_points, pts.num_tiles};
     // A kernel needing more stack than the limit would make the driver resize local memory on
@@ -483,6 +560,7 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     MANIPCD_CUDA_CHECK(cudaMemset(d->ticket.get(), 0, sizeof(unsigned int)));
     d->reserve(1024, m.chain.num_dof);
     m.status = describe(d->prop);
+    if (!m.exact.unsupported.empty()) m.status += "; exact mode on the CPU: " + m.exact.unsupported;
     m.dev = std::move(d);
     auto sets = std::make_unique<PointSetQuery>();
     for (const Obstacle& o : scene.obstacles) sets->addPointSet(o.samples.points);
@@ -578,11 +656,41 @@ void GpuChecker::setResident(bool on) {
   }
 }
 bool GpuChecker::resident() const { return impl_->resident_wanted; }
+bool GpuChecker::exactOnGpu() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->dev != nullptr && impl_->exact.unsupported.empty();
+}
+std::uint64_t GpuChecker::lastDoublePasses() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->last_double_passes;
+}
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {
   const Impl& m = *impl_;
   std::unique_lock<std::mutex> lock(m.mu);
+  if (request.method == Method::kExact) m.last_double_passes = 0;
+  if (m.exactPath(request)) {
+    m.checkSize(q.size(), "GpuChecker::check");
+    Impl::checkMargin(request, "GpuChecker::check");
+    std::uint64_t key = detail::kNoHit;
+    try {
+      key = *m.runExact(q, 1, request);
+    } catch (const GpuError& e) {
+      m.disable(e.what());
+      lock.unlock();
+      return m.cpu.check(q, request);
+    }
+    Result out;
+    out.tests = static_cast<std::uint64_t>(m.chain.num_boxes) * static_cast<std::uint64_t>(m.num_obstacles) +
+                (request.self_collision ? static_cast<std::uint64_t>(m.chain.num_pairs) : 0);
+    const BatchHit h = m.decodeExact(key);
+    if (h.pair.link >= 0) {
+      out.colliding = true;
+      out.pairs.push_back(h.pair);
+    }
+    return out;
+  }
   if (!m.gpuPath(request)) {
     if (m.candidatePath(request)) {
       try {
@@ -638,7 +746,11 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
   if (!first_hits.empty() && first_hits.size() != n)
     fail("GpuChecker::checkBatch", "first_hits must be empty or hold one entry per configuration");
   Impl::checkMargin(request, "GpuChecker::checkBatch");
-  if (n == 0) return;
+  if (n == 0) {
+    std::lock_guard<std::mutex> lock(m.mu);
+    if (request.method == Method::kExact) m.last_double_passes = 0;
+    return;
+  }
   if (n > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
     fail("GpuChecker::checkBatch", "batch too large");
 
@@ -655,6 +767,22 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
     }
   };
   std::unique_lock<std::mutex> lock(m.mu);
+  if (request.method == Method::kExact) m.last_double_passes = 0;
+  if (m.exactPath(request, true)) {
+    const std::uint64_t* keys = nullptr;
+    try {
+      keys = m.runExact(q_rowmajor, n, request);
+    } catch (const GpuError& e) {
+      m.disable(e.what());
+      lock.unlock();
+      cpuBatch();
+      return;
+    }
+    for (std::size_t i = 0; i < n; ++i) verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
+    if (!first_hits.empty())
+      for (std::size_t i = 0; i < n; ++i) first_hits[i] = m.decodeExact(keys[i]);
+    return;
+  }
   if (request.certified && request.method == Method::kPoints && m.dev) {
     manipcd::detail::CandidateAccess::validate(m.cpu, q_rowmajor.subspan(0, dof), request);
     // The fused kernel as a conservative filter: every sample within reach of a link lies in

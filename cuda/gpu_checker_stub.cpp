@@ -41,6 +41,8 @@ void GpuChecker::setCulling(bool on) { impl_->cull = on; }
 bool GpuChecker::culling() const { return impl_->cull; }
 void GpuChecker::setResident(bool on) { impl_->resident = on; }
 bool GpuChecker::resident() const { return impl_->resident; }
+bool GpuChecker::exactOnGpu() const { return false; }
+std::uint64_t GpuChecker::lastDoublePasses() const { return 0; }
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {

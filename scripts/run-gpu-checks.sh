@@ -3,6 +3,11 @@
 # scripts/make-device-bundle.sh): GPU tests, compute-sanitizer memcheck and racecheck on them, the
 # benchmark table. Logs go to $OUT (at most 8 files come back: keep this list short).
 #   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
+# The bundle is the folder this script sits in when it has a bin/ (the bundle carries a copy:
+# BUNDLE/run-gpu-checks.sh), else MANIPCD_DEVICE_BUNDLE, else .device-bundle/.
+# ALLOW_SKIP=1 accepts skipped tests; by default a skipped test on the device fails the run (the
+# GPU tests skip only without a usable GPU, which on the device machine is an error).
+# Exit status: 0 when every test binary, memcheck and racecheck run passed and nothing skipped.
 # Environment: SKIP_TESTS, SKIP_BENCH, SKIP_SAN, SKIP_RACE skip a part (a device call is at most 10 minutes:
 # split a full run in two); SAN_TESTS="test_a test_b" limits memcheck to those binaries;
 # RACE_TEST/RACE_FILTER choose the racecheck run; T_TESTS, T_BENCH, T_MEMCHECK,
@@ -14,7 +19,9 @@ root=$(pwd)
 final=${OUT:-$root/out}
 mkdir -p "$final"
 out=$(mktemp -d)
-bundle=$root/.device-bundle
+here=$(cd "$(dirname "$0")" && pwd)
+if [ -d "$here/bin" ]; then bundle=$here; else bundle=${MANIPCD_DEVICE_BUNDLE:-$root/.device-bundle}; fi
+status=0
 export LD_LIBRARY_PATH=$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 sysstd=$(ldconfig -p 2>/dev/null | awk '/libstdc\+\+\.so\.6 / {print $NF; exit}')
 if [ -z "$sysstd" ] || ! grep -aq GLIBCXX_3.4.30 "$sysstd"; then
@@ -52,6 +59,12 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     n=$(basename "$t")
     timeout "${T_TESTS:-150}" "$t" --gtest_output=xml:"$out/$n.xml" > "$out/$n.log" 2>&1
     rc=$?
+    [ "$rc" -eq 0 ] || status=1
+    skipped=$(grep -cE '^\[  SKIPPED \] [A-Za-z]' "$out/$n.log")
+    if [ "$skipped" -gt 0 ] && [ -z "${ALLOW_SKIP:-}" ]; then
+      status=1
+      summary+=("$n: $skipped tests SKIPPED on the device (a failure here; ALLOW_SKIP=1 accepts it)")
+    fi
     summary+=("$n rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/$n.log" | tr '\n' ' ')")
     grep -E "^\[ +(FAILED|SKIPPED) +\]|flips|contacts \]|certified\]|dispatch \]|PASSED|FAILED" "$out/$n.log" | tail -30
   done
@@ -60,7 +73,9 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     # benchmark times both), so its answers are checked too.
     MANIPCD_GPU_SINGLE_CHECK=launch timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu" \
       --gtest_filter='*GpuSingle*:*GpuOptions*:*GpuFallback*' > "$out/test_gpu-launch.log" 2>&1
-    summary+=("test_gpu single checks (MANIPCD_GPU_SINGLE_CHECK=launch) rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu-launch.log" | tr '\n' ' ')")
+    rc=$?
+    [ "$rc" -eq 0 ] || status=1
+    summary+=("test_gpu single checks (MANIPCD_GPU_SINGLE_CHECK=launch) rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu-launch.log" | tr '\n' ' ')")
   fi
 fi
 
@@ -69,7 +84,9 @@ if [ -z "${SKIP_BENCH:-}" ]; then
   args=("$@")
   [ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
   timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
-  summary+=("bench rc=$?")
+  rc=$?
+  [ "$rc" -eq 0 ] || status=1
+  summary+=("bench rc=$rc")
 fi
 if [ ${#tests[@]} -gt 0 ]; then
   if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
@@ -88,6 +105,7 @@ if [ ${#tests[@]} -gt 0 ]; then
       timeout "${T_MEMCHECK:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$t" \
         --gtest_filter="$filt" > "$out/memcheck-$n.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-$n.log" | tr '\n' ' ')")
     done
     if [ -x "$bundle/bin/test_gpu_contacts" ] && [[ " ${SAN_TESTS:-test_gpu_contacts} " == *" test_gpu_contacts "* ]]; then
@@ -95,6 +113,7 @@ if [ ${#tests[@]} -gt 0 ]; then
       timeout "${T_MEMCHECK_RESIDENT:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 \
         "$bundle/bin/test_gpu_contacts" --gtest_filter='*Resident*' > "$out/memcheck-resident.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("memcheck resident rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-resident.log" | tr '\n' ' ')")
     fi
     if [ -z "${SKIP_RACE:-}" ]; then
@@ -103,6 +122,7 @@ if [ ${#tests[@]} -gt 0 ]; then
         "$bundle/bin/${RACE_TEST:-test_gpu}" \
         --gtest_filter="${RACE_FILTER:-*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*}" > "$out/racecheck.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
     fi
   elif [ -n "${SKIP_SAN:-}" ]; then
@@ -122,3 +142,5 @@ printf '%s\n' "${summary[@]}" > "$final/summary.txt"
 cp "$out/env.txt" "$final/" 2>/dev/null
 cp "$out/bench.md" "$final/" 2>/dev/null
 tar czf "$final/logs.tgz" -C "$out" .
+echo "overall status $status" | tee -a "$final/summary.txt"
+exit $status

@@ -22,6 +22,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ceiling_kernels.h"
@@ -30,6 +31,7 @@
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
+#include "exact_launch.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
@@ -286,6 +288,7 @@ std::vector<double> replicate(const std::vector<double>& rows, int dof, int n) {
 }
 
 double g_roofline = 0;  // measured point tests per second
+bool g_exact_only = false;  // --exact-only: each scene's exact-mode rows alone (issue 12)
 
 /// Kernel-only rows for one scene (or the synthetic one).
 void kernelRows(const std::string& name, BenchDevice& dev, const ChainModel& chain, int num_points,
@@ -515,6 +518,198 @@ std::vector<double> randomRows(const RobotModel& robot, std::mt19937_64& rng, in
   return q;
 }
 
+/// The exact-mode kernel on its own (kernel-only timings), with its own uploads of the scene's
+/// exact shapes, as GpuChecker makes them.
+class ExactBenchDevice {
+ public:
+  ExactBenchDevice(const ChainModel& chain, const Scene& scene) : chain_(chain), ex_(detail::flattenExactScene(scene)) {
+    model_.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemcpy(model_.get(), &chain_, sizeof chain_, cudaMemcpyHostToDevice));
+    auto up = []<typename T>(DeviceBuffer<T>& d, const std::vector<T>& v) {
+      d.resize(v.size());
+      if (!v.empty()) MANIPCD_CUDA_CHECK(cudaMemcpy(d.get(), v.data(), d.bytes(), cudaMemcpyHostToDevice));
+    };
+    up(obstacles_, ex_.obstacles);
+    up(f_, ex_.data_f);
+    up(d_, ex_.data_d);
+    scene_ = {obstacles_.get(), static_cast<int>(ex_.obstacles.size()), {f_.get(), ex_.nv, ex_.nf, ex_.ne},
+              {d_.get(), ex_.nv, ex_.nf, ex_.ne}};
+    count_.resize(1);
+  }
+  const std::string& unsupported() const { return ex_.unsupported; }
+
+  void upload(const std::vector<double>& q) {
+    n_ = static_cast<int>(q.size() / std::max(1, chain_.num_dof));
+    q_.resize(q.size());
+    MANIPCD_CUDA_CHECK(cudaMemcpy(q_.get(), q.data(), q_.bytes(), cudaMemcpyHostToDevice));
+    keys_.resize(n_);
+  }
+  /// Median kernel time (ms) over `reps` launches after one warm-up; the counter is zeroed outside
+  /// the events. *doubles: the double passes of one launch.
+  double timeKernel(bool self, int reps, unsigned long long* doubles) {
+    detail::ExactLaunch a;
+    a.model = model_.get();
+    a.num_dof = chain_.num_dof;
+    a.num_boxes = chain_.num_boxes;
+    a.num_steps = chain_.num_steps;
+    a.num_pairs = chain_.num_pairs;
+    a.q = q_.get();
+    a.num_configs = n_;
+    a.self_collision = self;
+    a.keys = keys_.get();
+    a.double_passes = count_.get();
+    std::vector<double> ms;
+    for (int r = 0; r < reps + 1; ++r) {
+      MANIPCD_CUDA_CHECK(cudaMemsetAsync(count_.get(), 0, sizeof(unsigned long long), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
+      detail::launchExactBatch(a, scene_, stream_.get());
+      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
+      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
+      float t = 0;
+      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
+      if (r > 0) ms.push_back(t);
+    }
+    MANIPCD_CUDA_CHECK(cudaMemcpy(doubles, count_.get(), sizeof *doubles, cudaMemcpyDeviceToHost));
+    return median(ms);
+  }
+  std::vector<std::uint64_t> keys() const {
+    std::vector<std::uint64_t> k(n_);
+    MANIPCD_CUDA_CHECK(cudaMemcpy(k.data(), keys_.get(), keys_.bytes(), cudaMemcpyDeviceToHost));
+    return k;
+  }
+
+ private:
+  ChainModel chain_;
+  detail::HostExactScene ex_;
+  detail::Stream stream_;
+  detail::Event e0_, e1_;
+  DeviceBuffer<ChainModel> model_;
+  DeviceBuffer<detail::ExactObstacle> obstacles_;
+  DeviceBuffer<float> f_;
+  DeviceBuffer<double> d_;
+  DeviceBuffer<double> q_;
+  DeviceBuffer<std::uint64_t> keys_;
+  DeviceBuffer<unsigned long long> count_;
+  detail::DeviceExactScene scene_;
+  int n_ = 0;
+};
+
+/// Exact mode (issue 12): kernel-only throughput on distinct random configurations against the
+/// sampled obstacle-culled kernel on the same configurations in the same run, then end to end
+/// through GpuChecker::checkBatch against the CPU Checker (all host cores) in exact mode.
+int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, bool quick) {
+  const RobotModel& robot = sc.robot;
+  const int dof = robot.numDof();
+  const Checker& cpu = gpu.cpu();
+  std::mt19937_64 rng(4242);
+  const int big = quick ? (1 << 18) : (1 << 20);
+  const std::vector<double> q = randomRows(robot, rng, big);
+  Request req;  // kExact, kNone, self-collision on
+  req.method = Method::kExact;
+  const ChainModel chain = detail::flattenRobot(robot);
+  int rc = 0;
+  {
+    ExactBenchDevice ed(chain, sc.scene);
+    if (!ed.unsupported().empty()) {
+      row(name + " exact kernel", "n/a", ed.unsupported());
+      return 0;
+    }
+    ed.upload(q);
+    unsigned long long doubles = 0;
+    const double ms = ed.timeKernel(true, quick ? 5 : 11, &doubles);
+    const double cps = big / (ms * 1e-3);
+    // The keys against the CPU on a prefix (the CPU's first pair, in the same code order).
+    const std::vector<std::uint64_t> keys = ed.keys();
+    const int n_check = quick ? 5000 : 20000;
+    const std::vector<double> qc(q.begin(), q.begin() + static_cast<long>(n_check) * dof);
+    const std::vector<std::uint8_t> ref = cpu.checkBatch(qc, req, 0);
+    int agree = 0, colliding = 0;
+    for (int i = 0; i < n_check; ++i) {
+      agree += (keys[i] != kNoHit) == (ref[i] != 0);
+      colliding += ref[i];
+    }
+    if (agree != n_check) rc = 1;
+    // Baseline in the same run: the sampled (kPoints) obstacle-culled kernel, first hit, on the
+    // same distinct configurations.
+    const HostPoints pts = detail::flattenScene(sc.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
+    BenchDevice dev(chain, pts, static_cast<int>(sc.scene.obstacles.size()));
+    dev.upload(q);
+    const double ms_pts = dev.timeKernel(true, 2, true, quick ? 5 : 11);
+    const double cps_pts = big / (ms_pts * 1e-3);
+    unsigned long long doubles_free = 0;
+    row(name + " exact kernel (FK + cull + float SAT + double re-decision), random distinct configs, B=" +
+            std::to_string(big),
+        fmt(cps / 1e6, 4) + " M configs/s", fmt(ms, 4) + " ms median; " + fmt(cps / cps_pts, 3) +
+            "x the sampled obstacle-culled kernel on the same configs (" + fmt(cps_pts / 1e6, 4) +
+            " M configs/s, " + fmt(ms_pts, 4) + " ms); double passes " + std::to_string(doubles) + " (" +
+            fmt(static_cast<double>(doubles) / big, 3) + " per config); goal >= 300 M configs/s");
+    row(name + " exact kernel verdicts vs CPU Checker kExact (prefix)", std::to_string(agree) + "/" + std::to_string(n_check),
+        std::to_string(colliding) + " colliding on the CPU");
+    // Free-space configurations only (every pair walked, no early exit), distinct.
+    std::vector<double> free_q;
+    for (int i = 0; i < n_check; ++i)
+      if (!ref[i]) free_q.insert(free_q.end(), qc.begin() + static_cast<long>(i) * dof, qc.begin() + static_cast<long>(i + 1) * dof);
+    if (!free_q.empty()) {
+      const std::vector<double> fq = replicate(free_q, dof, big);
+      ed.upload(fq);
+      const double msf = ed.timeKernel(true, quick ? 5 : 11, &doubles_free);
+      dev.upload(fq);
+      const double msf_pts = dev.timeKernel(true, 2, true, quick ? 5 : 11);
+      row(name + " exact kernel, free space (" + std::to_string(free_q.size() / dof) + " distinct, replicated to B=" +
+              std::to_string(big) + ")",
+          fmt(big / (msf * 1e-3) / 1e6, 4) + " M configs/s",
+          fmt(msf, 4) + " ms; sampled obstacle-culled kernel " + fmt(big / (msf_pts * 1e-3) / 1e6, 4) +
+              " M configs/s (" + fmt(msf_pts / msf, 3) + "x); double passes " + std::to_string(doubles_free));
+    }
+  }
+  // End to end through the public API: exact-mode checkBatch and the points method's checkBatch
+  // at B = 1e3 .. 1e6 against the CPU Checker in exact mode (its checkBatch on all host threads,
+  // and one thread), all on the same random configurations.
+  {
+    const int n_cpu = quick ? 5000 : 20000;
+    const std::vector<double> qc(q.begin(), q.begin() + static_cast<long>(n_cpu) * dof);
+    auto t0 = Clock::now();
+    const std::vector<std::uint8_t> ref = cpu.checkBatch(qc, req, 0);
+    const double cpu_cps = n_cpu / (usSince(t0) * 1e-6);
+    t0 = Clock::now();
+    const std::vector<std::uint8_t> ref1 = cpu.checkBatch(qc, req, 1);
+    const double cpu1_cps = n_cpu / (usSince(t0) * 1e-6);
+    if (ref1 != ref) rc = 1;
+    const unsigned threads = std::thread::hardware_concurrency();
+    row(name + " CPU Checker::checkBatch, exact, random", fmt(cpu_cps / 1e6, 4) + " M configs/s on " +
+            std::to_string(threads) + " host threads",
+        fmt(cpu1_cps / 1e6, 4) + " M configs/s on one thread (" + fmt(1e6 / cpu1_cps, 4) + " us/config); " +
+            std::to_string(n_cpu) + " configurations");
+    Request pts_req = req;
+    pts_req.method = Method::kPoints;
+    for (int n : {1000, 10000, 100000, 1000000}) {
+      if (n > big) break;
+      const std::vector<double> qb(q.begin(), q.begin() + static_cast<long>(n) * dof);
+      std::vector<std::uint8_t> v(n), vp(n);
+      const int reps = n >= 100000 ? 10 : 50;
+      const std::vector<double> us = timeCalls(reps, [&] { gpu.checkBatch(qb, v, req); });
+      const std::uint64_t doubles = gpu.lastDoublePasses();
+      const std::vector<double> us_pts = timeCalls(reps, [&] { gpu.checkBatch(qb, vp, pts_req); });
+      int same = 0, same_pts = 0;
+      const int compared = std::min(n, n_cpu);
+      for (int i = 0; i < compared; ++i) {
+        same += v[i] == ref[i];
+        same_pts += vp[i] == ref[i];
+      }
+      if (same != compared) rc = 1;
+      const double gcps = n / (median(us) * 1e-6), pcps = n / (median(us_pts) * 1e-6);
+      row(name + " checkBatch(" + std::to_string(n) + "), random, end to end: exact / points",
+          fmt(median(us), 4) + " / " + fmt(median(us_pts), 4) + " us median",
+          "exact " + fmt(gcps / 1e6, 4) + " M configs/s = " + fmt(gcps / cpu_cps, 3) + "x the CPU exact on " +
+              std::to_string(threads) + " threads, " + fmt(gcps / cpu1_cps, 3) + "x one thread; points kernel " +
+              fmt(pcps / 1e6, 4) + " M configs/s; exact verdicts equal to the CPU's " + std::to_string(same) + "/" +
+              std::to_string(compared) + " (points " + std::to_string(same_pts) + "/" + std::to_string(compared) +
+              "); double passes " + std::to_string(doubles));
+    }
+  }
+  return rc;
+}
+
 int runScene(const std::string& name, bool quick) {
   std::cout << "== " << name << " ==" << std::endl;
   const Loaded sc = loadBuiltin(name);
@@ -530,8 +725,10 @@ int runScene(const std::string& name, bool quick) {
     row(name, "GPU unavailable", gpu.status());
     return 1;
   }
+  if (g_exact_only) return exactRows(name, sc, gpu, quick);
   std::mt19937_64 rng(777);
   Request req;  // kPoints, kNone, self-collision on
+  req.method = Method::kPoints;
 
   // Free-space configurations (CPU verdicts), and a random mixture.
   const std::vector<double> pool = randomRows(robot, rng, quick ? 4000 : 20000);
@@ -769,7 +966,7 @@ int runScene(const std::string& name, bool quick) {
       fmt(c / g, 3) + "x the naive CPU; verdicts equal " + std::to_string(loop_agree) + "/100");
   row(name + " paper loop, 100 iterations, GPU checkBatch(100)", fmt(b / 1e3, 4) + " ms",
       fmt(c / b, 3) + "x the naive CPU, " + fmt(ci / b, 3) + "x the indexed CPU");
-  return 0;
+  return exactRows(name, sc, gpu, quick);
 }
 
 }  // namespace
@@ -789,10 +986,11 @@ int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
     const std::string a = argv[i];
     if (a == "--synthetic") synthetic = true;
     else if (a == "--quick") quick = true;
+    else if (a == "--exact-only") g_exact_only = true;
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
     else {
-      std::cerr << "usage: manipcd_gpu_bench [--synthetic] [--scene NAME]... [--quick] [--out FILE.md]\n";
+      std::cerr << "usage: manipcd_gpu_bench [--synthetic] [--scene NAME]... [--quick] [--exact-only] [--out FILE.md]\n";
       return 2;
     }
   }
@@ -809,6 +1007,7 @@ int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
     int clock_khz = 0;
     cudaDeviceGetAttribute(&clock_khz, cudaDevAttrClockRate, 0);
     row("device", gpuDescription(), "max SM clock " + fmt(clock_khz / 1e6, 4) + " GHz");
+    if (!g_exact_only) {
     std::cout << "== ceilings ==" << std::endl;
     const double ffma = bench::measureFfmaRate(prop.multiProcessorCount);
     row("FFMA issue rate (measured)", fmt(ffma / 1e12, 4) + "e12 FFMA/s",
@@ -831,6 +1030,7 @@ int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
     const double bw = bench::measureCopyBandwidth(std::size_t{1} << 30);
     row("copy bandwidth (measured, read + write)", fmt(bw / 1e12, 4) + " TB/s",
         "points of scene 2 are 217 KB: the kernel is compute-bound");
+    }
     if (synthetic) rc |= runSynthetic();
     for (const std::string& s : scenes) {
       try {

@@ -16,3 +16,11 @@ target_link_options(test_gpu_contacts PRIVATE -Wl,--as-needed)
 # Batched distances (issue 8) against the CPU DistanceQuery; device tests skip without a GPU.
 manipcd_add_test(test_gpu_distance test_gpu_distance.cpp)
 target_link_options(test_gpu_distance PRIVATE -Wl,--as-needed)
+
+# Exact mode on the device (issue 12): verdicts and first pairs equal the CPU's Checker in exact
+# mode on every configuration; the device's decision also runs on the CPU (no GPU needed).
+manipcd_add_test(test_gpu_exact test_gpu_exact.cpp)
+if(MANIPCD_HAVE_CUDA)
+  target_include_directories(test_gpu_exact PRIVATE ${PROJECT_SOURCE_DIR}/cuda ${PROJECT_SOURCE_DIR}/src)
+endif()
+target_link_options(test_gpu_exact PRIVATE -Wl,--as-needed)

@@ -1,4 +1,6 @@
 // GPU backend against the CPU checker (Checker, method kPoints) on seeded random configurations.
+// Method kExact is the default of Request: every request here names kPoints (test_gpu_exact.cpp
+// covers the exact kernel).
 // Float on the GPU, double on the CPU: a sample within kBand of a link face (or two boxes within
 // kBand of touching) may get the other verdict. Every disagreement is explained here by the CPU's
 // own slack of the deciding sample and must lie inside the band; flips are counted and printed.
@@ -214,15 +216,21 @@ TEST(GpuFallback, UnservedRequestsAndMissingDevicesGoToTheCpu) {
   EXPECT_EQ(g.usesGpu(), gpu::gpuAvailable());
   EXPECT_FALSE(g.status().empty());
   test::Random rng(test::testSeed());
-  // Requests the GPU path does not serve always come from the CPU checker, bit for bit.
-  Request contacts;
-  contacts.contacts = ContactMode::kPerPair;
+  // Requests the GPU paths do not serve (contacts in exact mode, the LP and link-points methods)
+  // always come from the CPU checker, bit for bit.
+  std::vector<Request> unserved(3);
+  unserved[0].contacts = ContactMode::kPerPair;  // kExact, the default
+  unserved[1].method = Method::kLp;
+  unserved[2].method = Method::kLinkPoints;
   for (int i = 0; i < 50; ++i) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
-    const Result a = g.check(q, contacts), b = g.cpu().check(q, contacts);
-    ASSERT_EQ(a.colliding, b.colliding);
-    ASSERT_EQ(a.pairs.size(), b.pairs.size());
-    ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    for (const Request& req : unserved) {
+      if (req.method != Method::kExact && i >= 10) continue;  // the LP costs ~1 ms a check
+      const Result a = g.check(q, req), b = g.cpu().check(q, req);
+      ASSERT_EQ(a.colliding, b.colliding);
+      ASSERT_EQ(a.pairs.size(), b.pairs.size());
+      ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    }
   }
 }
 
@@ -339,7 +347,8 @@ TEST_P(GpuBatch, MatchesCpuChecker) {
   ASSERT_TRUE(g.usesGpu()) << g.status();
   test::Random rng(test::testSeed());
   const std::vector<double> q = randomRows(w.robot, rng, bc.batch);
-  const Request req;
+  Request req;
+  req.method = Method::kPoints;
   // Poisoned outputs: a result the kernel does not write fails below.
   std::vector<std::uint8_t> verdicts(bc.batch, 0xab);
   std::vector<BatchHit> hits(bc.batch, BatchHit{{-7, -7, -7}, -7});
@@ -388,6 +397,7 @@ TEST_P(GpuSingle, CheckMatchesCpuChecker) {
   for (int n = 0; n < 300; ++n) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     Request req;
+    req.method = Method::kPoints;
     req.self_collision = (n % 3) != 0;
     req.margin = (n % 5 == 0) ? 0.02 : 0.0;
     const Result a = g.check(q, req), b = cpu.check(q, req);
@@ -423,6 +433,7 @@ TEST(GpuOptions, MarginSelfCollisionAndCullingFollowTheCpu) {
   const std::vector<double> q = randomRows(w.robot, rng, n);
   for (int variant = 0; variant < 3; ++variant) {
     Request req;
+    req.method = Method::kPoints;
     if (variant == 1) req.margin = 0.03;
     if (variant == 2) req.self_collision = false;
     std::vector<std::uint8_t> v(n, 0xab), v_brute(n, 0xab);

@@ -1,6 +1,7 @@
 // The GPU's contact and certified paths: the device filters samples conservatively, the CPU's own
 // code decides. So, unlike the float verdict kernel, these must equal the CPU checker exactly
-// (pairs, every contact field), and the tests compare with ==, no band.
+// (pairs, every contact field), and the tests compare with ==, no band. These paths serve method
+// kPoints (certified or not); every request names it, since kExact is Request's default.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -57,6 +58,7 @@ std::vector<Request> contactRequests() {
     for (ContactMode mode : {ContactMode::kNone, ContactMode::kPerPair, ContactMode::kAll})
       for (double margin : {0.0, 0.02}) {
         Request r;
+        r.method = Method::kPoints;
         r.certified = certified;
         r.contacts = mode;
         r.margin = margin;
@@ -67,7 +69,7 @@ std::vector<Request> contactRequests() {
 
 std::string requestText(const Request& r) {
   const char* modes[] = {"none", "per-pair", "all"};
-  return std::string(r.certified ? "certified" : "plain") + " contacts=" + modes[static_cast<int>(r.contacts)] +
+  return std::string(r.method == Method::kExact ? "exact" : r.certified ? "certified" : "plain") + " contacts=" + modes[static_cast<int>(r.contacts)] +
          " margin=" + std::to_string(r.margin);
 }
 
@@ -135,6 +137,7 @@ TEST(CandidateCompletion, MissingCandidatesChangeTheAnswer) {
   const Checker cpu(w.robot, w.scene);
   test::Random rng(test::testSeed());
   Request req;
+  req.method = Method::kPoints;
   req.self_collision = false;
   for (int n = 0; n < 1000; ++n) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
@@ -243,10 +246,19 @@ TEST_P(GpuContacts, CheckEqualsCpuInEveryModeAndMargin) {
   int colliding = 0, total = 0;
   for (int n = 0; n < 60; ++n) {
     const std::vector<double> q = n % 2 ? nearContact(w.robot, cpu, rng) : test::randomConfiguration(w.robot, rng);
-    for (Request req : contactRequests()) {
-      // Plain verdicts (no contacts, not certified) take the float kernel, whose 1e-5 m band
-      // test_gpu measures; every other request takes the filter + exact path tested here.
-      if (!req.certified && req.contacts == ContactMode::kNone) continue;
+    std::vector<Request> reqs = contactRequests();
+    // Exact mode too: plain verdicts from the exact kernel (equal, no band), contacts from the CPU.
+    for (ContactMode mode : {ContactMode::kNone, ContactMode::kPerPair, ContactMode::kAll})
+      for (double margin : {0.0, 0.02}) {
+        Request r;
+        r.contacts = mode;
+        r.margin = margin;
+        reqs.push_back(r);
+      }
+    for (Request req : reqs) {
+      // Plain kPoints verdicts (no contacts, not certified) take the float kernel, whose 1e-5 m
+      // band test_gpu measures; every other request must equal the CPU exactly.
+      if (req.method == Method::kPoints && !req.certified && req.contacts == ContactMode::kNone) continue;
       req.self_collision = n % 4 != 0;
       const Result a = g.check(q, req), b = cpu.check(q, req);
       expectSameResult(a, b, std::string(GetParam()) + " config " + std::to_string(n) + " " + requestText(req));
@@ -277,6 +289,7 @@ TEST_P(GpuContacts, CertifiedBatchEqualsCpu) {
     for (int variant = 0; variant < 3; ++variant) {
       const double margin = variant == 0 ? 0.0 : variant == 1 ? 0.003 : 0.02;
       Request req;
+      req.method = Method::kPoints;
       req.certified = true;
       req.margin = margin;
       req.self_collision = variant != 2;
@@ -321,7 +334,10 @@ TEST_P(GpuContacts, ResidentModeGivesTheLaunchedKernelsAnswers) {
     const gpu::GpuChecker plain(w.robot, w.scene);
     for (int n = 0; n < kChecks; ++n) {
       qs.push_back(test::randomConfiguration(w.robot, rng));
+      // The resident kernel serves kPoints; the interleaved batches and contact checks below
+      // are exact mode (the default), so the exact kernel runs between resident checks.
       Request req;
+      req.method = Method::kPoints;
       req.self_collision = n % 3 != 0;
       req.margin = n % 5 == 0 ? 0.02 : 0.0;
       reqs.push_back(req);
@@ -381,8 +397,10 @@ TEST_P(GpuFaults, EachIsReportedOnceAndTheCpuAnswersUnchanged) {
     for (int n = 0; n < 200; ++n) {
       const std::vector<double> q = test::randomConfiguration(w.robot, rng);
       rows.insert(rows.end(), q.begin(), q.end());
+      // Both methods: the exact kernel and the points kernels meet the same injected faults.
       Request req;
       if (n % 2) req.contacts = ContactMode::kPerPair;
+      if ((n / 2) % 2) req.method = Method::kPoints;
       expectSameResult(g.check(q, req), cpu.check(q, req), std::string(GetParam()) + " check " + std::to_string(n));
     }
     std::vector<std::uint8_t> v(200, 0xab);

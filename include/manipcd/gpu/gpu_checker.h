@@ -1,5 +1,6 @@
-// GPU backend of the points method (paper IV-B, IV-C): the scene's sample points live on the
-// device, uploaded once; per query only joint values travel. CUDA-free header: builds without
+// GPU backend of the exact method (issue 12) and of the points method (paper IV-B, IV-C): the
+// scene's shapes and sample points live on the device, uploaded once; per query only joint values
+// travel. CUDA-free header: builds without
 // nvcc (MANIPCD_WITH_CUDA=OFF) expose the same API and report the GPU as unavailable.
 #pragma once
 
@@ -31,18 +32,26 @@ struct BatchHit {
   std::int64_t point = -1;  ///< sample index within pair.obstacle; -1 for self-collision or free
 };
 
-/// Checks configurations on the GPU with method kPoints: obstacle sample points (float) against
-/// the link OBBs, forward kinematics (double) on the device, self-collision over I by box-box
-/// separating axes (float).
+/// Checks configurations on the GPU, forward kinematics (double) on the device.
 ///
-/// Precision: the CPU checker works in double. A sample closer than about 1e-5 m to a face of a
-/// link box (or a pair of boxes within that distance of touching) may get the other verdict; the
-/// GPU tests count and report such flips.
+/// Method kExact (the default): the CPU checker's verdicts on every configuration. Per pair (link
+/// box, obstacle) and per self pair of I, a conservative bounds cull, then the separating-axis
+/// test of the CPU's narrow phase in float with an undecided band (about 1e-5 m per metre of the
+/// coordinates' size); the pairs inside the band are re-decided in double on the device, as the
+/// CPU decides them. So verdicts and first pairs equal Checker's (lastDoublePasses() counts the
+/// double passes). Box obstacles and convex hulls of at most 64 vertices are decided on the device;
+/// a scene with a non-convex mesh obstacle or a larger hull is answered in exact mode by the CPU
+/// Checker (exactOnGpu() false, status() names the obstacle).
+///
+/// Method kPoints: obstacle sample points (float) against the link OBBs, self-collision over I by
+/// box-box separating axes (float). The CPU checker works in double: a sample closer than about
+/// 1e-5 m to a face of a link box (or a pair of boxes within that distance of touching) may get
+/// the other verdict; the GPU tests count and report such flips.
 ///
 /// Fallback: when no usable device exists, or a CUDA call fails (out of memory, say), one line
 /// goes to stderr and every call is answered by the CPU Checker; usesGpu() then says false.
-/// Requests the GPU path does not implement (method other than kPoints, contacts other than
-/// kNone, certified mode) are answered by the CPU Checker too. Request::use_index does not
+/// Requests the GPU paths do not implement (methods kLp and kLinkPoints, contacts other than kNone
+/// in check(), certified mode with kExact) are answered by the CPU Checker too. Request::use_index does not
 /// change verdicts and is ignored: the GPU has its own culling (setCulling).
 ///
 /// Calls are serialised internally (one stream, one set of buffers); use one GpuChecker per
@@ -62,15 +71,16 @@ class GpuChecker {
   const std::string& status() const;
 
   /// One configuration (size numDof(), validated by the caller as for Checker::check). Result:
-  /// colliding, pairs = {first colliding pair} (as Checker with kNone), tests = link boxes x
-  /// samples + |I| (the brute-force count; the GPU does not stop early within a configuration).
+  /// colliding, pairs = {first colliding pair} (as Checker with kNone), tests = the brute-force
+  /// count: link boxes x obstacles + |I| in exact mode, link boxes x samples + |I| with kPoints.
   Result check(std::span<const double> q, const Request& request = {}) const;
 
   /// B configurations, row-major (q_rowmajor.size() == B * numDof()). verdicts[i] = 1 when
   /// configuration i collides, else 0 (verdicts.size() == B). When first_hits is not empty (size
-  /// B) each entry receives the first colliding pair as check() would report it; without it the
-  /// kernel may stop a configuration at any colliding pair, which is faster on colliding batches.
-  /// B = 0 does nothing. Throws Error on mismatched sizes.
+  /// B) each entry receives the first colliding pair as check() would report it (point -1 in
+  /// exact mode); with kPoints and no first_hits the kernel may stop a configuration at any
+  /// colliding pair, which is faster on colliding batches. B = 0 does nothing. Throws Error on
+  /// mismatched sizes.
   void checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
                   const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
 
@@ -95,6 +105,14 @@ class GpuChecker {
   /// where a launch costs more than two small host-to-device copies.
   void setResident(bool on);
   bool resident() const;
+
+  /// True when exact-mode requests are decided on the device (a device is in use and every
+  /// obstacle is a box or a convex hull of at most 64 vertices).
+  bool exactOnGpu() const;
+  /// Pairs of the last exact-mode check() or checkBatch() that the float pass left undecided and
+  /// the device re-decided in double (pairs after a configuration's first colliding chunk of 32
+  /// are not tested, so not counted); 0 when the CPU answered.
+  std::uint64_t lastDoublePasses() const;
 
   /// The CPU checker used for fallbacks.
   const Checker& cpu() const;

@@ -1,0 +1,44 @@
+// Host launcher of the exact-mode batch kernel (layer 3 of style section 4): validates the
+// inputs, sizes the grid, checks the shared-memory budget, launches on the caller's stream and
+// checks the launch.
+#pragma once
+
+#include <cuda_runtime_api.h>
+
+#include <cstdint>
+
+#include "chain_math.h"
+#include "exact_model.h"
+
+namespace manipcd::gpu::detail {
+
+/// The scene's exact shapes on the device (HostExactScene uploaded).
+struct DeviceExactScene {
+  const ExactObstacle* obstacles = nullptr;
+  int num_obstacles = 0;
+  ExactArrays<float> f;
+  ExactArrays<double> d;
+};
+
+struct ExactLaunch {
+  const ChainModel* model = nullptr;  ///< device copy
+  int num_dof = 0, num_boxes = 0, num_steps = 0, num_pairs = 0;  ///< host copies of its sizes
+  const double* q = nullptr;  ///< device, row-major num_configs x num_dof
+  int num_configs = 0;
+  double margin = 0.0;
+  bool self_collision = true;
+  /// Device, num_configs entries, each written once: the first colliding pair in the CPU
+  /// checker's order as (pair code << 32) | 0xffffffff (codes as envKey/selfKey), or kNoHit.
+  std::uint64_t* keys = nullptr;
+  /// Device counter, incremented by the pairs re-decided in double (the caller zeroes it).
+  unsigned long long* double_passes = nullptr;
+};
+
+/// Configurations per block of the exact kernel (one warp each).
+inline constexpr int kExactWarps = 8;
+
+/// Launches the exact kernel. Throws GpuError on bad arguments or a failed launch; does not
+/// synchronise.
+void launchExactBatch(const ExactLaunch& a, const DeviceExactScene& s, cudaStream_t stream);
+
+}  // namespace manipcd::gpu::detail

@@ -1,0 +1,363 @@
+// Exact mode on the GPU (issue 12, item 4) against the CPU checker (Checker, Method::kExact):
+// verdicts and first pairs must be equal on every configuration, random ones and near-contact
+// ones found by bisection, where the device's float pass must hand pairs to its double pass.
+// The device's decision (cuda/exact_model.h) also runs here on the CPU, so its logic is checked
+// on machines without a GPU; the device tests skip (with the reason) where none is usable.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <thread>
+
+#include "manipcd/collision/checker.h"
+#include "manipcd/gpu/gpu_checker.h"
+#include "util/random_geometry.h"
+#include "util/scenario.h"
+
+#if defined(MANIPCD_HAVE_CUDA)
+#include "chain_math.h"
+#include "device_model.h"
+#include "exact_model.h"
+#endif
+
+namespace manipcd {
+namespace {
+
+using gpu::BatchHit;
+using gpu::GpuChecker;
+
+#define SKIP_WITHOUT_GPU()                                                   \
+  do {                                                                       \
+    std::string why_;                                                        \
+    if (!gpu::gpuAvailable(&why_)) GTEST_SKIP() << "no usable GPU: " << why_; \
+  } while (0)
+
+const char* const kScenes[] = {"scene1", "scene2", "scene3"};
+
+std::vector<double> randomRows(const RobotModel& robot, test::Random& rng, std::size_t n) {
+  std::vector<double> q;
+  q.reserve(n * robot.numDof());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<double> r = test::randomConfiguration(robot, rng);
+    q.insert(q.end(), r.begin(), r.end());
+  }
+  return q;
+}
+
+/// The CPU's first pair of every configuration (Checker::check, kNone), on all cores.
+std::vector<PairHit> cpuFirstPairs(const Checker& cpu, const std::vector<double>& q, int dof, const Request& req) {
+  const std::size_t n = q.size() / static_cast<std::size_t>(dof);
+  std::vector<PairHit> out(n);
+  const unsigned threads = std::max(1u, std::min(16u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (std::size_t i = t; i < n; i += threads) {
+        const Result r = cpu.check(std::span<const double>(&q[i * dof], dof), req);
+        if (!r.pairs.empty()) out[i] = r.pairs.front();
+      }
+    });
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+bool samePair(const PairHit& a, const PairHit& b) {
+  return a.link == b.link && a.obstacle == b.obstacle && a.other_link == b.other_link;
+}
+
+std::string pairText(const PairHit& p) {
+  if (p.link < 0) return "free";
+  return p.obstacle >= 0 ? "link " + std::to_string(p.link) + " / obstacle " + std::to_string(p.obstacle)
+                         : "links " + std::to_string(p.link) + " / " + std::to_string(p.other_link);
+}
+
+/// Near-contact configurations: for pairs (free, colliding) of random configurations (CPU
+/// verdicts), bisection along the segment between them for `steps` halvings; both final ends
+/// (the free one and the colliding one) are returned. With joint ranges of ~1-6 rad and links of
+/// ~1 m, 24 / 30 / 36 halvings leave the ends ~1e-7 / 1e-9 / 1e-11 m from touching, inside the
+/// float band and yet far from the CPU's own 1e-12 m threshold compared with the FK's rounding
+/// (~1e-15 m), so the CPU's and the device's double boxes give the same verdict.
+std::vector<double> nearContact(const Checker& cpu, const RobotModel& robot, test::Random& rng, int segments,
+                                int steps, const Request& req) {
+  const int dof = robot.numDof();
+  std::vector<double> out;
+  int found = 0;
+  for (int attempt = 0; attempt < 200 * segments && found < segments; ++attempt) {
+    const std::vector<double> a = test::randomConfiguration(robot, rng);
+    const std::vector<double> b = test::randomConfiguration(robot, rng);
+    const bool ca = cpu.check(a, req).colliding, cb = cpu.check(b, req).colliding;
+    if (ca == cb) continue;
+    const std::vector<double>& lo_q = ca ? b : a;  // free end
+    const std::vector<double>& hi_q = ca ? a : b;  // colliding end
+    double lo = 0.0, hi = 1.0;
+    std::vector<double> q(dof);
+    auto at = [&](double t) {
+      for (int j = 0; j < dof; ++j) q[j] = lo_q[j] + t * (hi_q[j] - lo_q[j]);
+      return q;
+    };
+    for (int s = 0; s < steps; ++s) {
+      const double mid = 0.5 * (lo + hi);
+      (cpu.check(at(mid), req).colliding ? hi : lo) = mid;
+    }
+    const std::vector<double> qf = at(lo), qc = at(hi);
+    out.insert(out.end(), qf.begin(), qf.end());
+    out.insert(out.end(), qc.begin(), qc.end());
+    ++found;
+  }
+  return out;
+}
+
+#if defined(MANIPCD_HAVE_CUDA)
+/// The exact kernel's walk for one configuration, on the CPU: the same FK (split form), boxes,
+/// pair order, chunks of 32 and double-pass count as the device.
+struct Emulated {
+  PairHit pair;
+  int doubles = 0;
+};
+
+Emulated emulate(const RobotModel& robot, const gpu::detail::ChainModel& m, const gpu::detail::HostExactScene& ex,
+                 const double* q, double margin, bool self) {
+  using namespace gpu::detail;
+  Pose X[kMaxLinks];
+  for (int i = 0; i < m.num_steps; ++i) X[i] = localStepPose(m, i, q);
+  chainLocalPoses(m, X);
+  std::vector<ExactLinkBox> boxes(m.num_boxes);
+  for (int b = 0; b < m.num_boxes; ++b) makeExactLinkBox(worldBox(m, b, X[m.box_link[b]], margin), boxes[b]);
+  const int O = static_cast<int>(ex.obstacles.size());
+  const int env = m.num_boxes * O, total = env + (self ? m.num_pairs : 0);
+  Emulated e;
+  for (int i0 = 0; i0 < total; i0 += 32) {
+    int first = -1;
+    for (int i = i0; i < std::min(total, i0 + 32); ++i) {
+      const ExactPair r = i < env ? decideExactObstacle(boxes[i / O], ex.obstacles[i % O], ex.arraysF(), ex.arraysD())
+                                  : decideExactSelf(boxes[m.pair_a[i - env]], boxes[m.pair_b[i - env]]);
+      e.doubles += r.used_double;
+      if (r.hit && first < 0) first = i;
+    }
+    if (first < 0) continue;
+    if (first < env) {
+      e.pair.link = robot.collisionLinks()[first / O];
+      e.pair.obstacle = first % O;
+    } else {
+      const auto& [a, b] = robot.selfCollisionPairs()[first - env];
+      e.pair.link = a;
+      e.pair.other_link = b;
+    }
+    break;
+  }
+  return e;
+}
+
+/// The device's decision run on the CPU equals the CPU checker on random and near-contact
+/// configurations, with and without margin; the near-contact ones need the double pass.
+TEST(GpuExactModel, DeviceDecisionOnTheCpuEqualsChecker) {
+  for (const char* name : kScenes) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const Checker cpu(w.robot, w.scene);
+    const gpu::detail::ChainModel m = gpu::detail::flattenRobot(w.robot);
+    const gpu::detail::HostExactScene ex = gpu::detail::flattenExactScene(w.scene);
+    ASSERT_TRUE(ex.unsupported.empty()) << name << ": " << ex.unsupported;
+    test::Random rng(test::testSeed());
+    const int dof = w.robot.numDof();
+    for (double margin : {0.0, 0.01}) {
+      Request req;
+      req.method = Method::kExact;
+      req.margin = margin;
+      const std::vector<double> random = randomRows(w.robot, rng, 3000);
+      std::vector<double> near;
+      for (int steps : {24, 30, 36}) {
+        const std::vector<double> n = nearContact(cpu, w.robot, rng, 40, steps, req);
+        near.insert(near.end(), n.begin(), n.end());
+      }
+      for (int set = 0; set < 2; ++set) {
+        const std::vector<double>& q = set == 0 ? random : near;
+        const std::vector<PairHit> ref = cpuFirstPairs(cpu, q, dof, req);
+        int doubles = 0, colliding = 0, differ = 0;
+        for (std::size_t i = 0; i < ref.size(); ++i) {
+          const Emulated e = emulate(w.robot, m, ex, &q[i * dof], margin, true);
+          doubles += e.doubles;
+          colliding += ref[i].link >= 0;
+          if (!samePair(e.pair, ref[i])) {
+            ++differ;
+            ADD_FAILURE() << name << " margin " << margin << (set ? " near-contact" : " random") << " config " << i
+                          << ": device decision " << pairText(e.pair) << ", CPU " << pairText(ref[i]);
+          }
+        }
+        std::cout << "[ exact    ] " << name << " margin " << margin << (set ? " near-contact: " : " random: ")
+                  << ref.size() << " configurations (" << colliding << " colliding), " << differ
+                  << " differ, double passes " << doubles << "\n";
+        if (set == 1) {
+          ASSERT_GT(ref.size(), 0u) << name << ": no near-contact configuration found";
+          EXPECT_GT(doubles, 0) << name << ": near-contact configurations never needed the double pass";
+        }
+      }
+    }
+  }
+}
+
+/// The flattened shapes are the CPU's (double copies bit for bit, float copies rounded).
+TEST(GpuExactModel, FlattenedShapesMatchTheScene) {
+  for (const char* name : kScenes) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const gpu::detail::HostExactScene ex = gpu::detail::flattenExactScene(w.scene);
+    ASSERT_EQ(ex.obstacles.size(), w.scene.obstacles.size());
+    ASSERT_EQ(ex.data_d.size(), 3u * static_cast<std::size_t>(ex.nv + ex.nf + ex.ne));
+    for (std::size_t i = 0; i < ex.data_d.size(); ++i) ASSERT_EQ(ex.data_f[i], static_cast<float>(ex.data_d[i]));
+    for (std::size_t o = 0; o < ex.obstacles.size(); ++o) {
+      const gpu::detail::ExactObstacle& eo = ex.obstacles[o];
+      // Every vertex of the solid lies inside the padded bounds.
+      for (const Vec3& v : w.scene.obstacles[o].polyhedron_W.vertices)
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_LE(eo.lo[k], v[k]);
+          EXPECT_GE(eo.hi[k], v[k]);
+        }
+      if (eo.kind == gpu::detail::kExactConvex) {
+        EXPECT_GT(eo.num_vertices, 3);
+        EXPECT_GT(eo.num_faces, 3);
+      }
+    }
+  }
+}
+#endif
+
+// ---------------------------------------------------------------------------------------------
+// On the device.
+
+class GpuExactBatch : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+/// Random configurations: verdicts (with and without first hits) and first pairs equal the CPU's
+/// Checker::checkBatch / check in exact mode on every configuration.
+TEST_P(GpuExactBatch, EqualsCpuOnEveryConfiguration) {
+  SKIP_WITHOUT_GPU();
+  const auto [name, n] = GetParam();
+  const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+  const GpuChecker g(w.robot, w.scene);
+  ASSERT_TRUE(g.exactOnGpu()) << g.status();
+  const Checker& cpu = g.cpu();
+  test::Random rng(test::testSeed());
+  const int dof = w.robot.numDof();
+  for (double margin : {0.0, 0.02}) {
+    for (bool self : {true, false}) {
+      if (!self && (n > 1000 || margin > 0)) continue;
+      Request req;
+      req.method = Method::kExact;
+      req.margin = margin;
+      req.self_collision = self;
+      const std::vector<double> q = randomRows(w.robot, rng, static_cast<std::size_t>(n));
+      std::vector<std::uint8_t> v(n, 0xab), v2(n, 0xcd);
+      std::vector<BatchHit> hits(n);
+      g.checkBatch(q, v, req, hits);
+      const std::uint64_t doubles = g.lastDoublePasses();
+      g.checkBatch(q, v2, req);
+      const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
+      const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
+      int colliding = 0;
+      for (int i = 0; i < n; ++i) {
+        ASSERT_EQ(v[i], ref[i]) << name << " margin " << margin << " self " << self << " config " << i
+                                << ": GPU " << int(v[i]) << " CPU " << int(ref[i]) << " (CPU pair "
+                                << pairText(first[i]) << ", GPU " << pairText(hits[i].pair) << ")";
+        ASSERT_EQ(v2[i], ref[i]) << name << " config " << i << " (verdict-only batch)";
+        ASSERT_TRUE(samePair(hits[i].pair, first[i]))
+            << name << " margin " << margin << " config " << i << ": GPU first pair " << pairText(hits[i].pair)
+            << ", CPU " << pairText(first[i]);
+        ASSERT_EQ(hits[i].point, -1);
+        colliding += ref[i];
+      }
+      std::cout << "[ exact    ] " << name << " B=" << n << " margin " << margin << " self " << self << ": " << n
+                << " equal (" << colliding << " colliding), double passes " << doubles << "\n";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, GpuExactBatch,
+                         ::testing::Combine(::testing::ValuesIn(kScenes),
+                                            ::testing::Values(0, 1, 31, 32, 33, 1000, 100000)),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param)) + "_B" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
+
+/// Near-contact configurations (ends of bisections 1e-7 .. 1e-11 m from touching): the device
+/// must use its double pass there and still give the CPU's verdicts and pairs.
+TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
+  SKIP_WITHOUT_GPU();
+  for (const char* name : kScenes) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const GpuChecker g(w.robot, w.scene);
+    ASSERT_TRUE(g.exactOnGpu()) << g.status();
+    const Checker& cpu = g.cpu();
+    test::Random rng(test::testSeed());
+    const int dof = w.robot.numDof();
+    for (double margin : {0.0, 0.01}) {
+      Request req;
+      req.method = Method::kExact;
+      req.margin = margin;
+      std::vector<double> q;
+      for (int steps : {24, 30, 36}) {
+        const std::vector<double> n = nearContact(cpu, w.robot, rng, 100, steps, req);
+        q.insert(q.end(), n.begin(), n.end());
+      }
+      const std::size_t n = q.size() / dof;
+      ASSERT_GT(n, 0u) << name << ": no near-contact configuration found";
+      std::vector<std::uint8_t> v(n, 0xab);
+      std::vector<BatchHit> hits(n);
+      g.checkBatch(q, v, req, hits);
+      const std::uint64_t doubles = g.lastDoublePasses();
+      const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
+      const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
+      int colliding = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(v[i], ref[i]) << name << " margin " << margin << " near-contact config " << i;
+        EXPECT_TRUE(samePair(hits[i].pair, first[i]))
+            << name << " near-contact config " << i << ": GPU " << pairText(hits[i].pair) << ", CPU "
+            << pairText(first[i]);
+        colliding += ref[i];
+      }
+      std::cout << "[ exact    ] " << name << " margin " << margin << " near-contact: " << n << " configurations ("
+                << colliding << " colliding), double passes " << doubles << "\n";
+      EXPECT_GT(doubles, 0u) << name << ": the double pass was never exercised";
+      // One at a time through check(): the same answers.
+      for (std::size_t i = 0; i < std::min<std::size_t>(n, 40); ++i) {
+        const std::span<const double> qi(&q[i * dof], dof);
+        const Result r = g.check(qi, req);
+        ASSERT_EQ(r.colliding, ref[i] != 0) << name << " check() near-contact config " << i;
+        if (r.colliding) ASSERT_TRUE(samePair(r.pairs.front(), first[i]));
+      }
+    }
+  }
+}
+
+/// check() in exact mode equals Checker::check on random configurations.
+TEST(GpuExact, SingleCheckEqualsCpu) {
+  SKIP_WITHOUT_GPU();
+  for (const char* name : kScenes) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const GpuChecker g(w.robot, w.scene);
+    test::Random rng(test::testSeed());
+    Request req;  // kExact by default
+    for (int i = 0; i < 300; ++i) {
+      const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+      const Result a = g.check(q, req), b = g.cpu().check(q, req);
+      ASSERT_EQ(a.colliding, b.colliding) << name << " config " << i;
+      ASSERT_EQ(a.pairs.size(), b.pairs.size());
+      if (a.colliding) ASSERT_TRUE(samePair(a.pairs.front(), b.pairs.front())) << name << " config " << i;
+    }
+  }
+}
+
+/// Without a device (or in a build without CUDA) exact mode is the CPU Checker.
+TEST(GpuExactFallback, WithoutDeviceTheCpuAnswers) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene1");
+  const GpuChecker g(w.robot, w.scene);
+  EXPECT_EQ(g.exactOnGpu(), g.usesGpu());
+  test::Random rng(test::testSeed());
+  const std::vector<double> q = randomRows(w.robot, rng, 200);
+  std::vector<std::uint8_t> v(200);
+  Request req;
+  g.checkBatch(q, v, req);
+  EXPECT_EQ(v, g.cpu().checkBatch(q, req, 1));
+  if (!g.usesGpu()) EXPECT_EQ(g.lastDoublePasses(), 0u);
+}
+
+}  // namespace
+}  // namespace manipcd
