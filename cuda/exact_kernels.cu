@@ -17,13 +17,33 @@ namespace manipcd::gpu::detail {
 
 namespace {
 
+/// chainLocalPoses by the warp: X[i] = X[parent] X[i] for every step, parents first; lane k < 12
+/// computes entry k of the 3x4 result (R row-major, then t: Pose's layout), reading both factors
+/// before any lane writes.
+__device__ inline void chainLocalPosesWarp(const ChainModel& m, Pose* X, int lane) {
+  const int r = lane < 9 ? lane / 3 : lane - 9, c = lane % 3;
+  for (int i = 0; i < m.num_steps; ++i) {
+    const int p = m.steps[i].parent;
+    const Pose& A = p < 0 ? m.X_WB : X[p];
+    double v = 0.0;
+    if (lane < 9)
+      v = A.R[3 * r] * X[i].R[c] + A.R[3 * r + 1] * X[i].R[3 + c] + A.R[3 * r + 2] * X[i].R[6 + c];
+    else if (lane < 12)
+      v = A.R[3 * r] * X[i].t[0] + A.R[3 * r + 1] * X[i].t[1] + A.R[3 * r + 2] * X[i].t[2] + A.t[r];
+    __syncwarp();
+    if (lane < 12) reinterpret_cast<double*>(&X[i])[lane] = v;
+    __syncwarp();
+  }
+}
+
 /// Shared memory of one warp: poses, then the link boxes (8-byte aligned throughout).
 __host__ __device__ constexpr int exactBytesPerWarp(int num_boxes, int num_steps) {
   return (num_steps * static_cast<int>(sizeof(Pose)) + num_boxes * static_cast<int>(sizeof(ExactLinkBox)) + 15) /
          16 * 16;
 }
 
-__global__ void __launch_bounds__(kExactWarps * 32)
+template <int kMinBlocks, bool kWarpChain>
+__global__ void __launch_bounds__(kExactWarps * 32, kMinBlocks)
     exactBatchKernel(const __grid_constant__ ExactLaunch a, const __grid_constant__ DeviceExactScene s) {
   extern __shared__ float4 smem4[];
   const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
@@ -38,8 +58,12 @@ __global__ void __launch_bounds__(kExactWarps * 32)
   const double* q = a.q + static_cast<long long>(cfg) * a.num_dof;
   for (int i = lane; i < a.num_steps; i += 32) X_WL[i] = localStepPose(m, i, q);
   __syncwarp();
-  if (lane == 0) chainLocalPoses(m, X_WL);
-  __syncwarp();
+  if constexpr (kWarpChain) {
+    chainLocalPosesWarp(m, X_WL, lane);
+  } else {
+    if (lane == 0) chainLocalPoses(m, X_WL);
+    __syncwarp();
+  }
   for (int b = lane; b < S; b += 32) makeExactLinkBox(worldBox(m, b, X_WL[m.box_link[b]], a.margin), boxes[b]);
   __syncwarp();
 
@@ -87,7 +111,16 @@ void launchExactBatch(const ExactLaunch& a, const DeviceExactScene& s, cudaStrea
     bad("one block's poses and boxes need " + std::to_string(shared) +
         " bytes of shared memory, over 48 KB; lower kMaxBoxes or kMaxLinks");
   const unsigned blocks = static_cast<unsigned>((a.num_configs + kExactWarps - 1) / kExactWarps);
-  exactBatchKernel<<<blocks, kExactWarps * 32, shared, stream>>>(a, s);
+  auto launch = [&](auto kernel) { kernel<<<blocks, kExactWarps * 32, shared, stream>>>(a, s); };
+  switch (a.min_blocks * 2 + (a.warp_chain ? 1 : 0)) {
+    case 2: launch(exactBatchKernel<1, false>); break;
+    case 3: launch(exactBatchKernel<1, true>); break;
+    case 6: launch(exactBatchKernel<3, false>); break;
+    case 7: launch(exactBatchKernel<3, true>); break;
+    case 8: launch(exactBatchKernel<4, false>); break;
+    case 9: launch(exactBatchKernel<4, true>); break;
+    default: bad("min_blocks must be one of kExactMinBlocksVariants");
+  }
   MANIPCD_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -20,6 +20,21 @@ struct DeviceExactScene {
   ExactArrays<double> d;
 };
 
+/// Configurations per block of the exact kernel (one warp each).
+inline constexpr int kExactWarps = 8;
+
+/// Variants of the kernel, timed against each other by the benchmark (same keys required);
+/// GpuChecker uses the defaults, and the test hook MANIPCD_GPU_EXACT_VARIANT (GpuChecker) selects
+/// another so the device tests can check each one.
+/// - min_blocks: the register budget as a minimum of resident blocks per SM (__launch_bounds__):
+///   1 leaves ptxas free (108 registers on sm_90: 2 blocks of 256 threads, 16 warps per SM), 3
+///   caps it at 80 (24 warps, some spills), 4 at 64 (32 warps, more spills).
+/// - warp_chain: the forward kinematics' chain step (each link's pose = parent's pose x its own
+///   transform) by 12 lanes, one entry of the 3x4 result each, instead of lane 0 alone.
+inline constexpr int kExactMinBlocksVariants[] = {1, 3, 4};
+inline constexpr int kExactDefaultMinBlocks = 1;
+inline constexpr bool kExactDefaultWarpChain = true;
+
 struct ExactLaunch {
   const ChainModel* model = nullptr;  ///< device copy
   int num_dof = 0, num_boxes = 0, num_steps = 0, num_pairs = 0;  ///< host copies of its sizes
@@ -32,10 +47,10 @@ struct ExactLaunch {
   std::uint64_t* keys = nullptr;
   /// Device counter, incremented by the pairs re-decided in double (the caller zeroes it).
   unsigned long long* double_passes = nullptr;
+  /// One of kExactMinBlocksVariants.
+  int min_blocks = kExactDefaultMinBlocks;
+  bool warp_chain = kExactDefaultWarpChain;
 };
-
-/// Configurations per block of the exact kernel (one warp each).
-inline constexpr int kExactWarps = 8;
 
 /// Launches the exact kernel. Throws GpuError on bad arguments or a failed launch; does not
 /// synchronise.

@@ -86,6 +86,21 @@ bool singleCheckByGraph() {
   return !(v && std::string(v) == "launch");
 }
 
+/// Test hook: MANIPCD_GPU_EXACT_VARIANT=<min blocks><s|w> (e.g. 3s) selects a variant of the
+/// exact kernel (exact_launch.h: register budget 1, 3 or 4; chain by lane 0 (s) or by the warp
+/// (w)) so the device tests can check each one; unset or malformed: the defaults.
+void exactVariant(int* min_blocks, bool* warp_chain) {
+  *min_blocks = detail::kExactDefaultMinBlocks;
+  *warp_chain = detail::kExactDefaultWarpChain;
+  const char* v = std::getenv("MANIPCD_GPU_EXACT_VARIANT");
+  if (!v || std::strlen(v) != 2 || (v[1] != 's' && v[1] != 'w')) return;
+  for (int mb : detail::kExactMinBlocksVariants)
+    if (v[0] == '0' + mb) {
+      *min_blocks = mb;
+      *warp_chain = v[1] == 'w';
+    }
+}
+
 /// Test hook: MANIPCD_GPU_FAULT=upload|launch|batch makes the named step throw the GpuError a
 /// failed CUDA call there would throw (out of memory at upload, a failed launch), so the tests
 /// can watch the fallback on a machine whose GPU works. Read once per GpuChecker.
@@ -235,12 +250,16 @@ struct GpuChecker::Impl {
   mutable std::unique_ptr<PointSetQuery> sets;
   Fault fault = injectedFault();
   bool single_graph = singleCheckByGraph();
+  int exact_min_blocks = detail::kExactDefaultMinBlocks;
+  bool exact_warp_chain = detail::kExactDefaultWarpChain;
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
-  detail::HostExactScene exact;       // the scene's exact shapes (exact.unsupported: CPU decides)
+  detail::HostExactScene exact_shapes;  // the scene's exact shapes (unsupported: the CPU decides)
   mutable std::uint64_t last_double_passes = 0;
   double max_reach = 0.0;             // certified mode: largest obstacle reach
 
-  Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {}
+  Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {
+    exactVariant(&exact_min_blocks, &exact_warp_chain);
+  }
 
   void disable(const std::string& why) const {
     dev.reset();
@@ -254,7 +273,7 @@ struct GpuChecker::Impl {
   }
   /// Exact mode's plain verdicts (any contact mode in a batch) on the device's SAT.
   bool exactPath(const Request& r, bool batch = false) const {
-    return dev && exact.unsupported.empty() && r.method == Method::kExact && !r.certified &&
+    return dev && exact_shapes.unsupported.empty() && r.method == Method::kExact && !r.certified &&
            (batch || r.contacts == ContactMode::kNone);
   }
   /// Runs the exact kernel on n configurations; returns the host copy of the keys.
@@ -501,6 +520,8 @@ const std::uint64_t* GpuChecker::Impl::runExact(std::span<const double> q, std::
   a.self_collision = r.self_collision;
   a.keys = d.exact_keys.get();
   a.double_passes = d.exact_count.get();
+  a.min_blocks = exact_min_blocks;
+  a.warp_chain = exact_warp_chain;
   cudaStream_t s = d.stream.get();
   if (q_bytes > 0) MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.q.get(), d.q_host.get(), q_bytes, cudaMemcpyHostToDevice, s));
   MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.exact_count.get(), 0, sizeof(unsigned long long), s));
@@ -525,7 +546,7 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
   const detail::HostPoints pts =
       detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints);
   m.num_points = static_cast<std::size_t>(pts.num_points);
-  m.exact = detail::flattenExactScene(scene);
+  m.exact_shapes = detail::flattenExactScene(scene);
   try {
     auto d = std::make_unique<DeviceState>();
     d->prop = selectDevice();
@@ -536,7 +557,7 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     MANIPCD_CUDA_CHECK(cudaMemcpy(d->model.get(), &m.chain, sizeof(m.chain), cudaMemcpyHostToDevice));
     auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {
       dst.resize(src.size());
-      MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
+      if (!src.empty()) MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
     };
     upload(d->x, pts.x);
     upload(d->y, pts.y);
@@ -544,12 +565,12 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     upload(d->warp_bounds, pts.warp_bounds);
     upload(d->obstacle_begin, pts.obstacle_begin);
     upload(d->obstacle_bounds, pts.obstacle_bounds);
-    upload(d->exact_obstacles, m.exact.obstacles);
-    upload(d->exact_f, m.exact.data_f);
-    upload(d->exact_d, m.exact.data_d);
-    d->exact_scene = {d->exact_obstacles.get(), static_cast<int>(m.exact.obstacles.size()),
-                      {d->exact_f.get(), m.exact.nv, m.exact.nf, m.exact.ne},
-                      {d->exact_d.get(), m.exact.nv, m.exact.nf, m.exact.ne}};
+    upload(d->exact_obstacles, m.exact_shapes.obstacles);
+    upload(d->exact_f, m.exact_shapes.data_f);
+    upload(d->exact_d, m.exact_shapes.data_d);
+    d->exact_scene = {d->exact_obstacles.get(), static_cast<int>(m.exact_shapes.obstacles.size()),
+                      {d->exact_f.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne},
+                      {d->exact_d.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne}};
     d->scene = {d->x.get(), d->y.get(), d->z.get(), d->warp_bounds.get(), d->obstacle_begin.get(),
                 d->obstacle_bounds.get(), m.num_obstacles, pts.num_points, pts.num_tiles};
     // A kernel needing more stack than the limit would make the driver resize local memory on
@@ -560,7 +581,10 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
     MANIPCD_CUDA_CHECK(cudaMemset(d->ticket.get(), 0, sizeof(unsigned int)));
     d->reserve(1024, m.chain.num_dof);
     m.status = describe(d->prop);
-    if (!m.exact.unsupported.empty()) m.status += "; exact mode on the CPU: " + m.exact.unsupported;
+    if (!m.exact_shapes.unsupported.empty()) m.status += "; exact mode on the CPU: " + m.exact_shapes.unsupported;
+    if (m.exact_min_blocks != detail::kExactDefaultMinBlocks || m.exact_warp_chain != detail::kExactDefaultWarpChain)
+      m.status += "; exact kernel variant: min blocks " + std::to_string(m.exact_min_blocks) +
+                  (m.exact_warp_chain ? ", warp chain" : ", lane-0 chain") + " (MANIPCD_GPU_EXACT_VARIANT)";
     m.dev = std::move(d);
     auto sets = std::make_unique<PointSetQuery>();
     for (const Obstacle& o : scene.obstacles) sets->addPointSet(o.samples.points);
@@ -658,7 +682,7 @@ void GpuChecker::setResident(bool on) {
 bool GpuChecker::resident() const { return impl_->resident_wanted; }
 bool GpuChecker::exactOnGpu() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
-  return impl_->dev != nullptr && impl_->exact.unsupported.empty();
+  return impl_->dev != nullptr && impl_->exact_shapes.unsupported.empty();
 }
 std::uint64_t GpuChecker::lastDoublePasses() const {
   std::lock_guard<std::mutex> lock(impl_->mu);

@@ -5,7 +5,8 @@
 #   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
 # The bundle is the folder this script sits in when it has a bin/ (the bundle carries a copy:
 # BUNDLE/run-gpu-checks.sh), else MANIPCD_DEVICE_BUNDLE, else .device-bundle/.
-# ALLOW_SKIP=1 accepts skipped tests; by default a skipped test on the device fails the run (the
+# SKIP_VARIANTS=1 skips the reruns of test_gpu_exact under the exact kernel's other variants
+# (EXACT_VARIANTS lists them). ALLOW_SKIP=1 accepts skipped tests; by default a skipped test on the device fails the run (the
 # GPU tests skip only without a usable GPU, which on the device machine is an error).
 # Exit status: 0 when every test binary, memcheck and racecheck run passed and nothing skipped.
 # Environment: SKIP_TESTS, SKIP_BENCH, SKIP_SAN, SKIP_RACE skip a part (a device call is at most 10 minutes:
@@ -68,6 +69,18 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     summary+=("$n rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/$n.log" | tr '\n' ' ')")
     grep -E "^\[ +(FAILED|SKIPPED) +\]|flips|contacts \]|certified\]|dispatch \]|PASSED|FAILED" "$out/$n.log" | tail -30
   done
+  if [ -x "$bundle/bin/test_gpu_exact" ] && [ -z "${SKIP_VARIANTS:-}" ]; then
+    # The exact kernel's other variants (cuda/exact_launch.h; the default ran above): the
+    # near-contact and single checks and two batch sizes on every scene.
+    for v in ${EXACT_VARIANTS:-1s 3s 3w 4s 4w}; do
+      MANIPCD_GPU_EXACT_VARIANT=$v timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu_exact" \
+        --gtest_filter='GpuExact.*:*GpuExactBatch*B33*:*GpuExactBatch*B1000' > "$out/test_gpu_exact-$v.log" 2>&1
+      rc=$?
+      [ "$rc" -eq 0 ] || status=1
+      grep -qE '^\[  SKIPPED \] [A-Za-z]' "$out/test_gpu_exact-$v.log" && [ -z "${ALLOW_SKIP:-}" ] && status=1
+      summary+=("test_gpu_exact MANIPCD_GPU_EXACT_VARIANT=$v rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu_exact-$v.log" | tr '\n' ' ')")
+    done
+  fi
   if [ -x "$bundle/bin/test_gpu" ]; then
     # check() launches a captured graph by default; the plain launch stays selectable (the
     # benchmark times both), so its answers are checked too.

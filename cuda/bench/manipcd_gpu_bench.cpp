@@ -546,7 +546,8 @@ class ExactBenchDevice {
   }
   /// Median kernel time (ms) over `reps` launches after one warm-up; the counter is zeroed outside
   /// the events. *doubles: the double passes of one launch.
-  double timeKernel(bool self, int reps, unsigned long long* doubles) {
+  double timeKernel(bool self, int reps, unsigned long long* doubles,
+                    int min_blocks = detail::kExactDefaultMinBlocks, bool warp_chain = detail::kExactDefaultWarpChain) {
     detail::ExactLaunch a;
     a.model = model_.get();
     a.num_dof = chain_.num_dof;
@@ -558,6 +559,8 @@ class ExactBenchDevice {
     a.self_collision = self;
     a.keys = keys_.get();
     a.double_passes = count_.get();
+    a.min_blocks = min_blocks;
+    a.warp_chain = warp_chain;
     std::vector<double> ms;
     for (int r = 0; r < reps + 1; ++r) {
       MANIPCD_CUDA_CHECK(cudaMemsetAsync(count_.get(), 0, sizeof(unsigned long long), stream_.get()));
@@ -620,6 +623,21 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
     const double cps = big / (ms * 1e-3);
     // The keys against the CPU on a prefix (the CPU's first pair, in the same code order).
     const std::vector<std::uint64_t> keys = ed.keys();
+    // The register-budget variants (exact_launch.h) on the same configurations: same keys, time.
+    std::string variants;
+    for (bool wc : {false, true})
+      for (int mb : detail::kExactMinBlocksVariants) {
+        unsigned long long dv = 0;
+        const double msv = ed.timeKernel(true, quick ? 5 : 11, &dv, mb, wc);
+        const bool same_keys = ed.keys() == keys && dv == doubles;
+        if (!same_keys) rc = 1;
+        variants += (variants.empty() ? "" : ", ") + std::to_string(mb) + (wc ? "w" : "s") + ": " +
+                    fmt(big / (msv * 1e-3) / 1e6, 4) + (same_keys ? "" : " (KEYS DIFFER)");
+      }
+    row(name + " exact kernel variants, M configs/s (min blocks per SM 1/3/4; s: chain by lane 0, w: by the warp)",
+        variants,
+        "default " + std::to_string(detail::kExactDefaultMinBlocks) + (detail::kExactDefaultWarpChain ? "w" : "s") +
+            "; keys and double passes compared with the default's on the same configurations");
     const int n_check = quick ? 5000 : 20000;
     const std::vector<double> qc(q.begin(), q.begin() + static_cast<long>(n_check) * dof);
     const std::vector<std::uint8_t> ref = cpu.checkBatch(qc, req, 0);

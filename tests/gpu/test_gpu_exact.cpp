@@ -34,6 +34,27 @@ using gpu::GpuChecker;
 
 const char* const kScenes[] = {"scene1", "scene2", "scene3"};
 
+/// Margins and self-collision: 2 cm of margin makes every RV-2F-Q configuration self-collide (the
+/// forearm and the flange are always closer than that), so it runs without self-collision, and
+/// 3 mm with it.
+struct Variant {
+  double margin;
+  bool self;
+};
+const Variant kVariants[] = {{0.0, true}, {0.0, false}, {0.003, true}, {0.02, false}};
+
+Request exactRequest(const Variant& v) {
+  Request req;
+  req.method = Method::kExact;
+  req.margin = v.margin;
+  req.self_collision = v.self;
+  return req;
+}
+
+std::string variantText(const Variant& v) {
+  return "margin " + std::to_string(v.margin) + (v.self ? " self" : " no self");
+}
+
 std::vector<double> randomRows(const RobotModel& robot, test::Random& rng, std::size_t n) {
   std::vector<double> q;
   q.reserve(n * robot.numDof());
@@ -159,14 +180,12 @@ TEST(GpuExactModel, DeviceDecisionOnTheCpuEqualsChecker) {
     ASSERT_TRUE(ex.unsupported.empty()) << name << ": " << ex.unsupported;
     test::Random rng(test::testSeed());
     const int dof = w.robot.numDof();
-    for (double margin : {0.0, 0.01}) {
-      Request req;
-      req.method = Method::kExact;
-      req.margin = margin;
-      const std::vector<double> random = randomRows(w.robot, rng, 3000);
+    for (const Variant& var : kVariants) {
+      const Request req = exactRequest(var);
+      const std::vector<double> random = randomRows(w.robot, rng, 10000);
       std::vector<double> near;
       for (int steps : {24, 30, 36}) {
-        const std::vector<double> n = nearContact(cpu, w.robot, rng, 40, steps, req);
+        const std::vector<double> n = nearContact(cpu, w.robot, rng, 100, steps, req);
         near.insert(near.end(), n.begin(), n.end());
       }
       for (int set = 0; set < 2; ++set) {
@@ -174,16 +193,16 @@ TEST(GpuExactModel, DeviceDecisionOnTheCpuEqualsChecker) {
         const std::vector<PairHit> ref = cpuFirstPairs(cpu, q, dof, req);
         int doubles = 0, colliding = 0, differ = 0;
         for (std::size_t i = 0; i < ref.size(); ++i) {
-          const Emulated e = emulate(w.robot, m, ex, &q[i * dof], margin, true);
+          const Emulated e = emulate(w.robot, m, ex, &q[i * dof], var.margin, var.self);
           doubles += e.doubles;
           colliding += ref[i].link >= 0;
           if (!samePair(e.pair, ref[i])) {
             ++differ;
-            ADD_FAILURE() << name << " margin " << margin << (set ? " near-contact" : " random") << " config " << i
+            ADD_FAILURE() << name << " " << variantText(var) << (set ? " near-contact" : " random") << " config " << i
                           << ": device decision " << pairText(e.pair) << ", CPU " << pairText(ref[i]);
           }
         }
-        std::cout << "[ exact    ] " << name << " margin " << margin << (set ? " near-contact: " : " random: ")
+        std::cout << "[ exact    ] " << name << " " << variantText(var) << (set ? " near-contact: " : " random: ")
                   << ref.size() << " configurations (" << colliding << " colliding), " << differ
                   << " differ, double passes " << doubles << "\n";
         if (set == 1) {
@@ -236,13 +255,11 @@ TEST_P(GpuExactBatch, EqualsCpuOnEveryConfiguration) {
   const Checker& cpu = g.cpu();
   test::Random rng(test::testSeed());
   const int dof = w.robot.numDof();
-  for (double margin : {0.0, 0.02}) {
-    for (bool self : {true, false}) {
-      if (!self && (n > 1000 || margin > 0)) continue;
-      Request req;
-      req.method = Method::kExact;
-      req.margin = margin;
-      req.self_collision = self;
+  for (const Variant& var : kVariants) {
+    {
+      const Request req = exactRequest(var);
+      const double margin = var.margin;
+      const bool self = var.self;
       const std::vector<double> q = randomRows(w.robot, rng, static_cast<std::size_t>(n));
       std::vector<std::uint8_t> v(n, 0xab), v2(n, 0xcd);
       std::vector<BatchHit> hits(n);
@@ -272,9 +289,8 @@ TEST_P(GpuExactBatch, EqualsCpuOnEveryConfiguration) {
 INSTANTIATE_TEST_SUITE_P(Sizes, GpuExactBatch,
                          ::testing::Combine(::testing::ValuesIn(kScenes),
                                             ::testing::Values(0, 1, 31, 32, 33, 1000, 100000)),
-                         [](const auto& info) {
-                           return std::string(std::get<0>(info.param)) + "_B" +
-                                  std::to_string(std::get<1>(info.param));
+                         [](const auto& p) {
+                           return std::string(std::get<0>(p.param)) + "_B" + std::to_string(std::get<1>(p.param));
                          });
 
 /// Near-contact configurations (ends of bisections 1e-7 .. 1e-11 m from touching): the device
@@ -288,10 +304,9 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
     const Checker& cpu = g.cpu();
     test::Random rng(test::testSeed());
     const int dof = w.robot.numDof();
-    for (double margin : {0.0, 0.01}) {
-      Request req;
-      req.method = Method::kExact;
-      req.margin = margin;
+    for (const Variant& var : kVariants) {
+      const Request req = exactRequest(var);
+      const double margin = var.margin;
       std::vector<double> q;
       for (int steps : {24, 30, 36}) {
         const std::vector<double> n = nearContact(cpu, w.robot, rng, 100, steps, req);
@@ -313,15 +328,17 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
             << pairText(first[i]);
         colliding += ref[i];
       }
-      std::cout << "[ exact    ] " << name << " margin " << margin << " near-contact: " << n << " configurations ("
+      std::cout << "[ exact    ] " << name << " " << variantText(var) << " near-contact: " << n << " configurations ("
                 << colliding << " colliding), double passes " << doubles << "\n";
       EXPECT_GT(doubles, 0u) << name << ": the double pass was never exercised";
-      // One at a time through check(): the same answers.
-      for (std::size_t i = 0; i < std::min<std::size_t>(n, 40); ++i) {
+      // One at a time through check(), 40 spread over the bisection depths: the same answers.
+      for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 40)) {
         const std::span<const double> qi(&q[i * dof], dof);
         const Result r = g.check(qi, req);
         ASSERT_EQ(r.colliding, ref[i] != 0) << name << " check() near-contact config " << i;
-        if (r.colliding) ASSERT_TRUE(samePair(r.pairs.front(), first[i]));
+        if (r.colliding) {
+          ASSERT_TRUE(samePair(r.pairs.front(), first[i]));
+        }
       }
     }
   }
@@ -340,7 +357,9 @@ TEST(GpuExact, SingleCheckEqualsCpu) {
       const Result a = g.check(q, req), b = g.cpu().check(q, req);
       ASSERT_EQ(a.colliding, b.colliding) << name << " config " << i;
       ASSERT_EQ(a.pairs.size(), b.pairs.size());
-      if (a.colliding) ASSERT_TRUE(samePair(a.pairs.front(), b.pairs.front())) << name << " config " << i;
+      if (a.colliding) {
+        ASSERT_TRUE(samePair(a.pairs.front(), b.pairs.front())) << name << " config " << i;
+      }
     }
   }
 }
@@ -356,7 +375,9 @@ TEST(GpuExactFallback, WithoutDeviceTheCpuAnswers) {
   Request req;
   g.checkBatch(q, v, req);
   EXPECT_EQ(v, g.cpu().checkBatch(q, req, 1));
-  if (!g.usesGpu()) EXPECT_EQ(g.lastDoublePasses(), 0u);
+  if (!g.usesGpu()) {
+    EXPECT_EQ(g.lastDoublePasses(), 0u);
+  }
 }
 
 }  // namespace
