@@ -52,6 +52,14 @@ san=$(command -v compute-sanitizer || ls /usr/local/cuda*/bin/compute-sanitizer 
 cat "$out/env.txt"
 
 summary=()
+# What has been gathered so far goes to $OUT after every phase, so a run cut off at the device's
+# time limit still returns the finished phases' logs.
+ship() {
+  printf '%s\n' "${summary[@]}" > "$final/summary.txt"
+  cp "$out/env.txt" "$final/" 2>/dev/null
+  cp "$out/bench.md" "$final/" 2>/dev/null
+  tar czf "$final/logs.tgz" -C "$out" .
+}
 tests=()
 for t in "$bundle"/bin/test_*; do [ -x "$t" ] && tests+=("$t"); done
 if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
@@ -92,6 +100,7 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
   fi
 fi
 
+ship
 if [ -z "${SKIP_BENCH:-}" ]; then
   echo "== bench =="
   args=("$@")
@@ -100,6 +109,7 @@ if [ -z "${SKIP_BENCH:-}" ]; then
   rc=$?
   [ "$rc" -eq 0 ] || status=1
   summary+=("bench rc=$rc")
+  ship
 fi
 if [ ${#tests[@]} -gt 0 ]; then
   if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
@@ -129,6 +139,7 @@ if [ ${#tests[@]} -gt 0 ]; then
       [ "$rc" -eq 0 ] || status=1
       summary+=("memcheck resident rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-resident.log" | tr '\n' ' ')")
     fi
+    ship
     if [ -z "${SKIP_RACE:-}" ]; then
       echo "== racecheck =="
       timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 \
@@ -151,9 +162,6 @@ fi
 echo "== summary =="
 printf '%s\n' "${summary[@]}"
 cat "$out/bench.md" 2>/dev/null || tail -30 "$out/bench.log"
-printf '%s\n' "${summary[@]}" > "$final/summary.txt"
-cp "$out/env.txt" "$final/" 2>/dev/null
-cp "$out/bench.md" "$final/" 2>/dev/null
-tar czf "$final/logs.tgz" -C "$out" .
+ship
 echo "overall status $status" | tee -a "$final/summary.txt"
 exit $status
