@@ -647,6 +647,34 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
       colliding += ref[i];
     }
     if (agree != n_check) rc = 1;
+    // First pairs too: the CPU's first colliding pair (Checker::check) as the kernel's pair code.
+    int pair_agree = 0;
+    {
+      const int O = static_cast<int>(sc.scene.obstacles.size());
+      const auto& links = robot.collisionLinks();
+      const auto& I = robot.selfCollisionPairs();
+      std::vector<std::uint32_t> cpu_code(n_check, 0xffffffffu);
+      const unsigned nt = std::max(1u, std::thread::hardware_concurrency());
+      std::vector<std::thread> pool;
+      for (unsigned t = 0; t < nt; ++t)
+        pool.emplace_back([&, t] {
+          for (int i = static_cast<int>(t); i < n_check; i += static_cast<int>(nt)) {
+            const Result r = cpu.check(std::span<const double>(&qc[static_cast<std::size_t>(i) * dof], dof), req);
+            if (r.pairs.empty()) continue;
+            const PairHit& p = r.pairs.front();
+            if (p.obstacle >= 0) {
+              const int slot = static_cast<int>(std::find(links.begin(), links.end(), p.link) - links.begin());
+              cpu_code[i] = static_cast<std::uint32_t>(slot * O + p.obstacle);
+            } else {
+              const int k = static_cast<int>(std::find(I.begin(), I.end(), std::make_pair(p.link, p.other_link)) - I.begin());
+              cpu_code[i] = static_cast<std::uint32_t>(static_cast<int>(links.size()) * O + k);
+            }
+          }
+        });
+      for (std::thread& th : pool) th.join();
+      for (int i = 0; i < n_check; ++i) pair_agree += static_cast<std::uint32_t>(keys[i] >> 32) == cpu_code[i];
+      if (pair_agree != n_check) rc = 1;
+    }
     // Baseline in the same run: the sampled (kPoints) obstacle-culled kernel, first hit, on the
     // same distinct configurations.
     const HostPoints pts = detail::flattenScene(sc.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
@@ -661,7 +689,9 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
             "x the sampled obstacle-culled kernel on the same configs (" + fmt(cps_pts / 1e6, 4) +
             " M configs/s, " + fmt(ms_pts, 4) + " ms); double passes " + std::to_string(doubles) + " (" +
             fmt(static_cast<double>(doubles) / big, 3) + " per config); goal >= 300 M configs/s");
-    row(name + " exact kernel verdicts vs CPU Checker kExact (prefix)", std::to_string(agree) + "/" + std::to_string(n_check),
+    row(name + " exact kernel verdicts / first pairs vs CPU Checker kExact (prefix)",
+        std::to_string(agree) + "/" + std::to_string(n_check) + " / " + std::to_string(pair_agree) + "/" +
+            std::to_string(n_check),
         std::to_string(colliding) + " colliding on the CPU");
     // Free-space configurations only (every pair walked, no early exit), distinct.
     std::vector<double> free_q;
