@@ -730,6 +730,20 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
             std::to_string(n_cpu) + " configurations");
     Request pts_req = req;
     pts_req.method = Method::kPoints;
+    // One configuration through check(): the exact kernel's launch path against the CPU's check.
+    {
+      int k = 0;
+      const std::vector<double> us = timeCalls(2000, [&] {
+        (void)gpu.check(std::span<const double>(&q[static_cast<std::size_t>(k++ % 64) * dof], dof), req);
+      });
+      k = 0;
+      const std::vector<double> us_cpu = timeCalls(2000, [&] {
+        (void)cpu.check(std::span<const double>(&q[static_cast<std::size_t>(k++ % 64) * dof], dof), req);
+      });
+      row(name + " check(), one random configuration, exact, end to end", fmt(median(us), 4) + " us median",
+          "p99 " + fmt(percentile(us, 0.99), 4) + " us; CPU Checker::check exact " + fmt(median(us_cpu), 4) +
+              " us median (one thread)");
+    }
     for (int n : {1000, 10000, 100000, 1000000}) {
       if (n > big) break;
       const std::vector<double> qb(q.begin(), q.begin() + static_cast<long>(n) * dof);
