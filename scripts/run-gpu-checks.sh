@@ -3,6 +3,12 @@
 # scripts/make-device-bundle.sh): GPU tests, compute-sanitizer memcheck and racecheck on them, the
 # benchmark table. Logs go to $OUT (at most 8 files come back: keep this list short).
 #   scripts/run-gpu-checks.sh [bench args...]     (default: all three scenes and --synthetic)
+# The bundle is the folder this script sits in when it has a bin/ (the bundle carries a copy:
+# BUNDLE/run-gpu-checks.sh), else MANIPCD_DEVICE_BUNDLE, else .device-bundle/.
+# SKIP_VARIANTS=1 skips the reruns of test_gpu_exact under the exact kernel's other variants
+# (EXACT_VARIANTS lists them). ALLOW_SKIP=1 accepts skipped tests; by default a skipped test on the device fails the run (the
+# GPU tests skip only without a usable GPU, which on the device machine is an error).
+# Exit status: 0 when every test binary, memcheck and racecheck run passed and nothing skipped.
 # Environment: SKIP_TESTS, SKIP_BENCH, SKIP_SAN, SKIP_RACE skip a part (a device call is at most 10 minutes:
 # split a full run in two); SAN_TESTS="test_a test_b" limits memcheck to those binaries;
 # RACE_TEST/RACE_FILTER choose the racecheck run; T_TESTS, T_BENCH, T_MEMCHECK,
@@ -14,7 +20,9 @@ root=$(pwd)
 final=${OUT:-$root/out}
 mkdir -p "$final"
 out=$(mktemp -d)
-bundle=$root/.device-bundle
+here=$(cd "$(dirname "$0")" && pwd)
+if [ -d "$here/bin" ]; then bundle=$here; else bundle=${MANIPCD_DEVICE_BUNDLE:-$root/.device-bundle}; fi
+status=0
 export LD_LIBRARY_PATH=$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 sysstd=$(ldconfig -p 2>/dev/null | awk '/libstdc\+\+\.so\.6 / {print $NF; exit}')
 if [ -z "$sysstd" ] || ! grep -aq GLIBCXX_3.4.30 "$sysstd"; then
@@ -44,6 +52,14 @@ san=$(command -v compute-sanitizer || ls /usr/local/cuda*/bin/compute-sanitizer 
 cat "$out/env.txt"
 
 summary=()
+# What has been gathered so far goes to $OUT after every phase, so a run cut off at the device's
+# time limit still returns the finished phases' logs.
+ship() {
+  printf '%s\n' "${summary[@]}" > "$final/summary.txt"
+  cp "$out/env.txt" "$final/" 2>/dev/null
+  cp "$out/bench.md" "$final/" 2>/dev/null
+  tar czf "$final/logs.tgz" -C "$out" .
+}
 tests=()
 for t in "$bundle"/bin/test_*; do [ -x "$t" ] && tests+=("$t"); done
 if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
@@ -52,24 +68,48 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
     n=$(basename "$t")
     timeout "${T_TESTS:-150}" "$t" --gtest_output=xml:"$out/$n.xml" > "$out/$n.log" 2>&1
     rc=$?
+    [ "$rc" -eq 0 ] || status=1
+    skipped=$(grep -cE '^\[  SKIPPED \] [A-Za-z]' "$out/$n.log")
+    if [ "$skipped" -gt 0 ] && [ -z "${ALLOW_SKIP:-}" ]; then
+      status=1
+      summary+=("$n: $skipped tests SKIPPED on the device (a failure here; ALLOW_SKIP=1 accepts it)")
+    fi
     summary+=("$n rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/$n.log" | tr '\n' ' ')")
     grep -E "^\[ +(FAILED|SKIPPED) +\]|flips|contacts \]|certified\]|dispatch \]|PASSED|FAILED" "$out/$n.log" | tail -30
   done
+  if [ -x "$bundle/bin/test_gpu_exact" ] && [ -z "${SKIP_VARIANTS:-}" ]; then
+    # The exact kernel's other variants (cuda/exact_launch.h; the default ran above): the
+    # near-contact and single checks and two batch sizes on every scene.
+    for v in ${EXACT_VARIANTS:-1s 3s 3w 4s 4w}; do
+      MANIPCD_GPU_EXACT_VARIANT=$v timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu_exact" \
+        --gtest_filter='GpuExact.*:*GpuExactBatch*B33*:*GpuExactBatch*B1000' > "$out/test_gpu_exact-$v.log" 2>&1
+      rc=$?
+      [ "$rc" -eq 0 ] || status=1
+      grep -qE '^\[  SKIPPED \] [A-Za-z]' "$out/test_gpu_exact-$v.log" && [ -z "${ALLOW_SKIP:-}" ] && status=1
+      summary+=("test_gpu_exact MANIPCD_GPU_EXACT_VARIANT=$v rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu_exact-$v.log" | tr '\n' ' ')")
+    done
+  fi
   if [ -x "$bundle/bin/test_gpu" ]; then
     # check() launches a captured graph by default; the plain launch stays selectable (the
     # benchmark times both), so its answers are checked too.
     MANIPCD_GPU_SINGLE_CHECK=launch timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu" \
       --gtest_filter='*GpuSingle*:*GpuOptions*:*GpuFallback*' > "$out/test_gpu-launch.log" 2>&1
-    summary+=("test_gpu single checks (MANIPCD_GPU_SINGLE_CHECK=launch) rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu-launch.log" | tr '\n' ' ')")
+    rc=$?
+    [ "$rc" -eq 0 ] || status=1
+    summary+=("test_gpu single checks (MANIPCD_GPU_SINGLE_CHECK=launch) rc=$rc: $(grep -E '^\[  (PASSED|FAILED|SKIPPED) ' "$out/test_gpu-launch.log" | tr '\n' ' ')")
   fi
 fi
 
+ship
 if [ -z "${SKIP_BENCH:-}" ]; then
   echo "== bench =="
   args=("$@")
   [ ${#args[@]} -gt 0 ] || args=(--synthetic --scene scene1 --scene scene2 --scene scene3)
   timeout "${T_BENCH:-150}" "$bundle/bin/manipcd_gpu_bench" "${args[@]}" --out "$out/bench.md" > "$out/bench.log" 2>&1
-  summary+=("bench rc=$?")
+  rc=$?
+  [ "$rc" -eq 0 ] || status=1
+  summary+=("bench rc=$rc")
+  ship
 fi
 if [ ${#tests[@]} -gt 0 ]; then
   if [ -n "$san" ] && [ -z "${SKIP_SAN:-}" ]; then
@@ -88,6 +128,7 @@ if [ ${#tests[@]} -gt 0 ]; then
       timeout "${T_MEMCHECK:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 "$t" \
         --gtest_filter="$filt" > "$out/memcheck-$n.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("memcheck $n rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-$n.log" | tr '\n' ' ')")
     done
     if [ -x "$bundle/bin/test_gpu_contacts" ] && [[ " ${SAN_TESTS:-test_gpu_contacts} " == *" test_gpu_contacts "* ]]; then
@@ -95,14 +136,17 @@ if [ ${#tests[@]} -gt 0 ]; then
       timeout "${T_MEMCHECK_RESIDENT:-120}" "$san" --tool memcheck --leak-check full --error-exitcode 3 \
         "$bundle/bin/test_gpu_contacts" --gtest_filter='*Resident*' > "$out/memcheck-resident.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("memcheck resident rc=$rc: $(grep -E 'ERROR SUMMARY|LEAK SUMMARY|^\[  (PASSED|FAILED) ' "$out/memcheck-resident.log" | tr '\n' ' ')")
     fi
+    ship
     if [ -z "${SKIP_RACE:-}" ]; then
       echo "== racecheck =="
       timeout "${T_RACECHECK:-100}" "$san" --tool racecheck --racecheck-report all --error-exitcode 3 \
         "$bundle/bin/${RACE_TEST:-test_gpu}" \
         --gtest_filter="${RACE_FILTER:-*_B1:*_B32:*GpuSingle*:*GpuFallback*:*GpuOptions*}" > "$out/racecheck.log" 2>&1
       rc=$?
+      [ "$rc" -eq 0 ] || status=1
       summary+=("racecheck rc=$rc: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$out/racecheck.log" | tr '\n' ' ')")
     fi
   elif [ -n "${SKIP_SAN:-}" ]; then
@@ -118,7 +162,6 @@ fi
 echo "== summary =="
 printf '%s\n' "${summary[@]}"
 cat "$out/bench.md" 2>/dev/null || tail -30 "$out/bench.log"
-printf '%s\n' "${summary[@]}" > "$final/summary.txt"
-cp "$out/env.txt" "$final/" 2>/dev/null
-cp "$out/bench.md" "$final/" 2>/dev/null
-tar czf "$final/logs.tgz" -C "$out" .
+ship
+echo "overall status $status" | tee -a "$final/summary.txt"
+exit $status
