@@ -11,6 +11,7 @@
 #include <iostream>
 #include <thread>
 
+#include "gpu_skip.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/obb.h"
@@ -31,12 +32,6 @@ using gpu::BatchHit;
 using gpu::GpuChecker;
 
 constexpr double kBand = 1e-5;  // metres: the stated float/double disagreement band
-
-#define SKIP_WITHOUT_GPU()                                                 \
-  do {                                                                     \
-    std::string why_;                                                      \
-    if (!gpu::gpuAvailable(&why_)) GTEST_SKIP() << "no usable GPU: " << why_; \
-  } while (0)
 
 std::vector<Obb> worldBoxes(const RobotModel& robot, std::span<const double> q, double margin) {
   const std::vector<Iso3> X_WL = forwardKinematics(robot, q);

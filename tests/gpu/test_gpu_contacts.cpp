@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "gpu_skip.h"
 #include "collision/candidate_check.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
@@ -19,12 +20,6 @@
 
 namespace manipcd {
 namespace {
-
-#define SKIP_WITHOUT_GPU()                                                    \
-  do {                                                                        \
-    std::string why_;                                                         \
-    if (!gpu::gpuAvailable(&why_)) GTEST_SKIP() << "no usable GPU: " << why_; \
-  } while (0)
 
 std::string describe(const Result& r) {
   std::string s = r.colliding ? "colliding" : "free";

@@ -3,6 +3,7 @@
 // run. Float on the device: each GPU distance must lie within kBand of the CPU's, and the sample
 // it names, measured in double, must be within kBand of the CPU's minimum (near-ties may pick
 // another sample).
+#include "gpu_skip.h"
 #include "manipcd/gpu/gpu_distance.h"
 
 #include <gtest/gtest.h>
@@ -74,12 +75,6 @@ void compareWithCpu(const GpuDistance& g, const test::LoadedScenario& w, std::sp
     }
   }
 }
-
-#define SKIP_WITHOUT_GPU()                                                    \
-  do {                                                                        \
-    std::string why_;                                                         \
-    if (!gpu::gpuAvailable(&why_)) GTEST_SKIP() << "no usable GPU: " << why_; \
-  } while (0)
 
 class GpuDistanceOnScene : public ::testing::TestWithParam<const char*> {};
 

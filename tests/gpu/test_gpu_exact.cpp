@@ -9,6 +9,7 @@
 #include <iostream>
 #include <thread>
 
+#include "gpu_skip.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "util/random_geometry.h"
@@ -25,12 +26,6 @@ namespace {
 
 using gpu::BatchHit;
 using gpu::GpuChecker;
-
-#define SKIP_WITHOUT_GPU()                                                   \
-  do {                                                                       \
-    std::string why_;                                                        \
-    if (!gpu::gpuAvailable(&why_)) GTEST_SKIP() << "no usable GPU: " << why_; \
-  } while (0)
 
 const char* const kScenes[] = {"scene1", "scene2", "scene3"};
 
