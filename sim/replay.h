@@ -56,7 +56,8 @@ class StepEngine {
 /// FK, then Checker::check with the given request (replay: the given method, ContactMode::kAll).
 class CheckerStepEngine : public StepEngine {
  public:
-  explicit CheckerStepEngine(const Checker& checker, Request request = defaultRequest(Method::kExact));
+  explicit CheckerStepEngine(const Checker& checker,
+                             Request request = defaultRequest(Request{}.method));
   /// Method `method` (kExact or kPoints), every contact. Throws Error for another method.
   static Request defaultRequest(Method method);
   std::string describe() const override;

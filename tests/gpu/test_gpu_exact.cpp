@@ -251,33 +251,31 @@ TEST_P(GpuExactBatch, EqualsCpuOnEveryConfiguration) {
   test::Random rng(test::testSeed());
   const int dof = w.robot.numDof();
   for (const Variant& var : kVariants) {
-    {
-      const Request req = exactRequest(var);
-      const double margin = var.margin;
-      const bool self = var.self;
-      const std::vector<double> q = randomRows(w.robot, rng, static_cast<std::size_t>(n));
-      std::vector<std::uint8_t> v(n, 0xab), v2(n, 0xcd);
-      std::vector<BatchHit> hits(n);
-      g.checkBatch(q, v, req, hits);
-      const std::uint64_t doubles = g.lastDoublePasses();
-      g.checkBatch(q, v2, req);
-      const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
-      const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
-      int colliding = 0;
-      for (int i = 0; i < n; ++i) {
-        ASSERT_EQ(v[i], ref[i]) << name << " margin " << margin << " self " << self << " config " << i
-                                << ": GPU " << int(v[i]) << " CPU " << int(ref[i]) << " (CPU pair "
-                                << pairText(first[i]) << ", GPU " << pairText(hits[i].pair) << ")";
-        ASSERT_EQ(v2[i], ref[i]) << name << " config " << i << " (verdict-only batch)";
-        ASSERT_TRUE(samePair(hits[i].pair, first[i]))
-            << name << " margin " << margin << " config " << i << ": GPU first pair " << pairText(hits[i].pair)
-            << ", CPU " << pairText(first[i]);
-        ASSERT_EQ(hits[i].point, -1);
-        colliding += ref[i];
-      }
-      std::cout << "[ exact    ] " << name << " B=" << n << " margin " << margin << " self " << self << ": " << n
-                << " equal (" << colliding << " colliding), double passes " << doubles << "\n";
+    const Request req = exactRequest(var);
+    const double margin = var.margin;
+    const bool self = var.self;
+    const std::vector<double> q = randomRows(w.robot, rng, static_cast<std::size_t>(n));
+    std::vector<std::uint8_t> v(n, 0xab), v2(n, 0xcd);
+    std::vector<BatchHit> hits(n);
+    g.checkBatch(q, v, req, hits);
+    const std::uint64_t doubles = g.lastDoublePasses();
+    g.checkBatch(q, v2, req);
+    const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
+    const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
+    int colliding = 0;
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(v[i], ref[i]) << name << " margin " << margin << " self " << self << " config " << i
+                              << ": GPU " << int(v[i]) << " CPU " << int(ref[i]) << " (CPU pair "
+                              << pairText(first[i]) << ", GPU " << pairText(hits[i].pair) << ")";
+      ASSERT_EQ(v2[i], ref[i]) << name << " config " << i << " (verdict-only batch)";
+      ASSERT_TRUE(samePair(hits[i].pair, first[i]))
+          << name << " margin " << margin << " config " << i << ": GPU first pair " << pairText(hits[i].pair)
+          << ", CPU " << pairText(first[i]);
+      ASSERT_EQ(hits[i].point, -1);
+      colliding += ref[i];
     }
+    std::cout << "[ exact    ] " << name << " B=" << n << " margin " << margin << " self " << self << ": " << n
+              << " equal (" << colliding << " colliding), double passes " << doubles << "\n";
   }
 }
 
