@@ -222,7 +222,7 @@ void Checker::Impl::checkLp(const std::vector<Obb>& box_W, const Request& req,
 
 void Checker::Impl::checkSelf(const RawBoxes& box_W, const Request& req, bool use_lp,
                               Result& out) const {
-  const narrow::Mode mode = req.method == Method::kExact ? narrow::Mode::kExact : narrow::Mode::kPoints;
+  const narrow::Mode mode = narrow::modeOf(req);  // decideSelfPair: exact, or the paper's tests
   for (const auto& [sa, sb] : self_slots)
     if (narrow::decideSelfPair(grown(box_W[sa], req.margin), grown(box_W[sb], req.margin), mode,
                                use_lp, req.contacts, links[sa], links[sb], out) &&
@@ -232,7 +232,7 @@ void Checker::Impl::checkSelf(const RawBoxes& box_W, const Request& req, bool us
 
 void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
                                      Result& out) const {
-  const narrow::Mode mode = req.method == Method::kExact ? narrow::Mode::kExact : narrow::Mode::kPoints;
+  const narrow::Mode mode = narrow::modeOf(req);  // decideSelfPair: exact, or the paper's tests
   for (std::size_t p = 0; p < self_slots.size(); ++p) {
     const auto [sa, sb] = self_slots[p];
     const raw::BoxW<double>& a0 = box_W[sa];
