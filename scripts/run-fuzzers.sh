@@ -16,7 +16,9 @@
 # stopped; commit them), FUZZ_NO_BUILD=1 (use the fuzzers already built, e.g. for a second
 # campaign started beside a running one), FUZZ_TIMEOUT (seconds one input may take before it
 # counts as a hang, default 30; a campaign at nice 19 on a loaded shared machine needs more: there
-# an input of 0.6 s CPU took 34 s of wall clock). Arguments: target names (default: all).
+# an input of 0.6 s CPU took 34 s of wall clock), FUZZ_FORK=N (libFuzzer's fork mode: N worker
+# processes sharing the corpus, for a campaign on a many-core machine; crashes, timeouts and
+# out-of-memory inputs still stop the run). Arguments: target names (default: all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -54,11 +56,15 @@ for t in "${targets[@]}"; do
   log="$build/fuzz-work/$t.log"
   start=$SECONDS
   set +e
-  "$build/fuzz/$t" "${limit[@]}" -timeout="${FUZZ_TIMEOUT:-30}" -rss_limit_mb=2048 -max_len=16384 \
+  fork=()
+  [ -z "${FUZZ_FORK:-}" ] || fork=(-fork="$FUZZ_FORK" -ignore_crashes=0 -ignore_timeouts=0 -ignore_ooms=0)
+  "$build/fuzz/$t" "${limit[@]}" "${fork[@]}" -timeout="${FUZZ_TIMEOUT:-30}" -rss_limit_mb=2048 -max_len=16384 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 "$work" "fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  # Fork mode prints no final stats: its status lines "#<total executions>: cov: ..." count them.
+  [ -n "$runs" ] || runs=$(sed -n 's/^#\([0-9][0-9]*\): cov:.*/\1/p' "$log" | tail -1)
   runs=${runs:-0}
   total=$((total + runs))
   line=$(printf '%-16s %8s executions  %4ss  corpus %s' "$t" "$runs" "$((SECONDS - start))" \

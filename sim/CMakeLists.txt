@@ -14,10 +14,23 @@ target_link_libraries(manipcd_cli PRIVATE manipcd_sim manipcd_warnings CLI11::CL
 
 # Validation against Bullet's GJK (manipcd validate); apart from manipcd_sim so that only what
 # needs Bullet links it.
+# FCL 0.7 (optional): the bench's baseline and validate's mesh reference; a stub without it.
+if(MANIPCD_HAVE_FCL)
+  add_library(manipcd_fcl_baseline STATIC bench_baselines.cpp bench_fcl.cpp)
+  target_link_libraries(manipcd_fcl_baseline PRIVATE fcl)
+else()
+  add_library(manipcd_fcl_baseline STATIC bench_baselines.cpp bench_fcl_stub.cpp)
+endif()
+target_include_directories(manipcd_fcl_baseline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(manipcd_fcl_baseline PUBLIC manipcd PRIVATE manipcd_warnings)
+# Brute-force exact referees (box against triangles, containment): validate and the tests.
+add_library(manipcd_referee STATIC referee.cpp)
+target_include_directories(manipcd_referee PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(manipcd_referee PUBLIC manipcd PRIVATE manipcd_warnings)
 add_library(manipcd_validation STATIC validation.cpp)
 target_include_directories(manipcd_validation PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(manipcd_validation PUBLIC manipcd_bullet_ext PRIVATE manipcd_warnings
-                      Threads::Threads)
+target_link_libraries(manipcd_validation PUBLIC manipcd_bullet_ext manipcd_referee
+                      PRIVATE manipcd_fcl_baseline manipcd_warnings Threads::Threads)
 target_sources(manipcd_cli PRIVATE cmd_validate.cpp)
 target_link_libraries(manipcd_cli PRIVATE manipcd_validation manipcd_plot)
 # manipcd bench: our methods beside Bullet's pipeline and (optional) FCL 0.7.
@@ -27,12 +40,7 @@ if(TARGET manipcd_gpu_bench_lib)  # manipcd bench --gpu
   target_compile_definitions(manipcd_cli PRIVATE MANIPCD_HAVE_GPU_BENCH=1)
 endif()
 target_link_libraries(manipcd_cli PRIVATE manipcd_bullet)
-if(MANIPCD_HAVE_FCL)
-  target_sources(manipcd_cli PRIVATE bench_fcl.cpp)
-  target_link_libraries(manipcd_cli PRIVATE fcl)
-else()
-  target_sources(manipcd_cli PRIVATE bench_fcl_stub.cpp)
-endif()
+target_link_libraries(manipcd_cli PRIVATE manipcd_fcl_baseline)
 # manipcd plan: OMPL RRTConnect through the adapters in src/ompl.
 target_sources(manipcd_cli PRIVATE cmd_plan.cpp)
 target_link_libraries(manipcd_cli PRIVATE manipcd_ompl)

@@ -37,6 +37,19 @@ bool fclBuilt();
 std::unique_ptr<Baseline> makeFclBaseline(const Scene& scene, std::span<const Obb> link_boxes_L,
                                           bool meshes);
 
+/// A box against one obstacle's surface as a triangle mesh (FCL treats it as a surface: a box
+/// wholly inside a closed mesh does not collide). `manipcd validate`'s reference for mesh
+/// obstacles.
+class SurfaceCollider {
+ public:
+  virtual ~SurfaceCollider() = default;
+  virtual bool collides(const Obb& box_W) const = 0;
+};
+
+/// FCL 0.7's box against fcl::BVHModel<OBBRSS> of the surface (polygons fanned into triangles).
+/// nullptr when !fclBuilt(). collides() is safe to call from several threads.
+std::unique_ptr<SurfaceCollider> makeFclSurfaceCollider(const PolygonMesh& surface_W);
+
 /// The obstacle as a box (pose and half extents) when its polyhedron is one, else nullopt-like
 /// false.
 bool obstacleAsBox(const Obstacle& obstacle, Obb* box_W);

@@ -19,6 +19,40 @@ fcl::Transform3d toFcl(const Iso3& X) {
   return T;
 }
 
+// The surface's triangles (polygons fanned) in an OBBRSS BVH, the frame of the surface.
+std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> bvhOf(const PolygonMesh& s) {
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Vector3d> v(s.vertices.begin(), s.vertices.end());
+  std::vector<fcl::Triangle> tris;
+  for (const std::vector<int>& f : s.faces)
+    for (std::size_t k = 2; k < f.size(); ++k)
+      tris.emplace_back(static_cast<std::size_t>(f[0]), static_cast<std::size_t>(f[k - 1]),
+                        static_cast<std::size_t>(f[k]));
+  model->beginModel();
+  model->addSubModel(v, tris);
+  model->endModel();
+  model->computeLocalAABB();
+  return model;
+}
+
+class FclSurfaceCollider final : public SurfaceCollider {
+ public:
+  explicit FclSurfaceCollider(const PolygonMesh& surface_W) : surface_(bvhOf(surface_W)) {}
+  bool collides(const Obb& box_W) const override {
+    const Vec3 size = 2.0 * box_W.half_extents;
+    auto shape = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+    const fcl::CollisionObjectd a(shape, toFcl(box_W.X_FB));
+    const fcl::CollisionObjectd b(surface_, fcl::Transform3d::Identity());
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(&a, &b, request, result);
+    return result.isCollision();
+  }
+
+ private:
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> surface_;
+};
+
 struct QueryData {
   fcl::CollisionRequestd request;
   bool hit = false;
@@ -41,17 +75,7 @@ class FclBaseline final : public Baseline {
       Obb box;
       const PolygonMesh& s = o.surface_W;
       if (meshes || !o.convex) {
-        auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-        std::vector<fcl::Vector3d> v(s.vertices.begin(), s.vertices.end());
-        std::vector<fcl::Triangle> tris;
-        for (const std::vector<int>& f : s.faces)
-          for (std::size_t k = 2; k < f.size(); ++k)
-            tris.emplace_back(static_cast<std::size_t>(f[0]), static_cast<std::size_t>(f[k - 1]),
-                              static_cast<std::size_t>(f[k]));
-        model->beginModel();
-        model->addSubModel(v, tris);
-        model->endModel();
-        geometry = model;
+        geometry = bvhOf(s);
       } else if (obstacleAsBox(o, &box)) {
         const Vec3 size = 2.0 * box.half_extents;
         geometry = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
@@ -105,6 +129,10 @@ class FclBaseline final : public Baseline {
 }  // namespace
 
 bool fclBuilt() { return true; }
+
+std::unique_ptr<SurfaceCollider> makeFclSurfaceCollider(const PolygonMesh& surface_W) {
+  return std::make_unique<FclSurfaceCollider>(surface_W);
+}
 
 std::unique_ptr<Baseline> makeFclBaseline(const Scene& scene, std::span<const Obb> link_boxes_L,
                                           bool meshes) {

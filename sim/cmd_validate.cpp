@@ -109,6 +109,23 @@ void runValidate(const ValidateCliOptions& o) {
               static_cast<unsigned long long>(r.gjk_calls),
               static_cast<unsigned long long>(r.reference_conflicts),
               static_cast<unsigned long long>(r.reference_failures), r.band, r.seconds);
+  if (!r.mesh_reference.empty()) {
+    const MeshReferenceCounts& m = r.mesh;
+    if (r.mesh_reference == "referee")
+      std::printf("mesh obstacles: reference = the referee alone (built without FCL): %llu pairs\n",
+                  static_cast<unsigned long long>(m.referee_calls));
+    else
+      std::printf("mesh obstacles: reference FCL 0.7 box vs OBBRSS BVH: %llu pairs queried, %llu "
+                  "disagreements with exact settled by the referee (%llu by containment in a closed "
+                  "mesh; FCL overruled in %llu)\n",
+                  static_cast<unsigned long long>(m.fcl_calls),
+                  static_cast<unsigned long long>(m.settled),
+                  static_cast<unsigned long long>(m.containment),
+                  static_cast<unsigned long long>(m.fcl_overruled));
+    if (m.inconsistent)
+      std::printf("mesh obstacles: %llu pairs where the referee contradicts FCL and exact together\n",
+                  static_cast<unsigned long long>(m.inconsistent));
+  }
   std::printf("%-9s %-10s %-6s %9s %8s %8s %10s %7s  %10s  %9s %9s\n", "pairs", "method", "level",
               "TP", "FP", "FN", "TN", "in-band", "max|d|dis", "FNdepth", "FNmean");
   for (const MethodStats& m : r.obstacle) printMethod("obstacle", m);
@@ -144,6 +161,13 @@ void runValidate(const ValidateCliOptions& o) {
                           {"gjk_calls", r.gjk_calls},
                           {"reference_conflicts", r.reference_conflicts},
                           {"reference_failures", r.reference_failures},
+                          {"mesh_reference", r.mesh_reference},
+                          {"mesh_fcl_calls", r.mesh.fcl_calls},
+                          {"mesh_settled_by_referee", r.mesh.settled},
+                          {"mesh_settled_by_containment", r.mesh.containment},
+                          {"mesh_fcl_overruled", r.mesh.fcl_overruled},
+                          {"mesh_referee_calls", r.mesh.referee_calls},
+                          {"mesh_inconsistent", r.mesh.inconsistent},
                           {"seconds", r.seconds}};
     doc["obstacle_pairs"] = nlohmann::json::array();
     for (const MethodStats& m : r.obstacle) doc["obstacle_pairs"].push_back(toJson(m));
@@ -218,6 +242,13 @@ void runValidate(const ValidateCliOptions& o) {
                  "manipcd validate: certified mode missed %llu colliding pair%s (deepest %.3g m "
                  "inside): its zero-false-negative guarantee does not hold\n",
                  static_cast<unsigned long long>(missed), missed == 1 ? "" : "s", deepest);
+    throw ExitStatus{1};
+  }
+  if (r.mesh.inconsistent > 0) {
+    std::fprintf(stderr,
+                 "manipcd validate: on %llu mesh pairs the referee contradicts FCL and the exact "
+                 "method together: a reference is wrong\n",
+                 static_cast<unsigned long long>(r.mesh.inconsistent));
     throw ExitStatus{1};
   }
   // The guarantee of the exact method (the default): no miss, and no false alarm outside the

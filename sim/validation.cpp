@@ -13,6 +13,8 @@
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/robot/kinematics.h"
+#include "sim/bench_baselines.h"
+#include "sim/referee.h"
 
 namespace manipcd::sim {
 
@@ -22,6 +24,15 @@ void Confusion::merge(const Confusion& o) {
   fn += o.fn;
   tn += o.tn;
   in_band += o.in_band;
+}
+
+void MeshReferenceCounts::merge(const MeshReferenceCounts& o) {
+  fcl_calls += o.fcl_calls;
+  settled += o.settled;
+  containment += o.containment;
+  fcl_overruled += o.fcl_overruled;
+  referee_calls += o.referee_calls;
+  inconsistent += o.inconsistent;
 }
 
 void MethodStats::merge(const MethodStats& o) {
@@ -98,6 +109,7 @@ struct Accumulator {
   std::vector<MethodStats> obstacle, self;
   std::vector<MethodStats> density;  // 2 per density level: points, certified
   std::uint64_t reference_failures = 0, reference_conflicts = 0, gjk_calls = 0;
+  MeshReferenceCounts mesh;
 };
 
 struct AabbW {
@@ -190,10 +202,6 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
   if (options.configs == 0) fail("--configs", "must be >= 1");
   if (options.threads < 1) fail("--threads", "must be >= 1");
   if (!(options.band >= 0) || !std::isfinite(options.band)) fail("--band", "must be >= 0");
-  for (const Obstacle& o : scene.obstacles)
-    if (!o.convex)
-      fail(scene.source.string(), "obstacle '" + o.name +
-                                      "' is not convex: validation needs the exact convex solid");
   for (int n : options.density_subdivisions)
     if (n < 1 || n > 200) fail("--density", "subdivision levels must be in 1..200");
 
@@ -209,9 +217,19 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
     link_hull.push_back(makeReferenceHull(c));
   }
   double rho_max = 0.0;
-  for (const Obstacle& o : scene.obstacles) {
+  // Non-convex obstacles: FCL's BVH collision on their surface (when built with FCL), and the
+  // referee's own closedness of the mesh (closed meshes are solids).
+  std::vector<std::unique_ptr<SurfaceCollider>> surface_ref(no);
+  std::vector<char> closed(no, 0);
+  bool any_mesh = false;
+  for (std::size_t oi = 0; oi < no; ++oi) {
+    const Obstacle& o = scene.obstacles[oi];
     obstacle_hull.push_back(makeReferenceHull(o.polyhedron_W.vertices));
     rho_max = std::max(rho_max, o.samples.covering_radius);
+    if (o.convex) continue;
+    any_mesh = true;
+    if (options.use_fcl) surface_ref[oi] = makeFclSurfaceCollider(o.surface_W);
+    closed[oi] = meshIsClosed(o.surface_W);
   }
 
   const Checker checker(robot, scene);
@@ -268,13 +286,20 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
         box_W[li] = robot.links()[links[li]].obb_L->transformed(X_WL[links[li]]);
         aabb[li] = aabbOf(box_W[li]);
       }
-      // The reference.
+      const Result exact_result = checker.check(q, exact_req);
+      markPairs(exact_result, slot_of_link, no, exact_hit);
+      markPairs(checker.check(q, lp_req), slot_of_link, no, lp_hit);
+      markPairs(checker.check(q, pts_req), slot_of_link, no, pts_hit);
+      markPairs(checker.check(q, cert_req), slot_of_link, no, cert_hit);
+      // The reference. Mesh pairs leave their distance NaN until a method disagrees with them
+      // (distance() below): it is a bisection on the referee.
       for (std::size_t li = 0; li < nl; ++li)
         for (std::size_t oi = 0; oi < no; ++oi) {
+          const std::size_t k = li * no + oi;
           const Obstacle& o = scene.obstacles[oi];
           const double gap = aabbGap(aabb[li], o.aabb_min_W, o.aabb_max_W);
           double d = gap;
-          if (gap <= prefilter) {
+          if (gap <= prefilter && o.convex) {
             ++acc.gjk_calls;
             const Reference ref = referenceDistance(
                 *link_hull[li], X_WL[links[li]], Polyhedron::fromObb(box_W[li]),
@@ -282,20 +307,49 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
             acc.reference_conflicts += ref.conflict;
             acc.reference_failures += ref.failed;
             d = ref.distance;
+          } else if (gap <= prefilter) {
+            // FCL where it agrees with the exact method; the referee settles every disagreement
+            // (and, without FCL, decides every pair).
+            bool truth;
+            if (surface_ref[oi]) {
+              ++acc.mesh.fcl_calls;
+              const bool fcl = surface_ref[oi]->collides(box_W[li]);
+              truth = fcl;
+              if (fcl != static_cast<bool>(exact_hit[k])) {
+                bool contained = false;
+                truth = boxMeetsSurface(box_W[li], o.surface_W, closed[oi], &contained);
+                ++acc.mesh.settled;
+                acc.mesh.containment += contained;
+                acc.mesh.fcl_overruled += truth != fcl;
+              }
+            } else {
+              ++acc.mesh.referee_calls;
+              truth = boxMeetsSurface(box_W[li], o.surface_W, closed[oi]);
+            }
+            ref_hit[k] = truth;
+            d_ref[k] = std::numeric_limits<double>::quiet_NaN();
+            continue;
           }
-          d_ref[li * no + oi] = d;
-          ref_hit[li * no + oi] = d <= 0.0;
+          d_ref[k] = d;
+          ref_hit[k] = d <= 0.0;
         }
-      const Result exact_result = checker.check(q, exact_req);
-      markPairs(exact_result, slot_of_link, no, exact_hit);
-      markPairs(checker.check(q, lp_req), slot_of_link, no, lp_hit);
-      markPairs(checker.check(q, pts_req), slot_of_link, no, pts_hit);
-      markPairs(checker.check(q, cert_req), slot_of_link, no, cert_hit);
+      auto distance = [&](std::size_t k) {
+        if (std::isnan(d_ref[k])) {
+          const std::size_t li = k / no, oi = k % no;
+          d_ref[k] = boxGrowthDistance(box_W[li], scene.obstacles[oi].surface_W, closed[oi], prefilter);
+          acc.mesh.inconsistent += (d_ref[k] <= 0.0) != static_cast<bool>(ref_hit[k]) &&
+                                   std::fabs(d_ref[k]) >= options.band;
+        }
+        return d_ref[k];
+      };
       const std::vector<char>* got[kObstacleRows] = {&exact_hit, &lp_hit, &pts_hit, &cert_hit};
       for (int m = 0; m < kObstacleRows; ++m) {
         ConfigFlags cfg;
-        for (std::size_t k = 0; k < nl * no; ++k)
-          tallyPair(acc.obstacle[m], cfg, ref_hit[k], (*got[m])[k], d_ref[k], options.band);
+        for (std::size_t k = 0; k < nl * no; ++k) {
+          const bool g = (*got[m])[k];
+          tallyPair(acc.obstacle[m], cfg, ref_hit[k], g, g == ref_hit[k] ? 0.0 : distance(k),
+                    options.band);
+        }
         tallyConfig(acc.obstacle[m], cfg);
       }
       // Self pairs in I: the exact SAT, method 1 and the paper's SAT against GJK on the same
@@ -332,8 +386,11 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
           markPairs(density_checkers[k]->check(q, cert_req), slot_of_link, no, cert_hit);
           ConfigFlags cp, cc;
           for (std::size_t p = 0; p < nl * no; ++p) {
-            tallyPair(acc.density[2 * k], cp, ref_hit[p], pts_hit[p], d_ref[p], options.band);
-            tallyPair(acc.density[2 * k + 1], cc, ref_hit[p], cert_hit[p], d_ref[p], options.band);
+            const bool gp = pts_hit[p], gc = cert_hit[p];
+            tallyPair(acc.density[2 * k], cp, ref_hit[p], gp, gp == ref_hit[p] ? 0.0 : distance(p),
+                      options.band);
+            tallyPair(acc.density[2 * k + 1], cc, ref_hit[p], gc, gc == ref_hit[p] ? 0.0 : distance(p),
+                      options.band);
           }
           tallyConfig(acc.density[2 * k], cp);
           tallyConfig(acc.density[2 * k + 1], cc);
@@ -367,6 +424,9 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
   report.obstacles = no;
   report.self_pairs = self_pairs.size();
   report.band = options.band;
+  report.mesh_reference = !any_mesh                      ? ""
+                          : fclBuilt() && options.use_fcl ? "fcl-bvh+referee"
+                                                          : "referee";
   report.obstacle.assign(kObstacleRows, {});
   report.self.assign(kSelfRows, {});
   const char* obstacle_names[kObstacleRows] = {"exact", "lp", "points", "certified"};
@@ -383,6 +443,7 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
     report.reference_failures += a.reference_failures;
     report.reference_conflicts += a.reference_conflicts;
     report.gjk_calls += a.gjk_calls;
+    report.mesh.merge(a.mesh);
   }
   for (DensityRow& row : report.density) {
     row.points_method.name = "points";

@@ -14,6 +14,8 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "render/plot/line_plot.h"
+#include "sim/bench_baselines.h"
+#include "sim/referee.h"
 #include "sim/validation.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
@@ -167,6 +169,86 @@ TEST(Validation, ReferenceAgreesWithMethod1AndCertifiedMissesNothing) {
     EXPECT_EQ(r3.obstacle[m].pairs.fn, r.obstacle[m].pairs.fn);
     EXPECT_EQ(r3.obstacle[m].max_fn_depth, r.obstacle[m].max_fn_depth);
   }
+}
+
+// The mesh scene (a closed U, an open U, a plate): exact against FCL's BVH with the referee
+// settling disagreements, and the same run with the referee alone (a build without FCL).
+TEST(Validation, MeshObstaclesAgainstFclAndTheReferee) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("meshes");
+  ASSERT_FALSE(w.scene.obstacles[0].convex);
+  sim::ValidationOptions o;
+  o.configs = 600;
+  o.seed = test::testSeed();
+  const sim::ValidationReport r = sim::runValidation(w.robot, w.scene, o);
+  const sim::MethodStats& exact = r.obstacleMethod("exact");
+  EXPECT_EQ(exact.pairs.fn + exact.pairs.fp, 0u);
+  EXPECT_GT(exact.pairs.tp, 50u) << "too few colliding pairs to test anything";
+  EXPECT_EQ(r.obstacleMethod("certified").pairs.fn, 0u);
+  EXPECT_EQ(r.mesh.inconsistent, 0u);
+  // FCL sees surfaces only: containment is the one kind of disagreement it may have with exact.
+  EXPECT_EQ(r.mesh.settled, r.mesh.containment);
+  EXPECT_EQ(r.mesh.fcl_overruled, r.mesh.settled);
+  if (sim::fclBuilt()) {
+    EXPECT_EQ(r.mesh_reference, "fcl-bvh+referee");
+    EXPECT_GT(r.mesh.fcl_calls, 100u);
+  }
+  o.use_fcl = false;
+  const sim::ValidationReport ref = sim::runValidation(w.robot, w.scene, o);
+  EXPECT_EQ(ref.mesh_reference, "referee");
+  EXPECT_EQ(ref.mesh.referee_calls, r.mesh.fcl_calls + r.mesh.referee_calls);
+  for (std::size_t m = 0; m < r.obstacle.size(); ++m) {
+    EXPECT_EQ(ref.obstacle[m].pairs.tp, r.obstacle[m].pairs.tp) << r.obstacle[m].name;
+    EXPECT_EQ(ref.obstacle[m].pairs.fp, r.obstacle[m].pairs.fp) << r.obstacle[m].name;
+    EXPECT_EQ(ref.obstacle[m].pairs.fn, r.obstacle[m].pairs.fn) << r.obstacle[m].name;
+    EXPECT_EQ(ref.obstacle[m].max_fn_depth, r.obstacle[m].max_fn_depth) << r.obstacle[m].name;
+  }
+}
+
+// A closed axis-aligned cube [lo, hi] as a quad mesh, faces counter-clockwise from outside.
+PolygonMesh cubeMesh(const Vec3& lo, const Vec3& hi) {
+  PolygonMesh m;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
+                            (i & 4) ? hi.z() : lo.z());
+  m.faces = {{1, 3, 7, 5}, {0, 4, 6, 2}, {2, 6, 7, 3}, {0, 1, 5, 4}, {4, 5, 7, 6}, {0, 2, 3, 1}};
+  return m;
+}
+
+TEST(Referee, ClosednessContainmentAndGrowthDistanceOnACube) {
+  test::Random rng(test::testSeed());
+  const PolygonMesh cube = cubeMesh(Vec3(1, -1, -1), Vec3(3, 1, 1));
+  EXPECT_TRUE(sim::meshIsClosed(cube));
+  PolygonMesh open = cube;
+  open.faces.pop_back();
+  EXPECT_FALSE(sim::meshIsClosed(open));
+  PolygonMesh flipped = cube;
+  std::reverse(flipped.faces[0].begin(), flipped.faces[0].end());
+  EXPECT_FALSE(sim::meshIsClosed(flipped));
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 p = rng.vec3(0.5, 3.5);
+    const bool inside = p.x() > 1 && p.x() < 3 && std::fabs(p.y()) < 1 && std::fabs(p.z()) < 1;
+    EXPECT_EQ(sim::insideClosedMesh(cube, p), inside) << p.transpose();
+  }
+  // A unit box at x in [-1, 1] (half extents 1): its box-growth distance to the cube [1, 3] is
+  // the gap along x, whatever the sign.
+  Obb box;
+  box.half_extents = Vec3(1, 0.5, 0.5);
+  for (int i = 0; i < 200; ++i) {
+    const double gap = rng.uniform(-0.4, 0.4);
+    box.X_FB.translation() = Vec3(-gap, rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    const double d = sim::boxGrowthDistance(box, cube, true, 0.5);
+    EXPECT_NEAR(d, gap, 1e-12) << i;
+    EXPECT_EQ(sim::boxMeetsSurface(box, cube, true), gap <= 0) << gap;
+  }
+  // Wholly inside: only containment sees it, and only for a closed mesh.
+  Obb small;
+  small.half_extents = Vec3(0.1, 0.1, 0.1);
+  small.X_FB.translation() = Vec3(2, 0, 0);
+  bool contained = false;
+  EXPECT_TRUE(sim::boxMeetsSurface(small, cube, true, &contained));
+  EXPECT_TRUE(contained);
+  EXPECT_FALSE(sim::boxMeetsSurface(small, cube, false));
+  EXPECT_NEAR(sim::boxGrowthDistance(small, cube, false, 2.0), 0.9, 1e-12);
 }
 
 std::string run(const std::string& args, int* status) {

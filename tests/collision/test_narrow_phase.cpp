@@ -1,6 +1,6 @@
 // The exact narrow phase against references that share no code with it: method 1's LP
-// (intersectPolyhedra), Sutherland-Hodgman clipping of triangles by the box, ray parity for
-// containment, and FCL 0.7 (its own box-box SAT, GJK for convex shapes, its own box-triangle
+// (intersectPolyhedra), Sutherland-Hodgman clipping of triangles by the box and ray parity for
+// containment (the referees of sim/referee.h, which validate uses too), and FCL 0.7 (its own box-box SAT, GJK for convex shapes, its own box-triangle
 // tests). Boxes are placed at contact by bisection on the reference and then moved by offsets
 // from 1e-3 down to 1e-10 m, with orientations generic or within 1e-3..1e-8 rad of the
 // obstacle's (near-parallel faces and edges).
@@ -29,6 +29,7 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/robot/kinematics.h"
+#include "sim/referee.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
 
@@ -107,46 +108,6 @@ void report(const char* what, const Tally& t) {
 
 bool lpMeets(const Obb& box, const Polyhedron& P) {
   return intersectPolyhedra(Polyhedron::fromObb(box), P).intersecting;
-}
-
-// Sutherland-Hodgman: the triangle clipped by the box's six planes is not empty.
-bool clipMeets(const Obb& box, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Iso3 X_BF = box.X_FB.inverse();
-  std::vector<Vec3> poly = {X_BF * a, X_BF * b, X_BF * c}, next;
-  for (int k = 0; k < 3; ++k)
-    for (double s : {1.0, -1.0}) {
-      next.clear();
-      const double h = box.half_extents[k];
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        const Vec3& p = poly[i];
-        const Vec3& q = poly[(i + 1) % poly.size()];
-        const double dp = s * p[k] - h, dq = s * q[k] - h;  // <= 0 inside
-        if (dp <= 0) next.push_back(p);
-        if ((dp < 0 && dq > 0) || (dp > 0 && dq < 0)) next.push_back(p + (q - p) * (dp / (dp - dq)));
-      }
-      poly.swap(next);
-      if (poly.empty()) return false;
-    }
-  return true;
-}
-
-// Ray parity from p along a random direction (Moller-Trumbore).
-bool rayParityInside(const PolygonMesh& mesh, const Vec3& p, Random& rng) {
-  const Vec3 d = rng.unitVector();
-  int crossings = 0;
-  for (const std::vector<int>& f : mesh.faces) {
-    const Vec3 &v0 = mesh.vertices[f[0]], &v1 = mesh.vertices[f[1]], &v2 = mesh.vertices[f[2]];
-    const Vec3 e1 = v1 - v0, e2 = v2 - v0, pv = d.cross(e2);
-    const double det = e1.dot(pv);
-    if (std::fabs(det) < 1e-300) continue;
-    const Vec3 tv = p - v0;
-    const double u = tv.dot(pv) / det;
-    const Vec3 qv = tv.cross(e1);
-    const double v = d.dot(qv) / det;
-    const double t = e2.dot(qv) / det;
-    crossings += (u >= 0 && v >= 0 && u + v <= 1 && t > 0);
-  }
-  return crossings % 2 == 1;
 }
 
 fcl::Transform3d toFcl(const Iso3& X) {
@@ -382,7 +343,7 @@ TEST(NarrowPhase, BoxTriangleSatAgreesWithClipping) {
   for (int round = 0; round < 3000; ++round) {
     const Vec3 a = rng.vec3(-0.2, 0.2), b = rng.vec3(-0.2, 0.2), c = rng.vec3(-0.2, 0.2);
     if ((b - a).cross(c - a).norm() < 1e-4) continue;
-    auto meets = [&](const Obb& box) { return clipMeets(box, a, b, c); };
+    auto meets = [&](const Obb& box) { return sim::triangleMeetsBox(box, a, b, c); };
     Eigen::Matrix3d ref;
     ref.col(2) = (b - a).cross(c - a).normalized();
     ref.col(0) = (b - a).normalized();
@@ -435,9 +396,9 @@ TEST_P(MeshObstacle, ExactVerdictsMatchClippingAndContainment) {
   EXPECT_EQ(o.shape.closed, closed);
   auto meets = [&](const Obb& box) {
     for (const std::vector<int>& f : o.surface.faces)
-      if (clipMeets(box, o.surface.vertices[f[0]], o.surface.vertices[f[1]], o.surface.vertices[f[2]]))
+      if (sim::triangleMeetsBox(box, o.surface.vertices[f[0]], o.surface.vertices[f[1]], o.surface.vertices[f[2]]))
         return true;
-    return closed && rayParityInside(o.surface, box.X_FB.translation(), rng);
+    return closed && sim::rayParityInside(o.surface, box.X_FB.translation(), rng.unitVector());
   };
   int fcl_checked = 0;
   // FCL sees the surface only, so it is a reference for the open mesh.
@@ -567,7 +528,7 @@ TEST(NarrowPhase, CheckerExactAgreesWithFclAndRayParityOnMeshes) {
       for (std::size_t oi = 0; oi < no; ++oi) {
         bool theirs = fclCollide(b, geometry[oi]);
         if (!theirs && solid[oi] && !s.scene.obstacles[oi].convex &&
-            rayParityInside(s.scene.obstacles[oi].surface_W, b.X_FB.translation(), rng)) {
+            sim::rayParityInside(s.scene.obstacles[oi].surface_W, b.X_FB.translation(), rng.unitVector())) {
           theirs = true;
           ++inside_only;
         }
