@@ -101,8 +101,8 @@ std::string BulletStepEngine::describe() const {
 StepOutcome BulletStepEngine::step(std::span<const double> q, double) {
   StepOutcome out;
   const auto t0 = Clock::now();
-  out.X_WL = forwardKinematics(robot_, q);
   world_->setConfiguration(q, /*teleport=*/true);
+  out.X_WL = world_->linkTransforms();
   world_->step();
   out.result.pairs = world_->collidingPairs();
   out.result.contacts = world_->contacts();
@@ -406,7 +406,14 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
   Progress check_progress("checking", traj.q.size(), o.progress && traj.q.size() >= 10000);
   for (std::size_t s = 0; s < traj.q.size() && !stopRequested(o); ++s) {
     const double t_s = s < traj.time.size() ? traj.time[s] : double(s);
-    outcomes.push_back(engine.step(traj.q[s], t_s));
+    // Kept by copy, after the timed step: the step's own buffers are freed here and reused by
+    // the next step, so that no step's time includes first touches of fresh heap pages (with all
+    // outcomes kept, every allocation would otherwise land on new memory: about 10 us of page
+    // faults every fourth step on this machine, in both engines).
+    {
+      const StepOutcome fresh = engine.step(traj.q[s], t_s);
+      outcomes.push_back(fresh);
+    }
     const StepOutcome& so = outcomes.back();
     check_us.push_back(so.check_us);
     rep.verdicts.push_back(so.result.colliding);

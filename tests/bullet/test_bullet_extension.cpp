@@ -148,6 +148,54 @@ TEST_P(WorldOnScene, SameVerdictsAsTheCheckerRunDirectly) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene, ::testing::Values("scene1", "scene2", "scene3"));
 
+// Obstacles sleep and Bullet does not recompute their AABBs; one moved by hand must still be
+// seen where it is now (step() refreshes it), and no longer where it was.
+TEST(BulletExtension, WorldSeesAnObstacleMovedByHand) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  btManipulatorWorld world(w.robot, w.scene);
+  test::Random rng(test::testSeed());
+  auto hits = [&](int obstacle) {
+    int n = 0;
+    for (const PairHit& p : world.collidingPairs()) n += p.obstacle == obstacle;
+    return n;
+  };
+  int moved_away = 0, moved_onto = 0;
+  for (int n = 0; n < 400 && (moved_away < 5 || moved_onto < 5); ++n) {
+    world.setConfiguration(test::randomConfiguration(w.robot, rng));
+    world.step();
+    const std::vector<PairHit> pairs = world.collidingPairs();
+    int o = rng.uniformInt(0, static_cast<int>(w.scene.obstacles.size()) - 1);
+    for (const PairHit& p : pairs)
+      if (p.obstacle >= 0 && n % 2 == 0) o = p.obstacle;
+    btCollisionObject* obj = world.obstacleObject(o);
+    const btTransform home = obj->getWorldTransform();
+    btTransform T = home;
+    if (hits(o) > 0) {
+      T.setOrigin(home.getOrigin() + btVector3(10, 0, 0));
+      obj->setWorldTransform(T);
+      world.step();
+      EXPECT_EQ(hits(o), 0) << "obstacle " << o << " moved 10 m away still collides";
+      ++moved_away;
+    } else {
+      // Onto a link: the obstacle's AABB centre to the link's origin.
+      const int l = w.robot.collisionLinks()[rng.uniformInt(0, 5)];
+      const Obstacle& ob = w.scene.obstacles[o];
+      const Vec3 to = world.linkTransforms()[l] * w.robot.links()[l].obb_L->X_FB.translation() -
+                      0.5 * (ob.aabb_min_W + ob.aabb_max_W);
+      T.setOrigin(home.getOrigin() + btVector3(to.x(), to.y(), to.z()));
+      obj->setWorldTransform(T);
+      world.step();
+      EXPECT_GT(hits(o), 0) << "obstacle " << o << " moved onto link " << l << " is not seen";
+      ++moved_onto;
+    }
+    obj->setWorldTransform(home);
+    world.step();
+    EXPECT_EQ(keys(world.collidingPairs()), keys(pairs)) << "back home, configuration " << n;
+  }
+  EXPECT_GE(moved_away, 5);
+  EXPECT_GE(moved_onto, 5);
+}
+
 TEST(BulletExtension, WorldTestsOnlyLinkObstacleAndSetIPairs) {
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
   btManipulatorWorld world(w.robot, w.scene);

@@ -5,8 +5,10 @@
 #include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
 
 #include <algorithm>
-#include <new>
+#include <array>
 #include <numeric>
+#include <typeinfo>
+#include <new>
 
 #include "bullet/CollisionDispatch/link_box.h"
 #include "bullet/CollisionDispatch/pool_check.h"
@@ -96,14 +98,36 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
       c.normal_W = X_WO.linear() * c.normal_W;
     }
 
-  // The manifold summary: shallowest first, so the deepest contact, added last, is never
-  // replaced or sorted out of the 4-point cache.
-  std::vector<std::size_t> order(m_contacts.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+  // What the result is handed, shallowest first, so that the deepest contact, added last, is
+  // never replaced or sorted out of the manifold's 4-point cache. A result of a subclass
+  // (contactPairTest's bridge to a user callback, a user's own result) gets every contact. The
+  // dispatcher's own btManifoldResult only feeds the manifold, whose every insertion beyond 4
+  // sorts its cache (about 0.1 us each: 10 us per colliding step of scene 2, whose pairs carry
+  // ~86 contacts), so it gets the candidates the cache's area rule picks from: the deepest
+  // contact and the extreme contacts along the world axes (at most 7). contacts() keeps all.
+  std::vector<std::size_t> pick;
+  if (typeid(*resultOut) != typeid(btManifoldResult)) {
+    pick.resize(m_contacts.size());
+    std::iota(pick.begin(), pick.end(), std::size_t{0});
+  } else if (!m_contacts.empty()) {
+    std::size_t deepest = 0;
+    std::array<std::size_t, 6> extreme{};
+    for (std::size_t i = 1; i < m_contacts.size(); ++i) {
+      const Contact& c = m_contacts[i];
+      if (c.depth < m_contacts[deepest].depth) deepest = i;
+      for (int k = 0; k < 3; ++k) {
+        if (c.p_W[k] < m_contacts[extreme[2 * k]].p_W[k]) extreme[2 * k] = i;
+        if (c.p_W[k] > m_contacts[extreme[2 * k + 1]].p_W[k]) extreme[2 * k + 1] = i;
+      }
+    }
+    pick.push_back(deepest);
+    for (std::size_t e : extreme)
+      if (std::find(pick.begin(), pick.end(), e) == pick.end()) pick.push_back(e);
+  }
+  std::stable_sort(pick.begin(), pick.end(), [&](std::size_t a, std::size_t b) {
     return m_contacts[a].depth > m_contacts[b].depth;
   });
-  for (std::size_t idx : order) {
+  for (std::size_t idx : pick) {
     const Contact& c = m_contacts[idx];
     const int sample = static_cast<int>(c.point);
     // Identifiers follow the wrapper order (body0Wrap = A); the obstacle side carries the sample.

@@ -49,6 +49,11 @@ btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& sce
   m_broadphase->getOverlappingPairCache()->setOverlapFilterCallback(m_filter.get());
   m_world = std::make_unique<btCollisionWorld>(m_dispatcher.get(), m_broadphase.get(),
                                                m_configuration.get());
+  // Only active objects get their AABB recomputed each step. Obstacles are static and sleep (a
+  // pair needs one active side, and links never deactivate); step() refreshes the AABB of any
+  // obstacle moved by hand. Recomputing 30 unchanged obstacle AABBs cost about 2 us a step, half
+  // of a free step on scene 2.
+  m_world->setForceUpdateAllAabbs(false);
 
   m_linkObjects.resize(nlinks);
   const int link_mask = kObstacleGroup | (options.self_collision ? kLinkGroup : 0);
@@ -71,7 +76,9 @@ btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& sce
     obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     obj->setUserIndex(static_cast<int>(o));
     obj->setUserIndex2(kObstacleTag);
+    obj->setActivationState(ISLAND_SLEEPING);
     m_world->addCollisionObject(obj.get(), kObstacleGroup, kLinkGroup);
+    m_obstaclePoses.push_back(obj->getWorldTransform());
     m_obstacleObjects.push_back(std::move(obj));
   }
 }
@@ -88,15 +95,23 @@ void btManipulatorWorld::setConfiguration(std::span<const double> q, bool telepo
     fail("btManipulatorWorld::setConfiguration",
          "configuration has " + std::to_string(q.size()) + " values, robot has " +
              std::to_string(m_robot.numDof()) + " joints");
-  const std::vector<Iso3> X_WL = forwardKinematics(m_robot, q);
+  m_X_WL = forwardKinematics(m_robot, q);
   for (std::size_t l = 0; l < m_linkObjects.size(); ++l)
-    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(bt_convert::toBt(X_WL[l]));
+    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(bt_convert::toBt(m_X_WL[l]));
   if (teleport)
     for (int i = 0; i < m_dispatcher->getNumManifolds(); ++i)
       m_dispatcher->getManifoldByIndexInternal(i)->clearManifold();
 }
 
-void btManipulatorWorld::step() { m_world->performDiscreteCollisionDetection(); }
+void btManipulatorWorld::step() {
+  for (std::size_t o = 0; o < m_obstacleObjects.size(); ++o) {
+    btCollisionObject& obj = *m_obstacleObjects[o];
+    if (obj.getWorldTransform() == m_obstaclePoses[o]) continue;
+    m_world->updateSingleAabb(&obj);
+    m_obstaclePoses[o] = obj.getWorldTransform();
+  }
+  m_world->performDiscreteCollisionDetection();
+}
 
 namespace {
 template <typename F>

@@ -32,7 +32,7 @@ struct btManipulatorWorldOptions {
 
 /// Robot links (those with an OBB) become kinematic collision objects (CF_KINEMATIC_OBJECT,
 /// DISABLE_DEACTIVATION: an inactive pair would skip processCollision and keep stale contacts)
-/// with btLinkPolyhedronShape in the link frame; obstacles become static objects with
+/// with btLinkPolyhedronShape in the link frame; obstacles become static (sleeping) objects with
 /// btSampledObstacleShape at the identity (their data is in W). Broadphase filtering lets
 /// through only link–obstacle pairs and, with self_collision, the link pairs of set I: links and
 /// obstacles get their own filter groups (obstacles never pair with each other) and an overlap
@@ -56,7 +56,12 @@ class btManipulatorWorld {
   /// `teleport`: the links jumped rather than moved continuously (a replay, a random sample):
   /// every manifold is cleared, so no contact of the previous pose is reported.
   void setConfiguration(std::span<const double> q, bool teleport = true);
+  /// The link poses of the last setConfiguration (RobotModel::links order; empty before it).
+  const std::vector<Iso3>& linkTransforms() const { return m_X_WL; }
   /// One collision step: AABBs, broadphase, our narrow phase (performDiscreteCollisionDetection).
+  /// Obstacles are static, sleeping objects whose AABBs Bullet does not recompute; step() first
+  /// refreshes the AABB of any obstacle whose world transform was changed by hand (through
+  /// obstacleObject()). Calling world().performDiscreteCollisionDetection() directly skips that.
   void step();
 
   /// Colliding pairs after step(): link–obstacle pairs (obstacle >= 0) and self pairs
@@ -89,6 +94,8 @@ class btManipulatorWorld {
   std::vector<std::unique_ptr<btSampledObstacleShape>> m_obstacleShapes;
   std::vector<std::unique_ptr<btCollisionObject>> m_linkObjects;      // indexed by link
   std::vector<std::unique_ptr<btCollisionObject>> m_obstacleObjects;  // indexed by obstacle
+  std::vector<btTransform> m_obstaclePoses;  // at their last AABB update
+  std::vector<Iso3> m_X_WL;
 };
 
 }  // namespace manipcd
