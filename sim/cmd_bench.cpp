@@ -177,6 +177,9 @@ struct MethodRun {
   std::string reference;
   bool strict = false;       // verdicts must equal the reference (else the bench fails)
   bool misses_only = false;  // strict on misses only (certified: false positives are allowed)
+  // A baseline: a mismatch where the exact verdict changes with the link boxes grown by
+  // kBaselineBand is in the band (counted and printed, not a failure).
+  bool band_checked = false;
   bool available = true;
   std::string note;
   Measured traj, random;
@@ -254,6 +257,9 @@ std::string fmt(double v, int prec = 3) {
 nlohmann::json numOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
+
+// The band of the baselines' verdicts (metres): validate's and the exact method's.
+constexpr double kBaselineBand = 1e-9;
 
 std::size_t countMismatch(const std::vector<std::uint8_t>& v, const std::vector<std::uint8_t>& ref,
                           bool misses_only, std::size_t* extra) {
@@ -403,6 +409,8 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   // Exact link-obstacle verdicts (LP, untimed) for the baselines.
   Request lp_obst = lp_req;
   lp_obst.self_collision = false;
+  Request exact_obst;  // exact, link-obstacle pairs: the band test of the baselines
+  exact_obst.self_collision = false;
   std::vector<std::uint8_t> exact_obst_traj, exact_obst_rnd;
   for (const auto& q : traj) exact_obst_traj.push_back(checker.check(q, lp_obst).colliding);
   for (std::size_t i = 0; i < std::min(lp_n, rnd.size()); ++i)
@@ -495,6 +503,8 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     r.name = name;
     r.key = key;
     r.reference = "lp-obst";
+    r.strict = true;
+    r.band_checked = true;
     r.note = note;
     return r;
   };
@@ -634,10 +644,29 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
           ref.push_back((*exact)[i]);
         }
       std::size_t fp = 0;
-      const std::size_t bad = r.reference.empty() ? 0 : countMismatch(v, ref, r.misses_only, &fp);
+      std::size_t bad = r.reference.empty() ? 0 : countMismatch(v, ref, r.misses_only, &fp);
+      std::size_t in_band = 0;
+      if (r.band_checked && bad > 0) {
+        Request grown = exact_obst;
+        grown.margin = kBaselineBand;
+        std::size_t k = 0;
+        for (std::size_t i : sub) {
+          if (!exact || i >= exact->size()) continue;
+          if (v[k] != ref[k]) {
+            const std::vector<double>& q = is_traj ? traj[i] : rnd[i];
+            in_band += checker.check(q, grown).colliding != checker.check(q, exact_obst).colliding;
+          }
+          ++k;
+        }
+        bad -= in_band;
+      }
       if (r.strict && bad > 0)
         rep.failures.push_back(scene.name + "/" + set + "/" + r.key + ": " + std::to_string(bad) +
-                               " verdicts differ from " + r.reference);
+                               " verdicts differ from " + r.reference +
+                               (r.band_checked ? " outside the band" : ""));
+      if (in_band > 0)
+        std::printf("%s %s %s: %zu verdicts differ within %.0e m of contact (in the band)\n",
+                    scene.name.c_str(), set, r.key.c_str(), in_band, kBaselineBand);
       const double t = std::isfinite(s.median) ? s.median : s.mean;
       printRow(scene.name, set, r, s, naive_median, bullet_median, bad, fp);
       row.update({{"n", s.n},
@@ -651,6 +680,7 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
                   {"reference", r.reference},
                   {"strict", r.strict},
                   {"mismatches", bad},
+                  {"mismatches_in_band", in_band},
                   {"conservative_extra", fp},
                   {"agree", !r.strict || bad == 0}});
       rows.push_back(row);

@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Random generators, fixtures and the CLI runner shared by every test (as coal's test/utility).
-add_library(manipcd_test_util STATIC util/cli.cpp util/random_geometry.cpp util/scenario.cpp)
+add_library(manipcd_test_util STATIC util/cli.cpp util/random_geometry.cpp util/results.cpp
+            util/scenario.cpp)
 target_include_directories(manipcd_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(manipcd_test_util PUBLIC manipcd manipcd_sim GTest::gtest)
 target_compile_definitions(manipcd_test_util PUBLIC

@@ -12,43 +12,14 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "util/random_geometry.h"
+#include "util/results.h"
 #include "util/scenario.h"
 
 namespace manipcd {
 namespace {
 
-std::string describe(const Result& r) {
-  std::string s = r.colliding ? "colliding" : "free";
-  for (const PairHit& p : r.pairs)
-    s += " (" + std::to_string(p.link) + "," + std::to_string(p.obstacle) + "," +
-         std::to_string(p.other_link) + ")";
-  return s;
-}
-
-// Verdict, pairs in order and contacts field by field (tests counts differ by design).
-void expectSameResult(const Result& fast, const Result& naive, const std::string& what) {
-  ASSERT_EQ(fast.colliding, naive.colliding)
-      << what << ": " << describe(fast) << " vs " << describe(naive);
-  ASSERT_EQ(fast.pairs.size(), naive.pairs.size())
-      << what << ": " << describe(fast) << " vs " << describe(naive);
-  for (std::size_t i = 0; i < fast.pairs.size(); ++i) {
-    EXPECT_EQ(fast.pairs[i].link, naive.pairs[i].link) << what;
-    EXPECT_EQ(fast.pairs[i].obstacle, naive.pairs[i].obstacle) << what;
-    EXPECT_EQ(fast.pairs[i].other_link, naive.pairs[i].other_link) << what;
-  }
-  ASSERT_EQ(fast.contacts.size(), naive.contacts.size()) << what;
-  for (std::size_t i = 0; i < fast.contacts.size(); ++i) {
-    const Contact& a = fast.contacts[i];
-    const Contact& b = naive.contacts[i];
-    EXPECT_EQ(a.link, b.link) << what;
-    EXPECT_EQ(a.obstacle, b.obstacle) << what;
-    EXPECT_EQ(a.other_link, b.other_link) << what;
-    EXPECT_EQ(a.point, b.point) << what;
-    EXPECT_EQ(a.p_W, b.p_W) << what;
-    EXPECT_EQ(a.normal_W, b.normal_W) << what;
-    EXPECT_EQ(a.depth, b.depth) << what;
-  }
-}
+using test::describe;
+using test::expectSameResult;
 
 // The indexed path against every pair and every sample, for the points method (certified or
 // not) and, when not certified, the exact method too. *colliding counts the points verdicts.

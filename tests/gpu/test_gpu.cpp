@@ -18,6 +18,7 @@
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 #include "util/random_geometry.h"
+#include "util/results.h"
 #include "util/scenario.h"
 
 #if defined(MANIPCD_HAVE_CUDA)
@@ -221,10 +222,9 @@ TEST(GpuFallback, UnservedRequestsAndMissingDevicesGoToTheCpu) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
     for (const Request& req : unserved) {
       if (req.method != Method::kExact && i >= 10) continue;  // the LP costs ~1 ms a check
-      const Result a = g.check(q, req), b = g.cpu().check(q, req);
-      ASSERT_EQ(a.colliding, b.colliding);
-      ASSERT_EQ(a.pairs.size(), b.pairs.size());
-      ASSERT_EQ(a.contacts.size(), b.contacts.size());
+      test::expectSameResult(g.check(q, req), g.cpu().check(q, req),
+                             "configuration " + std::to_string(i) + ", method " + methodName(req.method));
+      if (::testing::Test::HasFatalFailure()) return;
     }
   }
 }

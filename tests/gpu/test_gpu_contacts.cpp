@@ -16,36 +16,14 @@
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/gpu/point_set_query.h"
 #include "util/random_geometry.h"
+#include "util/results.h"
 #include "util/scenario.h"
 
 namespace manipcd {
 namespace {
 
-std::string describe(const Result& r) {
-  std::string s = r.colliding ? "colliding" : "free";
-  for (const PairHit& p : r.pairs)
-    s += " (" + std::to_string(p.link) + "," + std::to_string(p.obstacle) + "," + std::to_string(p.other_link) + ")";
-  return s + ", " + std::to_string(r.contacts.size()) + " contacts";
-}
-
-/// Exact equality of everything but the test count.
-void expectSameResult(const Result& a, const Result& b, const std::string& where) {
-  ASSERT_EQ(a.colliding, b.colliding) << where << ": " << describe(a) << " vs " << describe(b);
-  ASSERT_EQ(a.pairs.size(), b.pairs.size()) << where << ": " << describe(a) << " vs " << describe(b);
-  for (std::size_t i = 0; i < a.pairs.size(); ++i) {
-    EXPECT_EQ(a.pairs[i].link, b.pairs[i].link) << where;
-    EXPECT_EQ(a.pairs[i].obstacle, b.pairs[i].obstacle) << where;
-    EXPECT_EQ(a.pairs[i].other_link, b.pairs[i].other_link) << where;
-  }
-  ASSERT_EQ(a.contacts.size(), b.contacts.size()) << where;
-  for (std::size_t i = 0; i < a.contacts.size(); ++i) {
-    const Contact &x = a.contacts[i], &y = b.contacts[i];
-    ASSERT_TRUE(x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link &&
-                x.point == y.point && x.p_W == y.p_W && x.normal_W == y.normal_W && x.depth == y.depth)
-        << where << ": contact " << i << " differs (point " << x.point << " vs " << y.point << ", depth "
-        << x.depth << " vs " << y.depth << ")";
-  }
-}
+using test::describe;
+using test::expectSameResult;
 
 std::vector<Request> contactRequests() {
   std::vector<Request> out;

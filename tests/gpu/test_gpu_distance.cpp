@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -39,6 +40,7 @@ std::vector<double> randomBatch(const RobotModel& robot, test::Random& rng, std:
 
 struct Stats {
   std::size_t entries = 0, other_witness = 0;
+  std::size_t negative = 0;  ///< entries whose CPU distance is < 0 (the box contains samples)
   double worst = 0.0;
 };
 
@@ -70,6 +72,7 @@ void compareWithCpu(const GpuDistance& g, const test::LoadedScenario& w, std::sp
       const double witness = pointBoxSignedDistance(boxes[s], pts[static_cast<std::size_t>(d.point)]);
       EXPECT_NEAR(witness, c.distance, kBand) << at << ": GPU witness sample " << d.point;
       if (d.obstacle != c.obstacle || d.point != c.point) ++st.other_witness;
+      st.negative += c.distance < 0.0;
       st.worst = std::max(st.worst, std::fabs(d.distance - c.distance));
       ++st.entries;
     }
@@ -125,11 +128,29 @@ TEST(GpuDistance, ConfigurationsAtTheirLimitsAndDeepInside) {
       const double v = (corner >> (j % 6)) & 1 ? J.upper : J.lower;
       q.push_back(std::isfinite(v) ? v : 0.0);  // continuous joints have no limit
     }
+  // Deep inside: random configurations where some link box holds samples 1 cm or more inside
+  // (by the CPU query).
+  test::Random rng(test::testSeed());
+  DistanceRequest req;
+  req.self_collision = false;
+  std::size_t deep = 0;
+  for (int tries = 0; tries < 20000 && deep < 32; ++tries) {
+    const std::vector<double> qi = test::randomConfiguration(w.robot, rng);
+    const DistanceResult r = g.cpu().compute(qi, req);
+    if (std::none_of(r.per_link.begin(), r.per_link.end(),
+                     [](const SampleDistance& d) { return d.distance < -0.01; }))
+      continue;
+    q.insert(q.end(), qi.begin(), qi.end());
+    ++n, ++deep;
+  }
+  ASSERT_EQ(deep, 32u) << "too few configurations deep inside an obstacle";
   std::vector<LinkSampleDistance> out(n * g.numBoxes(), kPoison);
   g.computeBatch(q, out, 0.0);
   Stats st;
-  compareWithCpu(g, w, q, out, 0.0, "limits", st);
-  std::cout << "[ measured ] limits: max |gpu - cpu| = " << st.worst << " m\n";
+  compareWithCpu(g, w, q, out, 0.0, "limits and deep inside", st);
+  EXPECT_GE(st.negative, deep) << "every deep configuration has a negative distance";
+  std::cout << "[ measured ] limits and deep inside: " << st.negative << " negative entries, max |gpu - cpu| = "
+            << st.worst << " m\n";
 }
 
 // Runs everywhere: without a device the object falls back to the CPU query and must say so.

@@ -534,10 +534,26 @@ TEST(OutputFiles, KilledRunLeavesPreviousOutputIntact) {
   const std::string before = "{\"previous\": true}\n";
   std::ofstream(json) << before;
   // Long enough to be killed mid-run: every configuration timed many times.
+  // `kill` succeeds only on a process still running; `wait` then reports 128 + SIGKILL.
   const std::string cmd = std::string(MANIPCD_CLI) + " check --quiet --scene scene2 --repeat 100000 --json " +
-                          json.string() + " >/dev/null 2>&1 & pid=$!; sleep 1; kill -9 $pid; wait $pid";
-  std::system(cmd.c_str());
+                          json.string() +
+                          " >/dev/null 2>&1 & pid=$!; sleep 1; kill -9 $pid && echo killed; wait $pid; "
+                          "echo status=$?";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string said;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) said += buf;
+  pclose(p);
+  ASSERT_NE(said.find("killed"), std::string::npos) << "the run ended before it was killed: " << said;
+  EXPECT_NE(said.find("status=137"), std::string::npos) << said;
   EXPECT_EQ(slurp(json), before);
+  std::size_t entries = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "out.json") << "left behind";
+  }
+  EXPECT_EQ(entries, 1u);
   fs::remove_all(dir);
 }
 
