@@ -26,6 +26,9 @@ import os
 import struct
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import meshgen  # noqa: E402
+
 PACKAGE = "arm7"
 
 # name, parent, child, origin z in the parent frame (m), axis, limit (deg, symmetric)
@@ -101,18 +104,7 @@ def link_primitives():
 
 
 def write_binary_stl(path, name, tris):
-    with open(path, "wb") as f:
-        f.write(("manipcd arm7 %s (scripts/gen_arm7_meshes.py)" % name).encode()[:80].ljust(80))
-        f.write(struct.pack("<I", len(tris)))
-        for a, b, c in tris:
-            u = [b[i] - a[i] for i in range(3)]
-            v = [c[i] - a[i] for i in range(3)]
-            n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-            length = math.sqrt(sum(x * x for x in n)) or 1.0
-            f.write(struct.pack("<3f", *[x / length for x in n]))
-            for p in (a, b, c):
-                f.write(struct.pack("<3f", *p))
-            f.write(struct.pack("<H", 0))
+    meshgen.write_binary_stl(path, "manipcd arm7 %s (scripts/gen_arm7_meshes.py)" % name, tris)
 
 
 def urdf_text():

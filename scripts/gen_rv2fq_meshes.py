@@ -23,6 +23,9 @@ import random
 import struct
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import meshgen  # noqa: E402
+
 # --------------------------------------------------------------------------------------------
 # Published dimensions (metres) and limits (degrees) of the Mitsubishi RV-2F-Q.
 BASE_TO_J1 = 0.100     # our choice: J1's frame sits on top of the base housing
@@ -130,19 +133,7 @@ def link_primitives():
 
 
 def write_binary_stl(path, name, tris):
-    with open(path, "wb") as f:
-        header = ("manipcd %s (scripts/gen_rv2fq_meshes.py)" % name).encode("ascii")
-        f.write(header[:80].ljust(80, b" "))
-        f.write(struct.pack("<I", len(tris)))
-        for a, b, c in tris:
-            u = [b[i] - a[i] for i in range(3)]
-            v = [c[i] - a[i] for i in range(3)]
-            n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-            ln = math.sqrt(sum(x * x for x in n)) or 1.0
-            f.write(struct.pack("<3f", *[x / ln for x in n]))
-            for p in (a, b, c):
-                f.write(struct.pack("<3f", *p))
-            f.write(struct.pack("<H", 0))
+    meshgen.write_binary_stl(path, "manipcd %s (scripts/gen_rv2fq_meshes.py)" % name, tris)
 
 
 def floor_mm(x):

@@ -20,6 +20,7 @@
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 #if defined(MANIPCD_HAVE_GPU_BENCH)
@@ -62,12 +63,6 @@ struct Stats {
   double mean = std::numeric_limits<double>::quiet_NaN();
 };
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
 
 // One method over one configuration set: per-configuration times and verdicts.
 struct Measured {

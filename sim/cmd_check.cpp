@@ -14,6 +14,7 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/collision/distance.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "sim/commands.h"
 #include "sim/output_file.h"
@@ -72,12 +73,6 @@ nlohmann::json pairDistanceJson(const RobotModel& robot, const LinkPairDistance&
           {"point_on_link", vec(d.p_link_W)}, {"normal", vec(d.normal_W)}};
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
 
 void runCheck(const CheckOptions& o) {
   if (!o.trajectory.empty() && !o.configs.empty())

@@ -15,6 +15,7 @@
 #include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 #include "render/bitmap_font.h"
@@ -223,11 +224,6 @@ nlohmann::json stepJson(const Scenario& w, std::size_t s, double time_s, std::sp
           {"check_us", o.check_us}};
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * double(v.size() - 1) + 0.5))];
-}
 
 nlohmann::json stats(const std::vector<double>& v) {
   double total = 0.0;

@@ -35,6 +35,7 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 
 namespace {
@@ -64,14 +65,7 @@ void row(const std::string& item, const std::string& value, const std::string& n
   std::cout << "  " << item << ": " << value << (note.empty() ? "" : "  (" + note + ")") << std::endl;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * v.size()))];
-}
+double median(const std::vector<double>& v) { return percentile(v, 0.5); }
 double usSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
 }

@@ -4,6 +4,7 @@
 add_library(manipcd_bullet_ext
   CollisionShapes/btLinkPolyhedronShape.cpp
   CollisionShapes/btSampledObstacleShape.cpp
+  CollisionDispatch/algorithm_results.cpp
   CollisionDispatch/btLinkObstacleCollisionAlgorithm.cpp
   CollisionDispatch/btLinkPairCollisionAlgorithm.cpp
   CollisionDispatch/btManipcdCollisionConfiguration.cpp

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <tuple>
 
+#include "bullet/CollisionDispatch/algorithm_results.h"
 #include "bullet/convert.h"
 #include "manipcd/core/error.h"
 #include "manipcd/robot/kinematics.h"
@@ -113,44 +114,11 @@ void btManipulatorWorld::step() {
   m_world->performDiscreteCollisionDetection();
 }
 
-namespace {
-template <typename F>
-void forEachAlgorithm(btCollisionWorld& world, F&& f) {
-  btBroadphasePairArray& pairs = world.getPairCache()->getOverlappingPairArray();
-  for (int i = 0; i < pairs.size(); ++i)
-    if (pairs[i].m_algorithm) f(pairs[i].m_algorithm);
-}
-}  // namespace
-
 std::vector<PairHit> btManipulatorWorld::collidingPairs() const {
-  std::vector<PairHit> out;
-  forEachAlgorithm(*m_world, [&](btCollisionAlgorithm* algo) {
-    if (auto* lo = dynamic_cast<btLinkObstacleCollisionAlgorithm*>(algo)) {
-      if (lo->colliding())
-        out.push_back({lo->contacts().front().link, lo->contacts().front().obstacle, -1});
-    } else if (auto* ll = dynamic_cast<btLinkPairCollisionAlgorithm*>(algo)) {
-      if (ll->colliding()) {
-        const Contact& c = *ll->contact();
-        out.push_back({std::min(c.link, c.other_link), -1, std::max(c.link, c.other_link)});
-      }
-    }
-  });
-  std::sort(out.begin(), out.end(), [](const PairHit& a, const PairHit& b) {
-    return std::tie(a.link, a.obstacle, a.other_link) < std::tie(b.link, b.obstacle, b.other_link);
-  });
-  return out;
+  return bt_detail::collidingPairs(*m_world);
 }
 
-std::vector<Contact> btManipulatorWorld::contacts() const {
-  std::vector<Contact> out;
-  forEachAlgorithm(*m_world, [&](btCollisionAlgorithm* algo) {
-    if (auto* lo = dynamic_cast<btLinkObstacleCollisionAlgorithm*>(algo))
-      out.insert(out.end(), lo->contacts().begin(), lo->contacts().end());
-    else if (auto* ll = dynamic_cast<btLinkPairCollisionAlgorithm*>(algo); ll && ll->colliding())
-      out.push_back(*ll->contact());
-  });
-  return out;
-}
+std::vector<Contact> btManipulatorWorld::contacts() const { return bt_detail::contacts(*m_world); }
 
 btCollisionObject* btManipulatorWorld::linkObject(int link) const {
   if (link < 0 || link >= static_cast<int>(m_linkObjects.size())) return nullptr;

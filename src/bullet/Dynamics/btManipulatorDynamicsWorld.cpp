@@ -16,6 +16,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "bullet/CollisionDispatch/algorithm_results.h"
 #include "bullet/CollisionDispatch/pool_check.h"
 #include "bullet/convert.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
@@ -464,31 +465,12 @@ Iso3 btManipulatorDynamicsWorld::obstacleMotion(int obstacle) const {
   return bt_convert::toEigen(body->getWorldTransform() * m_obstacleStart[obstacle].inverse());
 }
 
-namespace {
-template <typename F>
-void forEachLinkObstacle(btCollisionWorld& world, F&& f) {
-  btBroadphasePairArray& pairs = world.getPairCache()->getOverlappingPairArray();
-  for (int i = 0; i < pairs.size(); ++i)
-    if (auto* lo = dynamic_cast<btLinkObstacleCollisionAlgorithm*>(pairs[i].m_algorithm)) f(*lo);
-}
-}  // namespace
-
 std::vector<PairHit> btManipulatorDynamicsWorld::collidingPairs() const {
-  std::vector<PairHit> out;
-  forEachLinkObstacle(*m_world, [&](const btLinkObstacleCollisionAlgorithm& lo) {
-    if (lo.colliding()) out.push_back({lo.contacts().front().link, lo.contacts().front().obstacle, -1});
-  });
-  std::sort(out.begin(), out.end(), [](const PairHit& a, const PairHit& b) {
-    return std::tie(a.link, a.obstacle) < std::tie(b.link, b.obstacle);
-  });
-  return out;
+  return bt_detail::collidingPairs(*m_world);
 }
 
 std::vector<Contact> btManipulatorDynamicsWorld::contacts() const {
-  std::vector<Contact> out;
-  forEachLinkObstacle(*m_world, [&](const btLinkObstacleCollisionAlgorithm& lo) {
-    out.insert(out.end(), lo.contacts().begin(), lo.contacts().end());
-  });
+  std::vector<Contact> out = bt_detail::contacts(*m_world);
   std::sort(out.begin(), out.end(), [](const Contact& a, const Contact& b) {
     return std::tie(a.link, a.obstacle, a.point) < std::tie(b.link, b.obstacle, b.point);
   });
