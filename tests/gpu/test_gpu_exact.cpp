@@ -1,17 +1,22 @@
 // Exact mode on the GPU (issue 12, item 4) against the CPU checker (Checker, Method::kExact):
-// verdicts and first pairs must be equal on every configuration, random ones and near-contact
-// ones found by bisection, where the device's float pass must hand pairs to its double pass.
+// verdicts and first pairs must be equal on every random configuration, and on the near-contact
+// ones found by bisection (where the device's float pass must hand pairs to its double pass) equal
+// or, rarely, different by rounding at the contact threshold (fkExplanation checks which).
 // The device's decision (cuda/exact_model.h) also runs here on the CPU, so its logic is checked
 // on machines without a GPU; the device tests skip (with the reason) where none is usable.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <limits>
 #include <thread>
 
 #include "gpu_skip.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/gpu/gpu_checker.h"
+#include "manipcd/robot/kinematics.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
 
@@ -90,9 +95,11 @@ std::string pairText(const PairHit& p) {
 /// Near-contact configurations: for pairs (free, colliding) of random configurations (CPU
 /// verdicts), bisection along the segment between them for `steps` halvings; both final ends
 /// (the free one and the colliding one) are returned. With joint ranges of ~1-6 rad and links of
-/// ~1 m, 24 / 30 / 36 halvings leave the ends ~1e-7 / 1e-9 / 1e-11 m from touching, inside the
-/// float band and yet far from the CPU's own 1e-12 m threshold compared with the FK's rounding
-/// (~1e-15 m), so the CPU's and the device's double boxes give the same verdict.
+/// ~1 m, 24 / 30 / 36 halvings leave the ends ~1e-7 / 1e-9 / 1e-11 m from the CPU's verdict
+/// boundary, inside the float band. The ends sit at that boundary by construction, so now and
+/// then (about one configuration in a few thousand) a pair lies within the two sides' rounding
+/// (~1e-15 m: FK and SAT arithmetic in another order) of the CPU's threshold and the device
+/// decides it the other way; fkExplanation tells such a difference from a wrong decision.
 std::vector<double> nearContact(const Checker& cpu, const RobotModel& robot, test::Random& rng, int segments,
                                 int steps, const Request& req) {
   const int dof = robot.numDof();
@@ -164,8 +171,78 @@ Emulated emulate(const RobotModel& robot, const gpu::detail::ChainModel& m, cons
   return e;
 }
 
+/// The largest corner displacement (m) between the device's world boxes (its FK, chain_math.h)
+/// and the CPU's (forwardKinematics) at q: what the two FK implementations' rounding moves a box.
+double fkGap(const RobotModel& robot, const gpu::detail::ChainModel& m, const double* q) {
+  using namespace gpu::detail;
+  Pose X[kMaxLinks];
+  for (int i = 0; i < m.num_steps; ++i) X[i] = localStepPose(m, i, q);
+  chainLocalPoses(m, X);
+  const std::vector<Iso3> X_WL = forwardKinematics(robot, std::span<const double>(q, robot.numDof()));
+  double gap = 0.0;
+  for (int b = 0; b < m.num_boxes; ++b) {
+    const raw::BoxW<double> d = worldBox(m, b, X[m.box_link[b]], 0.0);
+    const int l = robot.collisionLinks()[b];
+    const Obb c = robot.links()[l].obb_L->transformed(X_WL[l]);
+    double g = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      g += std::fabs(d.c[k] - c.X_FB.translation()[k]);
+      double axis = 0.0;
+      for (int j = 0; j < 3; ++j) axis += std::fabs(d.axis[k][j] - c.X_FB.linear()(j, k));
+      g += c.half_extents[k] * axis;
+    }
+    gap = std::max(gap, g);
+  }
+  return gap;
+}
+
+/// Position of a first pair in the walk's order (link-obstacle pairs by slot and obstacle, then
+/// the self pairs of I); "free" is last.
+long pairOrder(const RobotModel& robot, int obstacles, const PairHit& p) {
+  if (p.link < 0) return std::numeric_limits<long>::max();
+  const auto& links = robot.collisionLinks();
+  const auto& I = robot.selfCollisionPairs();
+  if (p.obstacle >= 0)
+    return (std::find(links.begin(), links.end(), p.link) - links.begin()) * obstacles + p.obstacle;
+  const long env = static_cast<long>(links.size()) * obstacles;
+  return env + (std::find(I.begin(), I.end(), std::make_pair(p.link, p.other_link)) - I.begin());
+}
+
+/// The device's and the CPU's first pairs at q differ: is it rounding? The device's boxes are at
+/// most fkGap from forwardKinematics' (and the CPU's own chain agrees with that to ~1e-16 m), so
+/// with delta = 2 fkGap + 1e-15 m of extra margin on the side that found the later pair (or
+/// none), that side must find the other's pair: the pair then lies within delta of the contact
+/// threshold, far inside the stated 1e-9 m band. Returns "" when explained (and fkGap is within
+/// the 1e-12 m the chain test bounds it by), else why not.
+std::string fkExplanation(const RobotModel& robot, const gpu::detail::ChainModel& m,
+                          const gpu::detail::HostExactScene& ex, const Checker& cpu, const double* q,
+                          const Request& req, const PairHit& device, const PairHit& host) {
+  const double gap = fkGap(robot, m, q);
+  if (gap > 1e-12) return "FK gap " + std::to_string(gap) + " m above 1e-12 m";
+  const int O = static_cast<int>(ex.obstacles.size());
+  Request grown = req;
+  grown.margin += 2.0 * gap + 1e-15;
+  PairHit again;
+  const PairHit* want;
+  if (pairOrder(robot, O, device) < pairOrder(robot, O, host)) {
+    const Result r = cpu.check(std::span<const double>(q, robot.numDof()), grown);
+    if (!r.pairs.empty()) again = r.pairs.front();
+    want = &device;
+  } else {
+    again = emulate(robot, m, ex, q, grown.margin, req.self_collision).pair;
+    want = &host;
+  }
+  if (samePair(again, *want)) return "";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "not explained by rounding (FK gap %.3g m): grown by %.3g m gives %s",
+                gap, grown.margin - req.margin, pairText(again).c_str());
+  return buf;
+}
+
 /// The device's decision run on the CPU equals the CPU checker on random and near-contact
-/// configurations, with and without margin; the near-contact ones need the double pass.
+/// configurations, with and without margin; the near-contact ones need the double pass. On a
+/// near-contact configuration a difference must be rounding (fkExplanation): a pair within
+/// 2 fkGap + 1e-15 m of the contact threshold; those are counted. Random ones must be equal.
 TEST(GpuExactModel, DeviceDecisionOnTheCpuEqualsChecker) {
   for (const char* name : kScenes) {
     const test::LoadedScenario& w = test::loadBuiltinScenario(name);
@@ -187,19 +264,25 @@ TEST(GpuExactModel, DeviceDecisionOnTheCpuEqualsChecker) {
         const std::vector<double>& q = set == 0 ? random : near;
         const std::vector<PairHit> ref = cpuFirstPairs(cpu, q, dof, req);
         int doubles = 0, colliding = 0, differ = 0;
+        double widest = 0.0;
         for (std::size_t i = 0; i < ref.size(); ++i) {
           const Emulated e = emulate(w.robot, m, ex, &q[i * dof], var.margin, var.self);
           doubles += e.doubles;
           colliding += ref[i].link >= 0;
           if (!samePair(e.pair, ref[i])) {
             ++differ;
-            ADD_FAILURE() << name << " " << variantText(var) << (set ? " near-contact" : " random") << " config " << i
-                          << ": device decision " << pairText(e.pair) << ", CPU " << pairText(ref[i]);
+            widest = std::max(widest, fkGap(w.robot, m, &q[i * dof]));
+            const std::string why = fkExplanation(w.robot, m, ex, cpu, &q[i * dof], req, e.pair, ref[i]);
+            if (!why.empty() || set == 0)
+              ADD_FAILURE() << name << " " << variantText(var) << (set ? " near-contact" : " random") << " config "
+                            << i << ": device decision " << pairText(e.pair) << ", CPU " << pairText(ref[i])
+                            << (why.empty() ? " (rounding, but on a random configuration)" : ": " + why);
           }
         }
         std::cout << "[ exact    ] " << name << " " << variantText(var) << (set ? " near-contact: " : " random: ")
                   << ref.size() << " configurations (" << colliding << " colliding), " << differ
-                  << " differ, double passes " << doubles << "\n";
+                  << " differ (each explained by rounding; largest FK gap there " << widest
+                  << " m), double passes " << doubles << "\n";
         if (set == 1) {
           ASSERT_GT(ref.size(), 0u) << name << ": no near-contact configuration found";
           EXPECT_GT(doubles, 0) << name << ": near-contact configurations never needed the double pass";
@@ -232,10 +315,9 @@ TEST(GpuExactModel, FlattenedShapesMatchTheScene) {
     }
   }
 }
-#endif
 
 // ---------------------------------------------------------------------------------------------
-// On the device.
+// On the device (the host model above explains any difference from the CPU).
 
 class GpuExactBatch : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
 
@@ -299,7 +381,6 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
     const int dof = w.robot.numDof();
     for (const Variant& var : kVariants) {
       const Request req = exactRequest(var);
-      const double margin = var.margin;
       std::vector<double> q;
       for (int steps : {24, 30, 36}) {
         const std::vector<double> n = nearContact(cpu, w.robot, rng, 100, steps, req);
@@ -313,25 +394,37 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
       const std::uint64_t doubles = g.lastDoublePasses();
       const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
       const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
-      int colliding = 0;
+      int colliding = 0, rounding = 0;
+      const gpu::detail::ChainModel chain = gpu::detail::flattenRobot(w.robot);
+      const gpu::detail::HostExactScene ex = gpu::detail::flattenExactScene(w.scene);
       for (std::size_t i = 0; i < n; ++i) {
-        EXPECT_EQ(v[i], ref[i]) << name << " margin " << margin << " near-contact config " << i;
-        EXPECT_TRUE(samePair(hits[i].pair, first[i]))
-            << name << " near-contact config " << i << ": GPU " << pairText(hits[i].pair) << ", CPU "
-            << pairText(first[i]);
         colliding += ref[i];
+        if (v[i] == ref[i] && samePair(hits[i].pair, first[i])) continue;
+        // The device must still be its own model (the decision emulated on the host), and the
+        // model may differ from the CPU only by rounding (see fkExplanation).
+        const Emulated e = emulate(w.robot, chain, ex, &q[i * dof], var.margin, var.self);
+        EXPECT_TRUE(samePair(hits[i].pair, e.pair))
+            << name << " near-contact config " << i << ": GPU " << pairText(hits[i].pair) << ", its host model "
+            << pairText(e.pair);
+        EXPECT_EQ(v[i] != 0, e.pair.link >= 0) << name << " near-contact config " << i;
+        const std::string why = fkExplanation(w.robot, chain, ex, cpu, &q[i * dof], req, hits[i].pair, first[i]);
+        EXPECT_EQ(why, "") << name << " " << variantText(var) << " near-contact config " << i << ": GPU "
+                           << pairText(hits[i].pair) << ", CPU " << pairText(first[i]);
+        ++rounding;
       }
       std::cout << "[ exact    ] " << name << " " << variantText(var) << " near-contact: " << n << " configurations ("
-                << colliding << " colliding), double passes " << doubles << "\n";
+                << colliding << " colliding), " << rounding << " differ by rounding, double passes "
+                << doubles << "\n";
       EXPECT_GT(doubles, 0u) << name << ": the double pass was never exercised";
       // One at a time through check(), 40 spread over the bisection depths: the same answers.
       for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 40)) {
         const std::span<const double> qi(&q[i * dof], dof);
         const Result r = g.check(qi, req);
-        ASSERT_EQ(r.colliding, ref[i] != 0) << name << " check() near-contact config " << i;
-        if (r.colliding) {
-          ASSERT_TRUE(samePair(r.pairs.front(), first[i]));
-        }
+        const PairHit got = r.pairs.empty() ? PairHit{} : r.pairs.front();
+        if (samePair(got, first[i]) && r.colliding == (ref[i] != 0)) continue;
+        EXPECT_EQ(fkExplanation(w.robot, chain, ex, cpu, &q[i * dof], req, got, first[i]), "")
+            << name << " check() near-contact config " << i << ": GPU " << pairText(got) << ", CPU "
+            << pairText(first[i]);
       }
     }
   }
@@ -356,6 +449,10 @@ TEST(GpuExact, SingleCheckEqualsCpu) {
     }
   }
 }
+
+#else
+TEST(GpuExact, DeviceTests) { GTEST_SKIP() << "built without CUDA: no device code to test"; }
+#endif
 
 /// Without a device (or in a build without CUDA) exact mode is the CPU Checker.
 TEST(GpuExactFallback, WithoutDeviceTheCpuAnswers) {
