@@ -9,7 +9,6 @@
 
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/obb.h"
-#include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 
 namespace manipcd {
@@ -165,13 +164,10 @@ bool selfHit(const RobotModel& robot, std::span<const double> q, const std::vect
   return false;
 }
 
-using BatchFn = std::function<void(std::span<const double>, std::span<std::uint8_t>,
-                                   const Request&)>;
-
 std::vector<SweptResult> sweepMany(const RobotModel& robot, double delta, double slack,
                                    std::span<const double> q_from, std::span<const double> q_to,
                                    const Request& request, const SweptOptions& options,
-                                   const BatchFn& batch) {
+                                   const SweptBatchCheck& batch) {
   const char* what = "checkMotions";
   const std::size_t dof = static_cast<std::size_t>(robot.numDof());
   if (q_from.size() != q_to.size() || dof == 0 || q_from.size() % dof != 0)
@@ -297,18 +293,14 @@ std::vector<SweptResult> checkMotions(const Checker& checker, std::span<const do
                    });
 }
 
-std::vector<SweptResult> checkMotions(const gpu::GpuChecker& checker, std::span<const double> q_from,
+std::vector<SweptResult> checkMotions(const Checker& checker, const SweptBatchCheck& batch,
+                                      double extra_margin, std::span<const double> q_from,
                                       std::span<const double> q_to, const Request& request,
                                       const SweptOptions& options) {
-  // The device answers only plain kPoints verdicts; certified and other methods go to the CPU
-  // in double precision, which needs no slack.
-  const bool on_device = checker.usesGpu() && request.method == Method::kPoints &&
-                         !request.certified;
-  return sweepMany(checker.cpu().robot(), chooseDelta(checker.cpu(), options),
-                   on_device ? kGpuSlack : 0.0, q_from, q_to, request, options,
-                   [&](std::span<const double> q, std::span<std::uint8_t> v, const Request& req) {
-                     checker.checkBatch(q, v, req);
-                   });
+  if (!(extra_margin >= 0.0) || !std::isfinite(extra_margin))
+    fail("checkMotions", "extra margin must be a finite value >= 0");
+  return sweepMany(checker.robot(), chooseDelta(checker, options), extra_margin, q_from, q_to,
+                   request, options, batch);
 }
 
 }  // namespace manipcd

@@ -21,7 +21,7 @@
 #include <system_error>
 
 #include "manipcd/core/error.h"
-#include "manipcd/scene/scene.h"
+#include "manipcd/geometry/mesh.h"
 
 namespace manipcd {
 namespace fs = std::filesystem;

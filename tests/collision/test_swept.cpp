@@ -13,6 +13,7 @@
 #include "manipcd/collision/swept.h"
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
+#include "manipcd/gpu/gpu_swept.h"
 #include "manipcd/robot/kinematics.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"

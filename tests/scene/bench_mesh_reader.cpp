@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "manipcd/scene/scene.h"
-#include "scene/mesh_reader/assimp_reader.h"
-#include "scene/mesh_reader/client.h"
+#include "geometry/mesh_reader/assimp_reader.h"
+#include "geometry/mesh_reader/client.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// The mesh reader helper and the library's side of it (src/scene/mesh_reader/): the real helper
+// The mesh reader helper and the library's side of it (src/geometry/mesh_reader/): the real helper
 // on good and bad files, and stand-in helpers (shell scripts) that crash, hang, or reply with
 // bytes the decoder must refuse.
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 
 #include "manipcd/core/error.h"
 #include "manipcd/scene/scene.h"
-#include "scene/mesh_reader/client.h"
-#include "scene/mesh_reader/protocol.h"
+#include "geometry/mesh_reader/client.h"
+#include "geometry/mesh_reader/protocol.h"
 #include "util/cli.h"
 
 namespace manipcd {

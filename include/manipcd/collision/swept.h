@@ -1,6 +1,7 @@
 // Swept check: is the straight joint-space motion from q_a to q_b free at EVERY configuration
 // on it, not only at the ones looked at? Built on the Checker (and, for many edges at once, on
-// the GpuChecker) by subdividing the motion and growing the links by a bounded amount.
+// any batch check, the GpuChecker's in manipcd/gpu/gpu_swept.h) by subdividing the motion and
+// growing the links by a bounded amount.
 //
 // The argument. The motion is q(t) = q_a + t (q_b - q_a), t in [0, 1]. Take any point p fixed in
 // link L (p_L in L's frame, inside L's box grown by `margin`) and write p(t) = X_WL(q(t)) p_L.
@@ -43,6 +44,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -50,10 +52,6 @@
 #include "manipcd/robot/robot_model.h"
 
 namespace manipcd {
-
-namespace gpu {
-class GpuChecker;
-}
 
 /// Options of the swept check.
 struct SweptOptions {
@@ -122,10 +120,20 @@ std::vector<SweptResult> checkMotions(const Checker& checker, std::span<const do
                                       std::span<const double> q_to, const Request& request = {},
                                       const SweptOptions& options = {});
 
-/// The same on the GPU (GpuChecker::checkBatch; it answers on the CPU when there is no device,
-/// and for requests the device does not implement, such as certified mode). On the device the
-/// margin gets kGpuSlack more.
-std::vector<SweptResult> checkMotions(const gpu::GpuChecker& checker, std::span<const double> q_from,
+/// The batch check under checkMotions: writes verdicts[i] (nonzero: colliding with an obstacle)
+/// for the i-th configuration of q (row-major, numDof() values each) under `request` (margin
+/// already grown, self_collision off, contacts off). The hook through which a backend above the
+/// collision stage runs the swept check: the GPU's is checkMotions(const gpu::GpuChecker&, ...)
+/// in include/manipcd/gpu/gpu_swept.h.
+using SweptBatchCheck = std::function<void(std::span<const double> q,
+                                           std::span<std::uint8_t> verdicts,
+                                           const Request& request)>;
+
+/// checkMotions with the obstacle verdicts from `batch` instead of checker.checkBatch: `checker`
+/// gives the robot, the scene's default delta and the self pairs (tested here, in double);
+/// `extra_margin` (>= 0, e.g. kGpuSlack for a float backend) is added to the obstacle margin.
+std::vector<SweptResult> checkMotions(const Checker& checker, const SweptBatchCheck& batch,
+                                      double extra_margin, std::span<const double> q_from,
                                       std::span<const double> q_to, const Request& request = {},
                                       const SweptOptions& options = {});
 

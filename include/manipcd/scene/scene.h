@@ -9,19 +9,10 @@
 #include <vector>
 
 #include "manipcd/core/types.h"
+#include "manipcd/geometry/mesh.h"
 #include "manipcd/geometry/polyhedron.h"
 
 namespace manipcd {
-
-/// A surface made of planar convex polygons (boxes keep their quads, hulls their merged facets,
-/// loaded meshes are triangles). Faces list vertex indices counter-clockwise seen from outside.
-struct PolygonMesh {
-  std::vector<Vec3> vertices;
-  std::vector<std::vector<int>> faces;
-
-  double area() const;
-  PolygonMesh transformed(const Iso3& X_WF) const;
-};
 
 /// How a surface is turned into points.
 struct SamplingOptions {
@@ -54,11 +45,6 @@ struct SurfaceSamples {
 /// options that would give more are an error before any point is generated, so that a typo in
 /// `subdivisions` or `spacing` fails at once instead of exhausting memory.
 inline constexpr std::size_t kMaxScenePoints = 5'000'000;
-
-/// The largest coordinate or size, in metres, that loaded geometry (scene surfaces, URDF
-/// collision shapes) may have: far beyond any workcell, and far from overflow in the squared
-/// distances and areas computed from it, so a unit slip such as 1e300 fails at load.
-inline constexpr double kMaxCoordinate = 1e6;
 
 /// Samples a surface. Throws Error naming `what` for an empty or zero-area surface, bad options,
 /// or more than kMaxScenePoints points.
@@ -99,8 +85,5 @@ struct Scene {
 /// file's directory; robot, SRDF and trajectory paths are stored, not opened. Throws Error naming
 /// the file (and line when known) on any problem, unknown keys included.
 Scene loadScene(const std::filesystem::path& yaml);
-
-/// Loads a mesh file through assimp (STL, OBJ, PLY, DAE, ...) scaled by `scale`, as triangles.
-PolygonMesh loadMeshFile(const std::filesystem::path& file, const Vec3& scale = Vec3::Ones());
 
 }  // namespace manipcd

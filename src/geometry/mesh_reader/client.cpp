@@ -1,4 +1,4 @@
-#include "scene/mesh_reader/client.h"
+#include "geometry/mesh_reader/client.h"
 
 #include <dlfcn.h>
 #include <fcntl.h>

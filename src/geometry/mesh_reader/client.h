@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "scene/mesh_reader/protocol.h"
+#include "geometry/mesh_reader/protocol.h"
 
 namespace manipcd::mesh_reader {
 

@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "scene/mesh_reader/assimp_reader.h"
+#include "geometry/mesh_reader/assimp_reader.h"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define MANIPCD_READER_SANITIZED 1

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "scene/mesh_reader/protocol.h"
+#include "geometry/mesh_reader/protocol.h"
 
 namespace manipcd::mesh_reader {
 

@@ -1,4 +1,4 @@
-#include "scene/mesh_reader/assimp_reader.h"
+#include "geometry/mesh_reader/assimp_reader.h"
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>

@@ -1,4 +1,4 @@
-#include "manipcd/scene/scene.h"
+#include "manipcd/geometry/mesh.h"
 
 namespace manipcd {
 

@@ -1,5 +1,5 @@
 // loadMeshFile: any format assimp reads, flattened into one triangle mesh. assimp runs in the
-// helper executable (scene/mesh_reader/), never here; this file checks what it hands back.
+// helper executable (geometry/mesh_reader/), never here; this file checks what it hands back.
 
 #include <algorithm>
 #include <cctype>
@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "manipcd/core/error.h"
-#include "manipcd/scene/scene.h"
-#include "scene/mesh_reader/client.h"
+#include "manipcd/geometry/mesh.h"
+#include "geometry/mesh_reader/client.h"
 
 namespace manipcd {
 namespace {
