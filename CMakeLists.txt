@@ -14,6 +14,20 @@ set(MANIPCD_WITH_CUDA AUTO CACHE STRING "Build the CUDA backend: AUTO (when nvcc
 set_property(CACHE MANIPCD_WITH_CUDA PROPERTY STRINGS AUTO ON OFF)
 option(MANIPCD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MANIPCD_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# The stages above the library's core (geometry .. gpu): each can be left out, and with all four
+# OFF the library needs only Eigen, urdfdom, assimp, yaml-cpp and Qhull (plus CUDA when found).
+option(MANIPCD_WITH_BULLET "Build the Bullet extension manipcd::bullet_ext (src/bullet)" ON)
+option(MANIPCD_WITH_OMPL "Build the OMPL planning adapters manipcd::ompl (src/ompl)" ON)
+option(MANIPCD_WITH_RENDER "Build the off-screen renderer and plots (render/)" ON)
+option(MANIPCD_BUILD_CLI "Build the manipcd tool (sim/; needs Bullet, OMPL and the renderer)" ON)
+if(MANIPCD_BUILD_CLI AND NOT (MANIPCD_WITH_BULLET AND MANIPCD_WITH_OMPL AND MANIPCD_WITH_RENDER))
+  message(FATAL_ERROR "MANIPCD_BUILD_CLI needs MANIPCD_WITH_BULLET, MANIPCD_WITH_OMPL and "
+                      "MANIPCD_WITH_RENDER (or set MANIPCD_BUILD_CLI=OFF for the library alone)")
+endif()
+if(MANIPCD_BUILD_TESTS AND NOT MANIPCD_BUILD_CLI)
+  message(STATUS "manipcd: tests off (they need the tool: MANIPCD_BUILD_CLI=ON)")
+  set(MANIPCD_BUILD_TESTS OFF)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ManipcdDependencies)
@@ -27,21 +41,17 @@ target_compile_options(manipcd_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter>
   $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<BOOL:${MANIPCD_WARNINGS_AS_ERRORS}>>:-Werror>)
 
-add_library(manipcd)
-add_library(manipcd::manipcd ALIAS manipcd)
-target_include_directories(manipcd PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(manipcd
-  PUBLIC Eigen3::Eigen
-  PRIVATE manipcd_warnings urdfdom::urdfdom_model Qhull::qhull_r yaml-cpp
-          nlohmann_json::nlohmann_json)
-add_subdirectory(src)
-add_subdirectory(cuda)
-add_subdirectory(render)
-add_subdirectory(sim)
-if(MANIPCD_HAVE_PYTHON)
+# One static library per stage (cmake/ManipcdStages.cmake), each linking only the stages below
+# it; manipcd (manipcd::manipcd) is the umbrella of the core stages, core .. gpu.
+include(ManipcdStages)
+add_subdirectory(src)   # core, geometry, robot, scene, collision; bullet_ext and ompl after gpu
+if(MANIPCD_WITH_RENDER)
+  add_subdirectory(render)
+endif()
+if(MANIPCD_BUILD_CLI)
+  add_subdirectory(sim)
+endif()
+if(MANIPCD_HAVE_PYTHON AND MANIPCD_BUILD_CLI)
   add_subdirectory(python)
 endif()
 
@@ -49,7 +59,7 @@ if(MANIPCD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(MANIPCD_BUILD_FUZZERS)
+if(MANIPCD_BUILD_FUZZERS AND MANIPCD_BUILD_CLI)
   add_subdirectory(fuzz)
 endif()
 

@@ -5,36 +5,35 @@ find_package(urdfdom REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(assimp REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-
-# Bullet: the float64 config. A plain find_package(Bullet) silently takes CMake's FindBullet
-# module and the float libraries; BT_USE_DOUBLE_PRECISION must then not be defined. The config
-# exports relative paths and no targets, so we wrap it in one INTERFACE target with the define.
-find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
-if(NOT BULLET_DEFINITIONS MATCHES "BT_USE_DOUBLE_PRECISION")
-  message(FATAL_ERROR "Bullet config at ${Bullet_DIR} is not the float64 build")
+# The tool and the tests only; the library does not use them.
+if(MANIPCD_BUILD_CLI)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(CLI11 REQUIRED)
 endif()
-add_library(manipcd_bullet INTERFACE)
-add_library(manipcd::bullet ALIAS manipcd_bullet)
-target_compile_definitions(manipcd_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
-foreach(dir ${BULLET_INCLUDE_DIRS})
-  target_include_directories(manipcd_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${dir})
-endforeach()
-foreach(lib BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
-  find_library(MANIPCD_${lib}_PATH ${lib} HINTS ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} REQUIRED)
-  target_link_libraries(manipcd_bullet INTERFACE ${MANIPCD_${lib}_PATH})
-endforeach()
+include(manipcdThirdParty)
+
+# Bullet (float64) for src/bullet and the tool: manipcd::bullet (cmake/manipcdThirdParty.cmake).
+if(MANIPCD_WITH_BULLET)
+  manipcd_thirdparty_bullet()
+  if(NOT manipcd_thirdparty_bullet_FOUND)
+    message(FATAL_ERROR "MANIPCD_WITH_BULLET: ${manipcd_thirdparty_message}")
+  endif()
+  add_library(manipcd_bullet INTERFACE)
+  target_link_libraries(manipcd_bullet INTERFACE manipcd::bullet)
+endif()
 
 # Off-screen rendering (render/): libpng always; OSMesa optional, so that the library and the CLI
-# build without it (`manipcd run` then gives verdicts only, and GL tests skip).
-find_package(PNG REQUIRED)
+# build without it (`manipcd run` then gives verdicts only, and GL tests skip). Neither is looked
+# for without the renderer.
+if(MANIPCD_WITH_RENDER)
+  find_package(PNG REQUIRED)
+endif()
 set(MANIPCD_WITH_OSMESA AUTO CACHE STRING
     "Off-screen rendering through OSMesa: AUTO (when pkg-config finds osmesa), ON, OFF")
 set_property(CACHE MANIPCD_WITH_OSMESA PROPERTY STRINGS AUTO ON OFF)
 set(MANIPCD_HAVE_OSMESA OFF)
-if(NOT MANIPCD_WITH_OSMESA STREQUAL "OFF")
+if(MANIPCD_WITH_RENDER AND NOT MANIPCD_WITH_OSMESA STREQUAL "OFF")
   find_package(PkgConfig QUIET)
   if(PkgConfig_FOUND)
     pkg_check_modules(OSMesa QUIET IMPORTED_TARGET osmesa)
@@ -56,7 +55,7 @@ endif()
 set(MANIPCD_WITH_FCL AUTO CACHE STRING "FCL baselines in manipcd bench: AUTO, ON, OFF")
 set_property(CACHE MANIPCD_WITH_FCL PROPERTY STRINGS AUTO ON OFF)
 set(MANIPCD_HAVE_FCL OFF)
-if(NOT MANIPCD_WITH_FCL STREQUAL "OFF")
+if(MANIPCD_BUILD_CLI AND NOT MANIPCD_WITH_FCL STREQUAL "OFF")
   find_package(fcl 0.7 QUIET)
   if(fcl_FOUND AND TARGET fcl)
     set(MANIPCD_HAVE_FCL ON)
@@ -68,14 +67,11 @@ if(NOT MANIPCD_WITH_FCL STREQUAL "OFF")
   endif()
 endif()
 
-# OMPL 1.5 (Debian libompl-dev, required): the planner adapters in src/ompl and `manipcd plan`.
-# Its config (/usr/share/ompl/cmake) sets variables only, no target; it lists /usr/include among
-# its include directories (a system directory ahead of the compiler's own breaks #include_next)
-# and, in OMPL_LIBRARIES, Boost's unversioned .so links, which only libboost-*-dev packages that
-# libompl-dev does not pull in provide. libompl.so names its Boost libraries itself, so we wrap
-# just libompl and OMPL's own header directory in one target.
-find_package(ompl 1.5 REQUIRED CONFIG)
-find_library(MANIPCD_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIR} REQUIRED)
-add_library(manipcd_ompl_thirdparty INTERFACE)
-target_include_directories(manipcd_ompl_thirdparty SYSTEM INTERFACE ${OMPL_INCLUDE_DIR})
-target_link_libraries(manipcd_ompl_thirdparty INTERFACE ${MANIPCD_OMPL_LIBRARY})
+# OMPL 1.5 (Debian libompl-dev) for src/ompl and `manipcd plan`: manipcd::ompl_thirdparty
+# (cmake/manipcdThirdParty.cmake says why a wrapper).
+if(MANIPCD_WITH_OMPL)
+  manipcd_thirdparty_ompl()
+  if(NOT manipcd_thirdparty_ompl_FOUND)
+    message(FATAL_ERROR "MANIPCD_WITH_OMPL: ${manipcd_thirdparty_message}")
+  endif()
+endif()

@@ -11,6 +11,13 @@ if(MANIPCD_PYTHON STREQUAL "AUTO" AND (NOT MANIPCD_SANITIZE STREQUAL "" OR MANIP
   message(STATUS "manipcd: Python module off in a sanitizer build (set MANIPCD_PYTHON=ON to force)")
   set(_manipcd_python_wanted OFF)
 endif()
+# The module binds the tool's scenario, planning and rendering code: only with the tool.
+if(NOT MANIPCD_BUILD_CLI)
+  if(MANIPCD_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "MANIPCD_PYTHON=ON needs MANIPCD_BUILD_CLI=ON")
+  endif()
+  set(_manipcd_python_wanted OFF)
+endif()
 if(NOT _manipcd_python_wanted STREQUAL "OFF")
   # Debian's own interpreter, not whichever python3 comes first on PATH (pyenv, conda): the
   # module must match the interpreter that Debian's python3-numpy and python3-pytest serve.

@@ -1,6 +1,8 @@
-# The command-line tool and the replay/scenario code around it.
-add_library(manipcd_sim STATIC scenario.cpp trajectory.cpp output_file.cpp replay.cpp dynamics.cpp run.cpp)
-target_include_directories(manipcd_sim PUBLIC ${PROJECT_SOURCE_DIR})
+# The command-line tool and the replay/scenario code around it: the top stage, over all others.
+# Its headers are included as "sim/..." (build/layers/src/sim, cmake/ManipcdStages.cmake).
+manipcd_stage_private_headers(sim sim)
+add_library(manipcd_sim STATIC scenario.cpp output_file.cpp replay.cpp dynamics.cpp run.cpp)
+target_include_directories(manipcd_sim PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render manipcd_bullet_ext
                       PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)
 target_compile_definitions(manipcd_sim PRIVATE
@@ -21,14 +23,14 @@ if(MANIPCD_HAVE_FCL)
 else()
   add_library(manipcd_fcl_baseline STATIC bench_baselines.cpp bench_fcl_stub.cpp)
 endif()
-target_include_directories(manipcd_fcl_baseline PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(manipcd_fcl_baseline PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_fcl_baseline PUBLIC manipcd PRIVATE manipcd_warnings)
 # Brute-force exact referees (box against triangles, containment): validate and the tests.
 add_library(manipcd_referee STATIC referee.cpp)
-target_include_directories(manipcd_referee PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(manipcd_referee PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_referee PUBLIC manipcd PRIVATE manipcd_warnings)
 add_library(manipcd_validation STATIC validation.cpp)
-target_include_directories(manipcd_validation PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(manipcd_validation PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_validation PUBLIC manipcd_bullet_ext manipcd_referee
                       PRIVATE manipcd_fcl_baseline manipcd_warnings Threads::Threads)
 target_sources(manipcd_cli PRIVATE cmd_validate.cpp)

@@ -46,28 +46,10 @@ fs::path resolveScene(const std::string& arg) {
   return builtin;
 }
 
-void applySceneSelfCollisionPairs(const Scene& scene, RobotModel& robot) {
-  if (!scene.self_collision_pairs) return;
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& [a, b] : *scene.self_collision_pairs) {
-    const int ia = robot.linkIndex(a), ib = robot.linkIndex(b);
-    if (ia < 0 || ib < 0)
-      fail(scene.source.string(), "self_collision_pairs names unknown link '" +
-                                      (ia < 0 ? a : b) + "'");
-    pairs.emplace_back(std::min(ia, ib), std::max(ia, ib));
-  }
-  try {
-    robot.setSelfCollisionPairs(std::move(pairs));
-  } catch (const Error& e) {
-    fail(scene.source.string(), std::string("self_collision_pairs: ") + e.what());
-  }
-}
-
 Scenario loadScenario(const std::string& scene_arg) {
-  Scene scene = loadScene(resolveScene(scene_arg));
-  RobotModel robot = RobotModel::loadUrdf(scene.robot_urdf, scene.robot_srdf);
-  applySceneSelfCollisionPairs(scene, robot);
-  return {std::move(scene), std::move(robot)};
+  ScenarioOptions options;
+  options.load_trajectory = false;
+  return manipcd::loadScenario(resolveScene(scene_arg), options);
 }
 
 }  // namespace manipcd::sim

@@ -36,6 +36,8 @@
 #include "manipcd/core/error.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/gpu/gpu_checker.h"
+#include "manipcd/robot/trajectory.h"
+#include "manipcd/scene/scenario.h"
 
 namespace {
 
@@ -443,68 +445,24 @@ int runSynthetic() {
 
 // ---------------------------------------------------------------------------------------------
 
-// Scene loading without manipcd_sim (which drags the renderer and OSMesa into the link, and so
-// onto the device machine): the same steps as sim::loadScenario.
-struct Loaded {
-  Scene scene;
-  RobotModel robot;
-};
+// Scenes through the library's scenario loader (manipcd/scene/scenario.h: scene, robot, SRDF and
+// the scene's self pairs, as the CLI loads them), without manipcd_sim (which drags the renderer
+// and OSMesa into the link, and so onto the device machine).
+using Loaded = Scenario;
 
 Loaded loadBuiltin(const std::string& name) {
   const char* env = std::getenv("MANIPCD_ASSETS_DIR");
   const std::filesystem::path assets = env ? env : MANIPCD_BENCH_ASSETS_DIR;
-  Scene scene = loadScene(assets / "scenes" / (name + ".yaml"));
-  RobotModel robot = RobotModel::loadUrdf(scene.robot_urdf, scene.robot_srdf);
-  if (scene.self_collision_pairs) {
-    std::vector<std::pair<int, int>> pairs;
-    for (const auto& [a, b] : *scene.self_collision_pairs) {
-      const int ia = robot.linkIndex(a), ib = robot.linkIndex(b);
-      if (ia < 0 || ib < 0) fail(scene.source.string(), "self_collision_pairs names an unknown link");
-      pairs.emplace_back(std::min(ia, ib), std::max(ia, ib));
-    }
-    robot.setSelfCollisionPairs(std::move(pairs));
-  }
-  return {std::move(scene), std::move(robot)};
+  ScenarioOptions options;
+  options.load_trajectory = false;  // read by the loop below, which runs without one if it fails
+  return loadScenario(assets / "scenes" / (name + ".yaml"), options);
 }
 
-/// Rows of a trajectory CSV (header of joint names, optional [deg]/_deg suffix or a time column),
-/// in dof order, clamped to the limits.
+/// Rows of a trajectory CSV (loadTrajectoryCsv, clamped to the limits), flattened in dof order.
 std::vector<double> loadTrajectoryRows(const std::filesystem::path& csv, const RobotModel& robot) {
-  std::ifstream in(csv);
-  if (!in) fail(csv.string(), "cannot open");
-  std::string line;
-  std::vector<int> dof_of;  // column -> dof (-1: ignored)
-  std::vector<bool> deg;
   std::vector<double> out;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (dof_of.empty()) {
-      for (std::string c : cells) {
-        bool d = false;
-        for (const char* suffix : {"[deg]", "_deg"})
-          if (c.size() > std::strlen(suffix) && c.ends_with(suffix)) {
-            c.resize(c.size() - std::strlen(suffix));
-            d = true;
-          }
-        const int j = robot.jointIndex(c);
-        dof_of.push_back(j >= 0 ? robot.joints()[j].dof : -1);
-        deg.push_back(d);
-      }
-      continue;
-    }
-    std::vector<double> q(robot.numDof(), 0.0);
-    for (std::size_t k = 0; k < cells.size() && k < dof_of.size(); ++k)
-      if (dof_of[k] >= 0) q[dof_of[k]] = std::strtod(cells[k].c_str(), nullptr) * (deg[k] ? M_PI / 180.0 : 1.0);
-    for (int d = 0; d < robot.numDof(); ++d) {
-      const Joint& J = robot.joints()[robot.dofJoints()[d]];
-      q[d] = std::clamp(q[d], J.lower, J.upper);
-    }
+  for (const std::vector<double>& q : loadTrajectoryCsv(csv, robot, true).q)
     out.insert(out.end(), q.begin(), q.end());
-  }
-  if (out.empty()) fail(csv.string(), "no rows");
   return out;
 }
 

@@ -1,7 +1,9 @@
-# The Bullet extension, a library of its own on top of manipcd: the core library and the CUDA path
+# The Bullet extension, the bullet_ext stage (manipcd::bullet_ext) on top of gpu: the core stages
 # stay free of Bullet headers, and only users who link manipcd::bullet_ext see Bullet (its public
-# headers include Bullet's, so Bullet and BT_USE_DOUBLE_PRECISION travel with it, PUBLIC).
-add_library(manipcd_bullet_ext
+# headers include Bullet's, so Bullet and BT_USE_DOUBLE_PRECISION travel with it, PUBLIC). It uses
+# collision's private kernels through manipcd_collision_internal.
+manipcd_add_stage(bullet_ext HEADERS bullet PRIVATE_DIR src/bullet)
+target_sources(manipcd_bullet_ext PRIVATE
   CollisionShapes/btLinkPolyhedronShape.cpp
   CollisionShapes/btSampledObstacleShape.cpp
   CollisionDispatch/btLinkObstacleCollisionAlgorithm.cpp
@@ -11,6 +13,5 @@ add_library(manipcd_bullet_ext
   Dynamics/btManipulatorDynamicsWorld.cpp
   CollisionDispatch/btGpuCollisionDispatcher.cpp
   NarrowPhaseCollision/GjkReference.cpp)
-add_library(manipcd::bullet_ext ALIAS manipcd_bullet_ext)
-target_include_directories(manipcd_bullet_ext PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(manipcd_bullet_ext PUBLIC manipcd manipcd::bullet PRIVATE manipcd_warnings)
+target_link_libraries(manipcd_bullet_ext PUBLIC manipcd_gpu manipcd::bullet
+                      PRIVATE $<BUILD_INTERFACE:manipcd_collision_internal>)

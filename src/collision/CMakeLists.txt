@@ -1,4 +1,7 @@
-target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
+# The Checker facade, its kernels, the narrow phase, distances and the swept check.
+manipcd_add_stage(collision HEADERS collision PRIVATE_DIR src/collision)
+target_link_libraries(manipcd_collision PUBLIC manipcd_scene)
+target_sources(manipcd_collision PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
                                distance.cpp swept.cpp narrow_phase/narrow_phase.cpp
                                narrow_phase/obstacle_shape.cpp)
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:
@@ -6,11 +9,8 @@ target_sources(manipcd PRIVATE checker.cpp link_box_chain.cpp point_index.cpp po
 # that every path (naive, indexed, contacts) agrees on samples that lie on a box face. The narrow
 # phase evaluates the same predicate (and the SAT, whose error argument assumes plain rounding).
 set_source_files_properties(points_in_box_cpu.cpp point_index.cpp narrow_phase/narrow_phase.cpp
-                            narrow_phase/obstacle_shape.cpp TARGET_DIRECTORY manipcd
-                            PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-ffp-contract=off")
-set_source_files_properties(link_box_chain.cpp TARGET_DIRECTORY manipcd
-                            PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
+                            narrow_phase/obstacle_shape.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-ffp-contract=off")
+set_source_files_properties(link_box_chain.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 # Distance queries: inside tests and slacks must round like the checker's (distance <= 0 exactly
 # where the points path reports a sample).
-set_source_files_properties(distance.cpp TARGET_DIRECTORY manipcd
-                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(distance.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

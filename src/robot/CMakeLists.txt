@@ -1,1 +1,4 @@
-target_sources(manipcd PRIVATE robot_model.cpp kinematics.cpp)
+# Robot models (URDF/SRDF via urdfdom), kinematics, trajectory CSVs.
+manipcd_add_stage(robot HEADERS robot PRIVATE_DIR src/robot)
+target_sources(manipcd_robot PRIVATE robot_model.cpp kinematics.cpp trajectory.cpp)
+target_link_libraries(manipcd_robot PUBLIC manipcd_geometry PRIVATE urdfdom::urdfdom_model)

@@ -1,18 +1,5 @@
-target_sources(manipcd PRIVATE polygon_mesh.cpp sampling.cpp scene_loader.cpp mesh_loader.cpp
-               mesh_reader/client.cpp)
-
-# manipcd-mesh-reader: the only program that links assimp. The library starts it for every mesh
-# file (mesh_reader/client.cpp), so that no file can crash, hang or exhaust the caller (issue 16).
-include(GNUInstallDirs)
-# The assimp side is an object library so that tests/scene/bench_mesh_reader can time it in-process.
-add_library(manipcd_assimp_reader OBJECT mesh_reader/assimp_reader.cpp)
-target_include_directories(manipcd_assimp_reader PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(manipcd_assimp_reader PUBLIC assimp::assimp PRIVATE manipcd_warnings)
-add_executable(manipcd_mesh_reader mesh_reader/main.cpp)
-set_target_properties(manipcd_mesh_reader PROPERTIES OUTPUT_NAME manipcd-mesh-reader)
-target_link_libraries(manipcd_mesh_reader PRIVATE manipcd_assimp_reader manipcd_warnings)
-# Whatever links the library gets the helper built too.
-add_dependencies(manipcd manipcd_mesh_reader)
-set_property(SOURCE mesh_reader/client.cpp TARGET_DIRECTORY manipcd APPEND PROPERTY COMPILE_DEFINITIONS
-  "MANIPCD_MESH_READER_BUILD_PATH=\"$<TARGET_FILE:manipcd_mesh_reader>\""
-  "MANIPCD_MESH_READER_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBEXECDIR}/manipcd/manipcd-mesh-reader\"")
+# Scenes (YAML via yaml-cpp), surface sampling, and scenarios (scene + its robot + self pairs +
+# trajectory in one call: scenario.cpp, which is why the stage links robot).
+manipcd_add_stage(scene HEADERS scene PRIVATE_DIR src/scene)
+target_sources(manipcd_scene PRIVATE sampling.cpp scene_loader.cpp scenario.cpp)
+target_link_libraries(manipcd_scene PUBLIC manipcd_robot PRIVATE yaml-cpp)

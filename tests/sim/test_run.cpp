@@ -66,7 +66,7 @@ class ReplayOnScene : public ::testing::TestWithParam<const char*> {};
 TEST_P(ReplayOnScene, VerdictsMatchIndependentComputation) {
   const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
   const sim::Trajectory t = sim::loadTrajectoryCsv(*w.scene.trajectory, w.robot, false);
-  const sim::Scenario world{w.scene, w.robot};
+  const sim::Scenario world{w.scene, w.robot, std::nullopt};
   const Checker checker(world.robot, world.scene);
   sim::CheckerStepEngine engine(checker);
   sim::ReplayOptions o;

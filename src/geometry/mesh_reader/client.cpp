@@ -23,6 +23,12 @@
 
 extern char** environ;
 
+// Programs built against the installed package get this defined by manipcdConfig.cmake (a weak
+// one-line source it adds to whatever links manipcd::geometry): the helper of the package as
+// find_package found it, so that a package moved to another prefix still finds its own helper.
+// Undefined (null) in the build tree.
+extern "C" __attribute__((weak)) const char* manipcd_package_mesh_reader();
+
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define MANIPCD_CLIENT_SANITIZED 1
 #elif defined(__has_feature)
@@ -194,6 +200,10 @@ fs::path findHelper(const std::string& what) {
   for (const fs::path& dir : dirs) {
     candidates.push_back(dir / kHelperName);
     candidates.push_back(dir / ".." / "libexec" / "manipcd" / kHelperName);
+  }
+  if (manipcd_package_mesh_reader != nullptr) {
+    if (const char* p = manipcd_package_mesh_reader(); p != nullptr && *p != '\0')
+      candidates.push_back(p);
   }
   candidates.push_back(MANIPCD_MESH_READER_BUILD_PATH);
   candidates.push_back(MANIPCD_MESH_READER_INSTALL_PATH);

@@ -22,8 +22,9 @@ struct Limits {
 Limits limitsFor(std::uintmax_t file_bytes);
 
 /// The helper executable: $MANIPCD_MESH_READER when set, else manipcd-mesh-reader beside the
-/// library or the program, or in ../libexec/manipcd/ from there, else where this build put it or
-/// installs it. Throws Error naming `what` when there is none.
+/// library or the program, or in ../libexec/manipcd/ from there, else the installed package's
+/// (for programs built with find_package(manipcd), wherever the prefix has moved), else where
+/// this build put it or installs it. Throws Error naming `what` when there is none.
 std::filesystem::path findHelper(const std::string& what);
 
 /// Reads `file` in the helper and returns its validated reply (see protocol.h). Throws Error

@@ -1,4 +1,4 @@
-#include "sim/trajectory.h"
+#include "manipcd/robot/trajectory.h"
 
 #include <charconv>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "manipcd/core/error.h"
 
-namespace manipcd::sim {
+namespace manipcd {
 
 namespace {
 
@@ -133,4 +133,4 @@ Trajectory loadTrajectoryCsv(const std::filesystem::path& csv, const RobotModel&
   return traj;
 }
 
-}  // namespace manipcd::sim
+}  // namespace manipcd
