@@ -31,3 +31,11 @@ add_subdirectory(install)
 if(MANIPCD_HAVE_PYTHON)
   add_subdirectory(python)
 endif()
+
+# The layer rules on the include lines (scripts/check-layers.py): what the per-stage targets
+# cannot stop, such as a system header in the wrong stage.
+find_program(MANIPCD_PYTHON3 NAMES python3)
+if(MANIPCD_PYTHON3)
+  add_test(NAME Layers.IncludesFollowTheLayerRules
+           COMMAND ${MANIPCD_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${PROJECT_SOURCE_DIR})
+endif()
