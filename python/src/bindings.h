@@ -49,7 +49,7 @@ struct PyGpuChecker {
 inline const std::string kDefaultMethod = methodName(Request{}.method);
 
 /// The robot a checker for `scene` uses: a copy of `robot` with the scene's self_collision_pairs
-/// applied, as the CLI applies them (sim/scenario.h).
+/// applied, as the CLI applies them (manipcd/scene/scenario.h).
 RobotModel robotForScene(const RobotModel& robot, const Scene& scene);
 
 /// Request from the keyword arguments shared by check, check_batch and the swept check. Throws
