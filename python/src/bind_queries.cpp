@@ -9,6 +9,7 @@
 #include "manipcd/collision/distance.h"
 #include "manipcd/collision/swept.h"
 #include "manipcd/core/error.h"
+#include "manipcd/gpu/gpu_swept.h"
 #include "manipcd/ompl/plan.h"
 
 namespace manipcd::python {
