@@ -19,7 +19,8 @@ start=$SECONDS
 pids=()
 if [ -f build-fuzzpack/fuzzbundle.tar.xz ]; then
   tar xJf build-fuzzpack/fuzzbundle.tar.xz
-  export MANIPCD_MESH_READER=$root/build-fuzzbundle/src/scene/manipcd-mesh-reader
+  MANIPCD_MESH_READER=$(find "$root/build-fuzzbundle" -name manipcd-mesh-reader -type f | head -1)
+  export MANIPCD_MESH_READER
   for t in ${FUZZ_TARGETS:-fuzz_scene fuzz_mesh}; do
     [ -x "build-fuzzbundle/fuzz/$t" ] || { echo "no $t in the fuzz bundle" > "$work/$t.txt"; continue; }
     (LD_LIBRARY_PATH=$root/build-fuzzbundle/lib FUZZ_BUILD_DIR=build-fuzzbundle FUZZ_NO_BUILD=1 \

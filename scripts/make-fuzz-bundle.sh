@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Collects the libFuzzer targets built by scripts/run-fuzzers.sh (build-fuzz/) into a folder that
 # the device tool can carry, so that a fuzzing campaign can use the device machine's CPU cores
-# (docs/reliability.md): fuzz/<target>, src/scene/manipcd-mesh-reader (the layout run-fuzzers.sh
-# expects of FUZZ_BUILD_DIR), the shared libraries they load, debug info stripped (symbols kept for
-# sanitizer reports). The fuzzers link the renderer, whose libOSMesa pulls in LLVM (117 MB) but
+# (docs/reliability.md): fuzz/<target> (the layout run-fuzzers.sh expects of FUZZ_BUILD_DIR),
+# mesh-reader/manipcd-mesh-reader (point MANIPCD_MESH_READER at it), the shared libraries they
+# load, debug info stripped (symbols kept for sanitizer reports). The fuzzers link the renderer, whose libOSMesa pulls in LLVM (117 MB) but
 # is never called while fuzzing: a stub with its soname stands in for it.
 #   scripts/make-fuzz-bundle.sh [targets...]     (default fuzz_scene fuzz_mesh)
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_BUNDLE_DIR (default build-fuzzbundle).
@@ -20,14 +20,15 @@ bundle=${FUZZ_BUNDLE_DIR:-build-fuzzbundle}
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_mesh)
 rm -rf "$bundle"
-mkdir -p "$bundle/fuzz" "$bundle/src/scene" "$bundle/lib"
+mkdir -p "$bundle/fuzz" "$bundle/mesh-reader" "$bundle/lib"
 for t in "${targets[@]}"; do strip --strip-debug -o "$bundle/fuzz/$t" "$build/fuzz/$t"; done
-strip --strip-debug -o "$bundle/src/scene/manipcd-mesh-reader" "$build/src/scene/manipcd-mesh-reader"
+reader=$(find "$build/src" -name manipcd-mesh-reader -type f -perm -u+x | head -1)
+strip --strip-debug -o "$bundle/mesh-reader/manipcd-mesh-reader" "$reader"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo 'void manipcd_osmesa_stub(void) {}' > "$tmp/stub.c"
 cc -shared -fPIC -Wl,-soname,libOSMesa.so.8 -o "$bundle/lib/libOSMesa.so.8" "$tmp/stub.c"
-for exe in "$bundle"/fuzz/* "$bundle/src/scene/manipcd-mesh-reader"; do
+for exe in "$bundle"/fuzz/* "$bundle/mesh-reader/manipcd-mesh-reader"; do
   LD_LIBRARY_PATH=$bundle/lib ldd "$exe" | awk '/=>/ {print $3}' | while read -r lib; do
     case "$(basename "$lib")" in
       libc.so*|libm.so*|libdl.so*|librt.so*|libpthread.so*|ld-linux*|libOSMesa.so*) ;;
