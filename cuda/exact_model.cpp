@@ -21,6 +21,8 @@ HostExactScene flattenExactScene(const Scene& scene) {
     if (out.unsupported.empty()) {
       if (s.kind == Kind::kMesh)
         out.unsupported = "obstacle '" + s.name + "' is a non-convex mesh";
+      else if (s.kind == Kind::kPoints)
+        out.unsupported = "obstacle '" + s.name + "' is a point cloud";
       else if (s.kind == Kind::kConvex &&
                static_cast<int>(s.vx.size()) > narrow::ObstacleShape::kSatMaxVertices)
         out.unsupported = "obstacle '" + s.name + "' has " + std::to_string(s.vx.size()) +

@@ -217,9 +217,32 @@ struct DeviceState {
     bool operator==(const GraphKey&) const = default;
   } graph_key;
 
+  /// The sample arrays of the fused kernels (constructor and updatePointCloud): buffers only
+  /// grow, by a quarter more than asked, so a cloud replaced every frame reallocates (and waits
+  /// on cudaFree) only while it grows. Captured graphs name the old sizes: they are dropped.
+  void uploadPoints(const detail::HostPoints& pts, int num_obstacles) {
+    stopResident();
+    auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {
+      if (dst.size() < src.size()) dst.resize(src.size() + src.size() / 4);
+      if (!src.empty())
+        MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), src.size() * sizeof(T), cudaMemcpyHostToDevice));
+    };
+    upload(x, pts.x);
+    upload(y, pts.y);
+    upload(z, pts.z);
+    upload(warp_bounds, pts.warp_bounds);
+    upload(obstacle_begin, pts.obstacle_begin);
+    upload(obstacle_bounds, pts.obstacle_bounds);
+    scene = {x.get(), y.get(), z.get(), warp_bounds.get(), obstacle_begin.get(), obstacle_bounds.get(),
+             num_obstacles, pts.num_points, pts.num_tiles};
+    graph.reset();
+    graph_key = {};
+    for (detail::GraphExec& g : single_graph) g.reset();
+  }
+
   /// Grows the per-batch buffers to hold n configurations; keys start as kNoHit.
   void reserve(std::size_t n, int num_dof) {
-    if (keys.size() >= n) return;
+    if (keys.size() >= n && keys.size() > static_cast<std::size_t>(scene.num_tiles)) return;
     // At least one key per point tile: a single check merges per tile (host slots).
     const std::size_t cap = std::max<std::size_t>({n, 1024, static_cast<std::size_t>(scene.num_tiles) + 1});
     graph.reset();
@@ -253,6 +276,19 @@ struct GpuChecker::Impl {
   int exact_min_blocks = detail::kExactDefaultMinBlocks;
   bool exact_warp_chain = detail::kExactDefaultWarpChain;
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
+  double max_radius = 0.0;            // largest point-cloud ball radius (0: none or bare points)
+  void setObstacleAabb(std::size_t o, const PointsSoA& p) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double v[3] = {p.x[i], p.y[i], p.z[i]};
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], v[k]);
+        hi[k] = std::max(hi[k], v[k]);
+      }
+    }
+    std::copy(lo, lo + 3, obstacle_aabb.begin() + static_cast<long>(6 * o));
+    std::copy(hi, hi + 3, obstacle_aabb.begin() + static_cast<long>(6 * o + 3));
+  }
   detail::HostExactScene exact_shapes;  // the scene's exact shapes (unsupported: the CPU decides)
   mutable std::uint64_t last_double_passes = 0;
   double max_reach = 0.0;             // certified mode: largest obstacle reach
@@ -268,8 +304,11 @@ struct GpuChecker::Impl {
     std::cerr << "manipcd: GPU backend unavailable (" << why << "); using the CPU checker\n";
   }
   /// The fused verdict kernel answers plain verdicts (any contact mode in a batch).
+  /// Not with balls (a cloud of radius > 0): the fused kernel tests bare points; such scenes
+  /// take the candidate path (check) or the grown filter (checkBatch), whose reach covers r.
   bool gpuPath(const Request& r, bool batch = false) const {
-    return dev && r.method == Method::kPoints && (batch || r.contacts == ContactMode::kNone) && !r.certified;
+    return dev && r.method == Method::kPoints && (batch || r.contacts == ContactMode::kNone) && !r.certified &&
+           max_radius == 0.0;
   }
   /// Exact mode's plain verdicts (any contact mode in a batch) on the device's SAT.
   bool exactPath(const Request& r, bool batch = false) const {
@@ -559,20 +598,13 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
       dst.resize(src.size());
       if (!src.empty()) MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
     };
-    upload(d->x, pts.x);
-    upload(d->y, pts.y);
-    upload(d->z, pts.z);
-    upload(d->warp_bounds, pts.warp_bounds);
-    upload(d->obstacle_begin, pts.obstacle_begin);
-    upload(d->obstacle_bounds, pts.obstacle_bounds);
+    d->uploadPoints(pts, m.num_obstacles);
     upload(d->exact_obstacles, m.exact_shapes.obstacles);
     upload(d->exact_f, m.exact_shapes.data_f);
     upload(d->exact_d, m.exact_shapes.data_d);
     d->exact_scene = {d->exact_obstacles.get(), static_cast<int>(m.exact_shapes.obstacles.size()),
                       {d->exact_f.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne},
                       {d->exact_d.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne}};
-    d->scene = {d->x.get(), d->y.get(), d->z.get(), d->warp_bounds.get(), d->obstacle_begin.get(),
-                d->obstacle_bounds.get(), m.num_obstacles, pts.num_points, pts.num_tiles};
     // A kernel needing more stack than the limit would make the driver resize local memory on
     // launch. (The kernels now keep their FK poses in shared memory, 40 B of stack: v3 in
     // docs/gpu-notes.md; this keeps it so if that grows.)
@@ -593,19 +625,32 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
   } catch (const GpuError& e) {
     m.disable(e.what());
   }
+  m.obstacle_aabb.resize(6 * scene.obstacles.size());
   for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
-    const PointsSoA& p = scene.obstacles[o].samples.points;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double v[3] = {p.x[i], p.y[i], p.z[i]};
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], v[k]);
-        hi[k] = std::max(hi[k], v[k]);
-      }
-    }
-    m.obstacle_aabb.insert(m.obstacle_aabb.end(), {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]});
+    m.setObstacleAabb(o, scene.obstacles[o].samples.points);
     if (scene.obstacles[o].samples.covering_radius_is_bound)
       m.max_reach = std::max(m.max_reach, manipcd::detail::CandidateAccess::reach(m.cpu, static_cast<int>(o), true));
+    m.max_radius = std::max(m.max_radius, scene.obstacles[o].cloud_radius.value_or(0.0));
+  }
+}
+
+void GpuChecker::updatePointCloud(int obstacle, PointsSoA points_W) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.mu);
+  m.cpu.updatePointCloud(obstacle, std::move(points_W));  // validates, throws before any change
+  const Scene& scene = m.cpu.scene();
+  const PointsSoA& p = scene.obstacles[static_cast<std::size_t>(obstacle)].samples.points;
+  m.setObstacleAabb(static_cast<std::size_t>(obstacle), p);
+  if (!m.dev) return;
+  try {
+    const detail::HostPoints pts =
+        detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints);
+    m.num_points = static_cast<std::size_t>(pts.num_points);
+    m.dev->uploadPoints(pts, m.num_obstacles);
+    m.sets->replacePointSet(obstacle, p);
+    if (!m.sets->usesGpu()) throw GpuError(cudaErrorUnknown, m.sets->status());
+  } catch (const GpuError& e) {
+    m.disable(e.what());
   }
 }
 
@@ -807,15 +852,17 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
       for (std::size_t i = 0; i < n; ++i) first_hits[i] = m.decodeExact(keys[i]);
     return;
   }
-  if (request.certified && request.method == Method::kPoints && m.dev) {
+  if ((request.certified || m.max_radius > 0.0) && request.method == Method::kPoints && m.dev) {
     manipcd::detail::CandidateAccess::validate(m.cpu, q_rowmajor.subspan(0, dof), request);
-    // The fused kernel as a conservative filter: every sample within reach of a link lies in
-    // the box grown by the largest reach plus the pad, so an unflagged configuration meets (a)
-    // nowhere; (b) is the CPU's containment test. Flagged ones get the CPU's certified answer.
+    // The fused kernel as a conservative filter: every sample within reach of a link (a cloud's
+    // ball radius included) lies in the box grown by the largest reach plus the pad, so an
+    // unflagged configuration meets (a) nowhere; (b) is the CPU's containment test (certified
+    // mode only). Flagged ones get the CPU's answer.
     Request g = request;
     g.certified = false;
     g.contacts = ContactMode::kNone;
-    g.margin = request.margin + m.max_reach + PointSetQuery::kPad;
+    g.margin = request.margin + std::max(request.certified ? m.max_reach : 0.0, m.max_radius) +
+               PointSetQuery::kPad;
     try {
       m.runBatch(q_rowmajor, n, g, false);
     } catch (const GpuError& e) {
@@ -832,7 +879,9 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
       const std::span<const double> qi = q_rowmajor.subspan(i * dof, dof);
       verdicts[i] = 0;
       if (!first_hits.empty()) first_hits[i] = BatchHit{};
-      if (keys[i] == detail::kNoHit && !manipcd::detail::CandidateAccess::anyCentreContained(m.cpu, qi)) continue;
+      if (keys[i] == detail::kNoHit &&
+          !(request.certified && manipcd::detail::CandidateAccess::anyCentreContained(m.cpu, qi)))
+        continue;
       const Result res = m.cpu.check(qi, r);
       verdicts[i] = res.colliding ? 1 : 0;
       if (!first_hits.empty() && !res.pairs.empty()) first_hits[i].pair = res.pairs.front();

@@ -125,6 +125,37 @@ std::size_t PointSetQuery::setSize(int set) const {
 }
 std::uint64_t PointSetQuery::lastTests() const { return impl_->tests; }
 
+void PointSetQuery::replacePointSet(int set, const PointsSoA& points) {
+  Impl& m = *impl_;
+  if (set < 0 || set >= numSets()) fail("PointSetQuery::replacePointSet", "unknown point set " + std::to_string(set));
+  const std::size_t n = points.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(points.x[i]) || !std::isfinite(points.y[i]) || !std::isfinite(points.z[i]))
+      fail("PointSetQuery", "point " + std::to_string(i) + " of the new set is not finite");
+  const std::size_t b = m.begin[static_cast<std::size_t>(set)], end = m.begin[static_cast<std::size_t>(set) + 1];
+  if (m.x.size() - (end - b) + n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    fail("PointSetQuery", "more than 2^31 points in all");
+  for (std::vector<float>* v : {&m.x, &m.y, &m.z}) {
+    const std::vector<double>& src = v == &m.x ? points.x : v == &m.y ? points.y : points.z;
+    std::vector<float> mid(n);
+    std::transform(src.begin(), src.end(), mid.begin(), [](double d) { return static_cast<float>(d); });
+    v->erase(v->begin() + static_cast<long>(b), v->begin() + static_cast<long>(end));
+    v->insert(v->begin() + static_cast<long>(b), mid.begin(), mid.end());
+  }
+  const std::ptrdiff_t delta = static_cast<std::ptrdiff_t>(n) - static_cast<std::ptrdiff_t>(end - b);
+  for (std::size_t k = static_cast<std::size_t>(set) + 1; k < m.begin.size(); ++k)
+    m.begin[k] = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(m.begin[k]) + delta);
+#if defined(MANIPCD_HAVE_CUDA)
+  if (m.dev) {
+    try {
+      m.upload();
+    } catch (const detail::GpuError& e) {
+      m.disable(e.what());
+    }
+  }
+#endif
+}
+
 int PointSetQuery::addPointSet(const PointsSoA& points) {
   Impl& m = *impl_;
   const std::size_t n = points.size();

@@ -742,6 +742,83 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
   return out;
 }
 
+// Checker::updatePointCloud (issue 15): a camera-sized cloud replaced every frame, index rebuild
+// included, one core. Goal: <= 2 ms for 300,000 points. Two frames alternate so that every update
+// moves every point; the updated checker's verdicts are then checked against a fresh one.
+nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  constexpr std::size_t kPoints = 300'000;
+  std::mt19937_64 rng(o.seed + 15);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // A scan-like cloud: most points on a table top, the rest on clutter above it.
+  auto frame = [&](double shift) {
+    PointsSoA p;
+    p.reserve(kPoints);
+    for (std::size_t i = 0; i < kPoints; ++i) {
+      const bool top = i % 4 != 0;
+      p.push_back(Vec3(0.55 + 0.2 * u(rng) + shift, 0.4 * u(rng),
+                       top ? 0.05 + 0.001 * u(rng) : 0.15 + 0.1 * u(rng)));
+    }
+    return p;
+  };
+  const PointsSoA frames[2] = {frame(0.0), frame(0.01)};
+  Scene scene = world.scene;
+  scene.obstacles.push_back(makePointCloudObstacle("scan", frames[0], 0.0));
+  const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
+  Checker checker(world.robot, scene);
+  const int reps = o.short_mode ? 10 : 100;
+  std::vector<double> copy_ms, move_ms;
+  for (int r = 0; r < reps + 2; ++r) {
+    const PointsSoA& next = frames[(r + 1) % 2];
+    auto t0 = Clock::now();
+    checker.updatePointCloud(cloud, next);  // the caller keeps its buffer: a copy included
+    const double c = usSince(t0, Clock::now()) / 1000.0;
+    PointsSoA moved = frames[r % 2];
+    t0 = Clock::now();
+    checker.updatePointCloud(cloud, std::move(moved));
+    const double m = usSince(t0, Clock::now()) / 1000.0;
+    if (r >= 2) {  // the first two grow the buffers
+      copy_ms.push_back(c);
+      move_ms.push_back(m);
+    }
+  }
+  const auto t0 = Clock::now();
+  Scene fresh_scene = world.scene;
+  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", frames[1], 0.0));
+  const Checker fresh(world.robot, fresh_scene);
+  const double build_ms = usSince(t0, Clock::now()) / 1000.0;
+  checker.updatePointCloud(cloud, frames[1]);
+  std::size_t bad = 0;
+  const auto qs = randomConfigurations(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
+  for (const auto& q : qs) bad += checker.check(q).colliding != fresh.check(q).colliding;
+  if (bad)
+    failures.push_back("cloud update: " + std::to_string(bad) +
+                       " verdicts differ from a fresh checker");
+  auto pct = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+  };
+  std::printf("\npoint-cloud update (scene 2 + a %zu-point cloud, 1 core, %d frames; goal <= 2 ms)\n",
+              kPoints, reps);
+  std::printf("%-34s %10s %10s\n", "", "median ms", "p90 ms");
+  std::printf("%-34s %10s %10s\n", "updatePointCloud (copied in)", fmt(pct(copy_ms, 0.5), 3).c_str(),
+              fmt(pct(copy_ms, 0.9), 3).c_str());
+  std::printf("%-34s %10s %10s\n", "updatePointCloud (moved in)", fmt(pct(move_ms, 0.5), 3).c_str(),
+              fmt(pct(move_ms, 0.9), 3).c_str());
+  std::printf("%-34s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
+  std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
+  return {{"points", kPoints},
+          {"frames", reps},
+          {"update_copy_median_ms", pct(copy_ms, 0.5)},
+          {"update_copy_p90_ms", pct(copy_ms, 0.9)},
+          {"update_move_median_ms", pct(move_ms, 0.5)},
+          {"update_move_p90_ms", pct(move_ms, 0.9)},
+          {"fresh_checker_ms", build_ms},
+          {"goal_ms", 2.0},
+          {"verdicts_checked", qs.size()},
+          {"mismatches", bad}};
+}
+
 // The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.
 void runGpuBenchFor(const BenchOptions& o) {
 #if defined(MANIPCD_HAVE_GPU_BENCH)
@@ -811,6 +888,7 @@ void runBench(BenchOptions o) {
       "points,fast_median_us,fast_free_median_us,fast_colliding_median_us,fast_p99_us,"
       "naive_median_us,index_build_ms,mismatches\n";
   if (!o.no_scaling) scaling = scalingStudy(o, scaling_csv, failures);
+  const nlohmann::json cloud_update = cloudUpdateStudy(o, failures);
 
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "bench.csv", csv);
@@ -822,6 +900,7 @@ void runBench(BenchOptions o) {
                               {"fcl", fclBuilt()},
                               {"scenes", scene_json},
                               {"scaling", scaling},
+                              {"cloud_update", cloud_update},
                               {"failures", failures},
                               {"agree", failures.empty()}};
   writeFileAtomic(dir / "bench.json", doc.dump(1) + "\n");

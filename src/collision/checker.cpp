@@ -17,6 +17,7 @@
 #include "manipcd/geometry/obb.h"
 #include "manipcd/geometry/polyhedron.h"
 #include "manipcd/robot/kinematics.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd {
 
@@ -70,6 +71,7 @@ struct Checker::Impl {
   std::vector<double> obstacle_reach;  // per obstacle: covering radius + slack (certified mode)
   double max_reach = 0.0;
   std::string uncertifiable;     // first obstacle without a covering-radius bound, if any
+  std::string first_cloud;       // first point-cloud obstacle, if any (no solid for kLp etc.)
 
   using RawBoxes = std::vector<raw::BoxW<double>>;
   using Candidates = detail::CandidateAccess::Candidates;
@@ -293,8 +295,41 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
     const double r = bound ? o.samples.covering_radius + narrow::kCertifiedSlack : 0.0;
     m.obstacle_reach.push_back(r);
     m.max_reach = std::max(m.max_reach, r);
+    if (o.cloud_radius && m.first_cloud.empty()) m.first_cloud = o.name;
   }
 }
+
+void Checker::updatePointCloud(int obstacle, PointsSoA points_W) {
+  Impl& m = *impl_;
+  const std::string what = "Checker::updatePointCloud";
+  if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= m.scene.obstacles.size())
+    fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
+                   std::to_string(m.scene.obstacles.size()) + ")");
+  Obstacle& o = m.scene.obstacles[static_cast<std::size_t>(obstacle)];
+  if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
+  checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
+  const std::size_t others = m.scene.numPoints() - o.samples.points.size();
+  if (others + points_W.size() > kMaxScenePoints)
+    fail(what, "obstacle '" + o.name + "' would bring the scene to " +
+                   std::to_string(others + points_W.size()) + " points, above the limit of " +
+                   std::to_string(kMaxScenePoints));
+  const double r = *o.cloud_radius;
+  o.samples.points = std::move(points_W);
+  const PointsSoA& p = o.samples.points;
+  m.index.updateCloud(obstacle, p, r);
+  // The AABB the index computed would do, but Obstacle's is public: keep it true.
+  if (p.empty()) {
+    o.aabb_min_W = o.aabb_max_W = Vec3::Zero();
+  } else {
+    const raw::BoxW<double>& b = m.index.bound(obstacle);
+    for (int k = 0; k < 3; ++k) {
+      o.aabb_min_W[k] = b.c[k] - b.h[k];
+      o.aabb_max_W[k] = b.c[k] + b.h[k];
+    }
+  }
+}
+
+bool Checker::hasPointCloud() const { return !impl_->first_cloud.empty(); }
 
 Checker::~Checker() = default;
 Checker::Checker(Checker&&) noexcept = default;
@@ -309,6 +344,11 @@ void Checker::Impl::validate(std::span<const double> q, const Request& request) 
                                std::to_string(robot.numDof()) + " joints");
   if (!(request.margin >= 0.0) || !std::isfinite(request.margin))
     fail("Checker::check", "margin must be a finite value >= 0");
+  if ((request.method == Method::kLp || request.method == Method::kLinkPoints) &&
+      !first_cloud.empty())
+    fail("Checker::check", std::string("method ") + methodName(request.method) +
+                               " needs solid obstacles; obstacle '" + first_cloud +
+                               "' is a point cloud (use exact or points)");
   if (request.certified) {
     if (request.method != Method::kPoints)
       fail("Checker::check", std::string("certified mode needs method points, not ") +
@@ -417,7 +457,9 @@ void CandidateAccess::validate(const Checker& c, std::span<const double> q, cons
 }
 
 double CandidateAccess::reach(const Checker& c, int obstacle, bool certified) {
-  return certified ? c.impl_->obstacle_reach.at(static_cast<std::size_t>(obstacle)) : 0.0;
+  const std::size_t o = static_cast<std::size_t>(obstacle);
+  const double radius = c.impl_->scene.obstacles.at(o).cloud_radius.value_or(0.0);
+  return (certified ? c.impl_->obstacle_reach.at(o) : 0.0) + radius;
 }
 
 bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {
@@ -427,7 +469,8 @@ bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const doubl
   for (const raw::BoxW<double>& b : box_W) {
     const Vec3 centre_W(b.c[0], b.c[1], b.c[2]);
     for (const Obstacle& o : m.scene.obstacles)
-      if (o.polyhedron_W.maxSlack(centre_W) <= narrow::kCertifiedSlack) return true;
+      if (!o.cloud_radius && o.polyhedron_W.maxSlack(centre_W) <= narrow::kCertifiedSlack)
+        return true;  // a cloud has no inside: its balls are found by their reach
   }
   return false;
 }

@@ -297,9 +297,9 @@ struct DistanceQuery::Impl {
 Best DistanceQuery::Impl::indexed(const raw::BoxW<double>& b, int obstacle) const {
   const Obstacle& o = scene.obstacles[obstacle];
   if (o.samples.points.empty()) return {};
-  const double* X = index.x();
-  const double* Y = index.y();
-  const double* Z = index.z();
+  const double* X = index.x(obstacle);
+  const double* Y = index.y(obstacle);
+  const double* Z = index.z(obstacle);
   const double lower = aabbGap(b, o);
   double step = std::max(0.02, 2.0 * o.samples.covering_radius);
   double g = lower + step;
@@ -307,7 +307,7 @@ Best DistanceQuery::Impl::indexed(const raw::BoxW<double>& b, int obstacle) cons
     Best best;
     index.forLeaves(obstacle, b, g, [&](std::size_t first, std::size_t n) {
       for (std::size_t i = first; i < first + n; ++i)
-        best.offer(signedDistance(b, X[i], Y[i], Z[i]), index.originalIndex(i));
+        best.offer(signedDistance(b, X[i], Y[i], Z[i]), index.originalIndex(obstacle, i));
       return false;
     });
     if (best.i >= 0 && best.d <= g) return best;

@@ -41,22 +41,77 @@ bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, dou
   return true;
 }
 
+void PointIndex::setAabb(std::size_t o, const ObstacleBound& b) {
+  // World AABB of the bound (so of everything in it), grown by the slack.
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    double r = 0.0;
+    for (int j = 0; j < 3; ++j) r += std::fabs(b.obb_W.axis[j][k]) * b.obb_W.h[j];
+    lo[k] = b.obb_W.c[k] - r - b.slack;
+    hi[k] = b.obb_W.c[k] + r + b.slack;
+  }
+  min_x_[o] = lo[0];
+  min_y_[o] = lo[1];
+  min_z_[o] = lo[2];
+  max_x_[o] = hi[0];
+  max_y_[o] = hi[1];
+  max_z_[o] = hi[2];
+}
+
+void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, double slack) {
+  const std::size_t n = pts.size();
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  if (n > 0) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::numeric_limits<double>::infinity();
+      hi[k] = -lo[k];
+    }
+    const double* c[3] = {pts.x.data(), pts.y.data(), pts.z.data()};
+    for (int k = 0; k < 3; ++k)
+      for (std::size_t i = 0; i < n; ++i) {
+        lo[k] = std::min(lo[k], c[k][i]);
+        hi[k] = std::max(hi[k], c[k][i]);
+      }
+  }
+  double extent = 0.0;
+  for (int k = 0; k < 3; ++k) extent = std::max({extent, std::fabs(lo[k]), std::fabs(hi[k])});
+  ObstacleBound& b = obstacles_[o];
+  b = ObstacleBound{};
+  b.slack = std::max(slack, 1e-9 + 1e-12 * (extent + radius));
+  for (int k = 0; k < 3; ++k) {
+    b.obb_W.c[k] = 0.5 * (lo[k] + hi[k]);
+    // The half extent rounded up past the farthest point, then the balls' radius.
+    b.obb_W.h[k] = 0.5 * (hi[k] - lo[k]) * (1.0 + 1e-15) + radius;
+    b.obb_W.axis[k][k] = 1.0;
+  }
+  if (n == 0) {
+    // Meets nothing: stage 1 never lets a box through.
+    min_x_[o] = min_y_[o] = min_z_[o] = std::numeric_limits<double>::infinity();
+    max_x_[o] = max_y_[o] = max_z_[o] = -std::numeric_limits<double>::infinity();
+  } else {
+    setAabb(o, b);
+  }
+  Sorted& s = sorted_[o];
+  trees_[o].buildPointGrid(pts.x.data(), pts.y.data(), pts.z.data(), n, lo, hi, kLeafSize, b.slack,
+                           s.x, s.y, s.z, s.orig, keys_, hist_);
+}
+
+void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radius) {
+  buildCloud(static_cast<std::size_t>(obstacle), points, radius, slack_);
+}
+
 PointIndex::PointIndex(const Scene& scene) {
+  const std::size_t no = scene.obstacles.size();
   // Scene size for the round-off slack.
   double extent = 0.0;
   for (const Obstacle& o : scene.obstacles)
     for (int k = 0; k < 3; ++k)
       extent = std::max({extent, std::fabs(o.aabb_min_W[k]), std::fabs(o.aabb_max_W[k])});
-  std::size_t total = 0;
-  for (const Obstacle& o : scene.obstacles) total += o.samples.points.size();
-  x_.reserve(total);
-  y_.reserve(total);
-  z_.reserve(total);
-  orig_.reserve(total);
 
-  std::vector<ObstacleBound> bounds;
-  for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
+  std::vector<ObstacleBound> bounds(no);
+  for (std::size_t oi = 0; oi < no; ++oi) {
     const Obstacle& o = scene.obstacles[oi];
+    if (o.cloud_radius) continue;  // buildCloud below
     const PointsSoA& pts = o.samples.points;
     // The bound holds every sample and every surface vertex, hence the polyhedron (their hull).
     std::vector<Vec3> cloud;
@@ -85,7 +140,7 @@ PointIndex::PointIndex(const Scene& scene) {
       obb.X_FB.translation() = 0.5 * (lo + hi);
       obb.half_extents = 0.5 * (hi - lo);
     }
-    ObstacleBound b{};
+    ObstacleBound& b = bounds[oi];
     const Vec3 c = obb.X_FB.translation();
     const Mat3 R = obb.X_FB.linear();
     for (int k = 0; k < 3; ++k) {
@@ -93,50 +148,40 @@ PointIndex::PointIndex(const Scene& scene) {
       b.obb_W.h[k] = obb.half_extents[k];
       for (int j = 0; j < 3; ++j) b.obb_W.axis[k][j] = R(j, k);
     }
-    bounds.push_back(b);
   }
   slack_ = 1e-9 + 1e-12 * extent;
+  for (ObstacleBound& b : bounds) b.slack = slack_;
+  obstacles_ = std::move(bounds);
+  // Padded to a multiple of 4 with boxes that meet nothing.
+  const std::size_t padded = (no + 3) / 4 * 4;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (auto* v : {&min_x_, &min_y_, &min_z_}) v->assign(padded, inf);
+  for (auto* v : {&max_x_, &max_y_, &max_z_}) v->assign(padded, -inf);
+  trees_.resize(no);
+  sorted_.resize(no);
 
-  for (std::size_t oi = 0; oi < scene.obstacles.size(); ++oi) {
-    const PointsSoA& pts = scene.obstacles[oi].samples.points;
-    ObstacleBound& b = bounds[oi];
-    // World AABB of the bound (so of everything in it), grown by the slack.
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      double r = 0.0;
-      for (int j = 0; j < 3; ++j) r += std::fabs(b.obb_W.axis[j][k]) * b.obb_W.h[j];
-      lo[k] = b.obb_W.c[k] - r - slack_;
-      hi[k] = b.obb_W.c[k] + r + slack_;
+  for (std::size_t oi = 0; oi < no; ++oi) {
+    const Obstacle& o = scene.obstacles[oi];
+    const PointsSoA& pts = o.samples.points;
+    if (o.cloud_radius) {
+      buildCloud(oi, pts, *o.cloud_radius, slack_);
+      continue;
     }
-    min_x_.push_back(lo[0]);
-    min_y_.push_back(lo[1]);
-    min_z_.push_back(lo[2]);
-    max_x_.push_back(hi[0]);
-    max_y_.push_back(hi[1]);
-    max_z_.push_back(hi[2]);
-
+    setAabb(oi, obstacles_[oi]);
     std::vector<double> corners(3 * pts.size());
     for (std::size_t i = 0; i < pts.size(); ++i) {
       corners[3 * i] = pts.x[i];
       corners[3 * i + 1] = pts.y[i];
       corners[3 * i + 2] = pts.z[i];
     }
-    trees_.emplace_back(b.obb_W, corners, 1, kLeafSize, slack_);
-    base_.push_back(x_.size());
-    for (int i : trees_.back().order()) {
-      x_.push_back(pts.x[i]);
-      y_.push_back(pts.y[i]);
-      z_.push_back(pts.z[i]);
-      orig_.push_back(i);
+    trees_[oi] = narrow::BoxTree(obstacles_[oi].obb_W, corners, 1, kLeafSize, slack_);
+    Sorted& s = sorted_[oi];
+    for (int i : trees_[oi].order()) {
+      s.x.push_back(pts.x[i]);
+      s.y.push_back(pts.y[i]);
+      s.z.push_back(pts.z[i]);
+      s.orig.push_back(i);
     }
-  }
-  obstacles_ = std::move(bounds);
-  // Pad the AABB arrays to a multiple of 4 with boxes that meet nothing.
-  while (min_x_.size() % 4 != 0) {
-    for (auto* v : {&min_x_, &min_y_, &min_z_})
-      v->push_back(std::numeric_limits<double>::infinity());
-    for (auto* v : {&max_x_, &max_y_, &max_z_})
-      v->push_back(-std::numeric_limits<double>::infinity());
   }
 }
 
@@ -148,10 +193,10 @@ narrow::Samples PointIndex::samples(const Scene& scene, int obstacle) const {
   s.covering_radius = ss.covering_radius;
   s.covering_radius_is_bound = ss.covering_radius_is_bound;
   s.tree = &trees_[o];
-  s.x = x_.data() + base_[o];
-  s.y = y_.data() + base_[o];
-  s.z = z_.data() + base_[o];
-  s.orig = orig_.data() + base_[o];
+  s.x = sorted_[o].x.data();
+  s.y = sorted_[o].y.data();
+  s.z = sorted_[o].z.data();
+  s.orig = sorted_[o].orig.data();
   return s;
 }
 
@@ -211,12 +256,11 @@ void PointIndex::candidates(const raw::BoxW<double>& box_W, double grow,
     aabbStageAvx2(soa, lo, hi, min_x_.size(), mask);
   else
     aabbStageScalar(soa, lo, hi, min_x_.size(), mask);
-  const double g = grow + slack_;
   for (std::size_t w = 0, words = numMaskWords(); w < words; ++w)
     for (std::uint64_t bits = mask[w]; bits != 0; bits &= bits - 1) {
       const int bit = __builtin_ctzll(bits);
-      if (!boxesMayOverlap(box_W, obstacles_[64 * w + static_cast<std::size_t>(bit)].obb_W, g))
-        mask[w] &= ~(std::uint64_t{1} << bit);
+      const ObstacleBound& ob = obstacles_[64 * w + static_cast<std::size_t>(bit)];
+      if (!boxesMayOverlap(box_W, ob.obb_W, grow + ob.slack)) mask[w] &= ~(std::uint64_t{1} << bit);
     }
 }
 
@@ -225,7 +269,6 @@ void PointIndex::candidatesAll(const raw::BoxW<double>* boxes_W, std::size_t n, 
   const std::size_t words = numMaskWords();
   const double* soa[6] = {min_x_.data(), min_y_.data(), min_z_.data(),
                           max_x_.data(), max_y_.data(), max_z_.data()};
-  const double g = grow + slack_;
   for (std::size_t i = 0; i < n; ++i) {
     const raw::BoxW<double>& b = boxes_W[i];
     // h + margin first, then + grow: the same sums as candidates() on the grown box.
@@ -249,7 +292,8 @@ void PointIndex::candidatesAll(const raw::BoxW<double>* boxes_W, std::size_t n, 
     for (std::size_t w = 0; w < words; ++w)
       for (std::uint64_t bits = mask[w]; bits != 0; bits &= bits - 1) {
         const int bit = __builtin_ctzll(bits);
-        if (!boxesMayOverlap(grown, obstacles_[64 * w + static_cast<std::size_t>(bit)].obb_W, g))
+        const ObstacleBound& ob = obstacles_[64 * w + static_cast<std::size_t>(bit)];
+        if (!boxesMayOverlap(grown, ob.obb_W, grow + ob.slack))
           mask[w] &= ~(std::uint64_t{1} << bit);
       }
   }

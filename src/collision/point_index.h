@@ -9,6 +9,11 @@
 // kCullSlack (1e-9 m plus 1e-12 of the scene size), far above the round-off of the stages, so the
 // leaves reached hold every sample inside the box. Leaves are then tested with the very predicate
 // of Algorithm 1 (raw::pointInBox on the same world coordinates), so verdicts are identical.
+//
+// Point clouds (Obstacle::cloud_radius) differ in two ways, both for speed of the rebuild that
+// updateCloud does every frame: their bound is the AABB of the points grown by the radius (no
+// fitted OBB), and stage 3 is BoxTree::buildPointGrid (a counting sort, no median splits). Their
+// balls are found by querying the tree with the box grown by the radius.
 #pragma once
 
 #include <cmath>
@@ -57,40 +62,54 @@ class PointIndex {
   }
 
   /// Stage 3 on one candidate obstacle: calls visit(first, count) for each leaf whose cell may
-  /// meet box_W grown by `grow`; the leaf's samples are x()[first .. first + count) etc. (sorted
-  /// order; originalIndex() maps back). visit returns true to stop. Returns true if stopped.
+  /// meet box_W grown by `grow`; the leaf's samples are x(obstacle)[first .. first + count) etc.
+  /// (sorted order; originalIndex() maps back). visit returns true to stop. Returns true if
+  /// stopped.
   template <typename Visit>
-  bool forLeaves(int obstacle, const raw::BoxW<double>& box_W, double grow, Visit&& visit) const;
+  bool forLeaves(int obstacle, const raw::BoxW<double>& box_W, double grow, Visit&& visit) const {
+    return trees_[static_cast<std::size_t>(obstacle)].forLeaves(box_W, grow, visit);
+  }
 
-  const double* x() const { return x_.data(); }
-  const double* y() const { return y_.data(); }
-  const double* z() const { return z_.data(); }
-  /// Sample index within its obstacle (Obstacle::samples order) of sorted sample i.
-  std::int64_t originalIndex(std::size_t i) const { return orig_[i]; }
+  const double* x(int obstacle) const { return sorted_[static_cast<std::size_t>(obstacle)].x.data(); }
+  const double* y(int obstacle) const { return sorted_[static_cast<std::size_t>(obstacle)].y.data(); }
+  const double* z(int obstacle) const { return sorted_[static_cast<std::size_t>(obstacle)].z.data(); }
+  /// Sample index within its obstacle (Obstacle::samples order) of its sorted sample i.
+  std::int64_t originalIndex(int obstacle, std::size_t i) const {
+    return sorted_[static_cast<std::size_t>(obstacle)].orig[i];
+  }
 
   /// Obstacle o's samples as the narrow phase reads them (its tree over the sorted copy).
   narrow::Samples samples(const Scene& scene, int obstacle) const;
 
+  /// Rebuilds what the index holds of point-cloud obstacle `obstacle` (bound, AABB, tree, sorted
+  /// copy) from `points` (validated by the caller) with balls of `radius`: O(n), and allocation
+  /// free once the buffers have grown to the cloud's size. The result is the index a fresh
+  /// PointIndex would build for a scene holding that cloud, up to the round-off slack, which
+  /// never shrinks below the one of construction.
+  void updateCloud(int obstacle, const PointsSoA& points, double radius);
+  /// Obstacle o's bound (stage 2's box; a cloud's: the AABB of its balls).
+  const raw::BoxW<double>& bound(int obstacle) const {
+    return obstacles_[static_cast<std::size_t>(obstacle)].obb_W;
+  }
+
  private:
   struct ObstacleBound {
     raw::BoxW<double> obb_W;  ///< the obstacle's bounding box (axis[k]: its k-th axis in W)
+    double slack = 1e-9;      ///< stage 2's round-off slack for this obstacle
   };
+  struct Sorted {
+    std::vector<double> x, y, z;
+    std::vector<std::int64_t> orig;
+  };
+  void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack);
+  void setAabb(std::size_t o, const ObstacleBound& b);
 
   double slack_ = 1e-9;
   std::vector<ObstacleBound> obstacles_;
   std::vector<double> min_x_, min_y_, min_z_, max_x_, max_y_, max_z_;  ///< obstacle AABBs (W)
   std::vector<narrow::BoxTree> trees_;  ///< stage 3, one per obstacle (in its bound's frame)
-  std::vector<std::size_t> base_;       ///< first sorted sample of each obstacle
-  std::vector<double> x_, y_, z_;
-  std::vector<std::int64_t> orig_;
+  std::vector<Sorted> sorted_;          ///< each obstacle's samples in tree order
+  std::vector<std::uint32_t> keys_, hist_;  ///< scratch of buildPointGrid
 };
-
-template <typename Visit>
-bool PointIndex::forLeaves(int obstacle, const raw::BoxW<double>& box_W, double grow,
-                           Visit&& visit) const {
-  const std::size_t base = base_[static_cast<std::size_t>(obstacle)];
-  return trees_[static_cast<std::size_t>(obstacle)].forLeaves(
-      box_W, grow, [&](std::size_t first, std::size_t n) { return visit(base + first, n); });
-}
 
 }  // namespace manipcd

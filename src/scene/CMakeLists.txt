@@ -1,5 +1,5 @@
 target_sources(manipcd PRIVATE polygon_mesh.cpp sampling.cpp scene_loader.cpp mesh_loader.cpp
-               mesh_reader/client.cpp)
+               point_cloud.cpp mesh_reader/client.cpp)
 
 # manipcd-mesh-reader: the only program that links assimp. The library starts it for every mesh
 # file (mesh_reader/client.cpp), so that no file can crash, hang or exhaust the caller (issue 16).
@@ -8,7 +8,7 @@ include(GNUInstallDirs)
 add_library(manipcd_assimp_reader OBJECT mesh_reader/assimp_reader.cpp)
 target_include_directories(manipcd_assimp_reader PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(manipcd_assimp_reader PUBLIC assimp::assimp PRIVATE manipcd_warnings)
-add_executable(manipcd_mesh_reader mesh_reader/main.cpp)
+add_executable(manipcd_mesh_reader mesh_reader/main.cpp mesh_reader/cloud_reader.cpp)
 set_target_properties(manipcd_mesh_reader PROPERTIES OUTPUT_NAME manipcd-mesh-reader)
 target_link_libraries(manipcd_mesh_reader PRIVATE manipcd_assimp_reader manipcd_warnings)
 # Whatever links the library gets the helper built too.

@@ -22,6 +22,7 @@
 #include "manipcd/geometry/obb.h"
 #include "manipcd/geometry/polyhedron.h"
 #include "manipcd/scene/scene.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd {
 namespace {
@@ -339,15 +340,17 @@ void checkMeshIsConvex(const Reader& r, const YAML::Node& at, const PolygonMesh&
 
 Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOptions& defaults,
                       const fs::path& scene_dir) {
-  r.checkKeys(node, "obstacle", {"name", "pose", "box", "convex", "mesh", "sampling", "mass"});
+  r.checkKeys(node, "obstacle",
+              {"name", "pose", "box", "convex", "mesh", "pointcloud", "sampling", "mass"});
   Obstacle obstacle;
   obstacle.name = r.string(r.required(node, "name", "obstacle"), "obstacle name");
   const std::string what = "obstacle '" + obstacle.name + "'";
   if (const YAML::Node m = node["mass"]) obstacle.mass = r.positive(m, what + ": mass (kg)");
   const Iso3 X_WO = readPose(r, node["pose"], what);
 
-  const int shapes = (node["box"] ? 1 : 0) + (node["convex"] ? 1 : 0) + (node["mesh"] ? 1 : 0);
-  if (shapes != 1) r.error(node, what + ": give exactly one of box, convex, mesh");
+  const int shapes = (node["box"] ? 1 : 0) + (node["convex"] ? 1 : 0) + (node["mesh"] ? 1 : 0) +
+                     (node["pointcloud"] ? 1 : 0);
+  if (shapes != 1) r.error(node, what + ": give exactly one of box, convex, mesh, pointcloud");
 
   // Geometry and sampling errors carry only `what`; prefix them with this obstacle's line.
   auto withLine = [&](const YAML::Node& at, auto&& step) {
@@ -357,6 +360,43 @@ Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOpt
       r.error(at, e.what());
     }
   };
+
+  if (const YAML::Node cloud = node["pointcloud"]) {
+    // The points are the geometry: there is no surface to sample and no solid to move.
+    if (node["sampling"])
+      r.error(node["sampling"], what + ": sampling does not apply to a pointcloud (its points are the geometry)");
+    if (node["mass"]) r.error(node["mass"], what + ": a pointcloud is static; it cannot have a mass");
+    r.checkKeys(cloud, what + ": pointcloud", {"file", "voxel", "radius"});
+    const YAML::Node file_node = r.required(cloud, "file", what + ": pointcloud");
+    const fs::path file =
+        (scene_dir / r.string(file_node, what + ": pointcloud file")).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      r.error(file_node, what + ": point cloud file '" + file.string() + "' not found");
+    double voxel = 0.0, radius = 0.0;
+    if (const YAML::Node v = cloud["voxel"]) voxel = r.positive(v, what + ": pointcloud voxel");
+    if (const YAML::Node v = cloud["radius"]) {
+      radius = r.number(v, what + ": pointcloud radius");
+      if (radius < 0.0) r.error(v, what + ": pointcloud radius must be >= 0, got " + v.Scalar());
+    }
+    PointsSoA points = withLine(file_node, [&] { return readPointCloudFile(file, file.string()); });
+    if (points.empty())
+      r.error(file_node, what + ": point cloud file '" + file.string() + "' has no points");
+    withLine(file_node, [&] {
+      checkPointCloud(points, file.string());
+      return 0;
+    });
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Vec3 p_W = X_WO * points[i];
+      points.x[i] = p_W.x();
+      points.y[i] = p_W.y();
+      points.z[i] = p_W.z();
+    }
+    if (voxel > 0.0) points = voxelFilter(points, voxel);
+    return withLine(node, [&] {
+      return makePointCloudObstacle(obstacle.name, std::move(points), radius);
+    });
+  }
 
   if (const YAML::Node box = node["box"]) {
     r.checkKeys(box, what + ": box", {"size"});
@@ -511,6 +551,33 @@ Scene readScene(const fs::path& yaml, const std::string& source) {
 }
 
 }  // namespace
+
+Obstacle makePointCloudObstacle(const std::string& name, PointsSoA points_W, double radius) {
+  const std::string what = "obstacle '" + name + "'";
+  if (!std::isfinite(radius) || radius < 0.0)
+    fail(what, "point radius must be finite and >= 0");
+  if (radius > kMaxCoordinate) fail(what, "point radius is beyond the coordinate limit");
+  checkPointCloud(points_W, what);
+  Obstacle o;
+  o.name = name;
+  o.convex = false;
+  o.cloud_radius = radius;
+  o.samples.points = std::move(points_W);
+  // Nothing lies between the points: they are the geometry, so ρ = 0 is a bound.
+  o.samples.covering_radius = 0.0;
+  o.samples.covering_radius_is_bound = true;
+  const PointsSoA& p = o.samples.points;
+  if (!p.empty()) {
+    o.aabb_min_W = o.aabb_max_W = p[0];
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      o.aabb_min_W = o.aabb_min_W.cwiseMin(p[i]);
+      o.aabb_max_W = o.aabb_max_W.cwiseMax(p[i]);
+    }
+    o.aabb_min_W.array() -= radius;
+    o.aabb_max_W.array() += radius;
+  }
+  return o;
+}
 
 std::size_t Scene::numPoints() const {
   std::size_t total = 0;

@@ -14,3 +14,6 @@ if(MANIPCD_HAVE_FCL)
   target_include_directories(test_narrow_phase PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(test_narrow_phase PRIVATE fcl)
 endif()
+# Point-cloud obstacles against brute force, and updatePointCloud against a fresh checker (issue 15).
+manipcd_add_test(test_point_cloud test_point_cloud.cpp)
+target_include_directories(test_point_cloud PRIVATE ${PROJECT_SOURCE_DIR}/src)

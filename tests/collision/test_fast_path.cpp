@@ -278,8 +278,8 @@ TEST(PointIndex, LeavesHoldEverySampleInside) {
     if (mask[o / 64] >> (o % 64) & 1) {
       index.forLeaves(o, b, 0.0, [&](std::size_t first, std::size_t count) {
         for (std::size_t i = first; i < first + count; ++i)
-          if (raw::pointInBox(b, index.x()[i], index.y()[i], index.z()[i]))
-            got.insert(index.originalIndex(i));
+          if (raw::pointInBox(b, index.x(o)[i], index.y(o)[i], index.z(o)[i]))
+            got.insert(index.originalIndex(o, i));
         return false;
       });
     }

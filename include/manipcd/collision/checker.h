@@ -139,6 +139,19 @@ class Checker {
   std::vector<std::uint8_t> checkBatch(std::span<const double> q_rowmajor,
                                        const Request& request = {}, int threads = 0) const;
 
+  /// Replaces the points of point-cloud obstacle `obstacle` (index into scene().obstacles, whose
+  /// cloud_radius is set) by `points_W` (world frame, taken as they are: the scene's voxel
+  /// filter applies to files only), and rebuilds its part of the index in O(n), so that every
+  /// later check() equals that of a Checker built from the scene with this cloud. For a camera's
+  /// cloud each frame: the goal is 2 ms for 300,000 points on one core (`manipcd bench` times
+  /// it; docs/benchmarks.md). Not safe concurrently with check() or checkBatch() on this
+  /// Checker. An empty cloud meets nothing. Throws Error, leaving the checker unchanged, for an
+  /// obstacle that is not a cloud, a non-finite coordinate, one beyond kMaxCoordinate, or a scene
+  /// total above kMaxScenePoints.
+  void updatePointCloud(int obstacle, PointsSoA points_W);
+  /// Whether some obstacle is a point cloud (methods kLp and kLinkPoints then throw).
+  bool hasPointCloud() const;
+
   const RobotModel& robot() const;
   const Scene& scene() const;
 

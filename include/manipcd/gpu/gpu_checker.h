@@ -114,6 +114,15 @@ class GpuChecker {
   /// are not tested, so not counted); 0 when the CPU answered.
   std::uint64_t lastDoublePasses() const;
 
+  /// Checker::updatePointCloud on the CPU checker (same checks, same errors), then the device's
+  /// copy of the samples is re-uploaded, so every later call answers for the new cloud as a
+  /// GpuChecker built from that scene would. Goal: 1 ms for 300,000 points including the upload
+  /// (to be measured on the GPU machine). Scenes with a point cloud answer exact-mode requests on
+  /// the CPU (exactOnGpu() false); with balls of radius > 0, method kPoints takes the candidate
+  /// path (check) or a grown filter confirmed by the CPU (checkBatch), so verdicts equal the
+  /// CPU's.
+  void updatePointCloud(int obstacle, PointsSoA points_W);
+
   /// The CPU checker used for fallbacks.
   const Checker& cpu() const;
 

@@ -54,6 +54,9 @@ class PointSetQuery {
   /// Uploads a point set once (float on the device); returns its id. Throws Error on a
   /// non-finite coordinate.
   int addPointSet(const PointsSoA& points);
+  /// Replaces set `set`'s points (a point cloud's new frame) and re-uploads. Throws Error on an
+  /// unknown set or a non-finite coordinate, leaving the sets unchanged.
+  void replacePointSet(int set, const PointsSoA& points);
   int numSets() const;
   std::size_t setSize(int set) const;
 

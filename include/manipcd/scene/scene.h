@@ -79,7 +79,18 @@ struct Obstacle {
   /// static. Only physics (manipcd run --dynamics) reads it; the geometry above is its pose at
   /// the start.
   std::optional<double> mass;
+  /// Set for a point cloud (a scan, `pointcloud:` in a scene): `samples.points` are then the
+  /// geometry itself, closed balls of this radius (metres, >= 0; 0: bare points) around each
+  /// point, so methods kExact and kPoints and certified mode give one verdict on it; polyhedron_W
+  /// and surface_W are empty, and the methods that need a solid (kLp, kLinkPoints) refuse it.
+  std::optional<double> cloud_radius;
 };
+
+/// A point-cloud obstacle from points in W: samples = the points (covering radius 0, a bound),
+/// the AABB around the balls. Throws Error naming the obstacle for a negative or non-finite
+/// radius, a non-finite coordinate, one beyond kMaxCoordinate, or more than kMaxScenePoints
+/// points. An empty cloud is allowed (it meets nothing).
+Obstacle makePointCloudObstacle(const std::string& name, PointsSoA points_W, double radius);
 
 /// A scene file: obstacles plus the robot and trajectory it was made for.
 struct Scene {

@@ -180,6 +180,62 @@ bool decideCertified(const raw::BoxW<double>& b, const ObstacleShape& shape, con
   return pair.finish(link, obstacle);
 }
 
+// A point cloud: the points (r = 0) or closed balls of radius r > 0 are the geometry, in every
+// mode. A ball meets the closed box exactly when its centre is within r of it (Euclidean). The
+// index's tree is queried with the box grown by r, which holds the box's r-neighbourhood.
+bool decideCloud(const raw::BoxW<double>& b, double r, const Samples& s, const PairQuery& q,
+                 int link, int obstacle, Result& out) {
+  if (r == 0.0) return decidePoints(b, s, {Mode::kPoints, q.contacts, q.max_contacts}, link, obstacle, out);
+  const double r2 = r * r;
+  if (q.contacts == ContactMode::kNone) {
+    const bool hit = forSampleRuns(s, b, r, [&](const double* x, const double* y, const double* z,
+                                                const std::int64_t*, std::size_t n) {
+      for (std::size_t i = 0; i < n; ++i) {
+        ++out.tests;
+        if (distanceSqToBox(b, x[i], y[i], z[i]) <= r2) return true;
+      }
+      return false;
+    });
+    if (!hit) return false;
+    out.colliding = true;
+    out.pairs.push_back({link, obstacle, -1});
+    return true;
+  }
+  std::vector<std::int64_t>& hits = scratchHits();
+  samplesMeeting(s, b, r, hits, out);
+  PairContacts pair(q, out);
+  for (std::int64_t i : hits) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const Vec3 p = (*s.points)[k];
+    const double d2 = distanceSqToBox(b, p.x(), p.y(), p.z());
+    Contact c;
+    if (d2 == 0.0) {
+      // Centre inside the box: the face of least slack, pushed out by the radius; the point on
+      // the link (p_W + normal * depth) is the centre's projection on that face.
+      c = pointContact(b, *s.points, k, link, obstacle);
+      c.depth -= r;
+      c.p_W = p + c.normal_W * r;
+    } else {
+      // Centre outside: the closest box point q; the ball's point toward it lies on the
+      // obstacle, and p_W + normal * depth = q.
+      double u[3];
+      raw::toBoxFrame(b, p.x(), p.y(), p.z(), u);
+      Vec3 qb(b.c[0], b.c[1], b.c[2]);
+      for (int a = 0; a < 3; ++a)
+        qb += std::clamp(u[a], -b.h[a], b.h[a]) * Vec3(b.axis[a][0], b.axis[a][1], b.axis[a][2]);
+      const double d = std::sqrt(d2);
+      c.link = link;
+      c.obstacle = obstacle;
+      c.point = i;
+      c.normal_W = (qb - p) / d;
+      c.p_W = p + c.normal_W * r;
+      c.depth = d - r;
+    }
+    pair.add(c);
+  }
+  return pair.finish(link, obstacle);
+}
+
 // The exact test of a convex obstacle. With `sat` the least-overlap axis is tracked (contacts).
 bool convexOverlaps(const raw::BoxW<double>& b, const ObstacleShape& shape,
                     raw::SatOut<double>* sat, Vec3* lp_witness, double* lp_depth, Result& out) {
@@ -336,13 +392,14 @@ Contact satContact(const raw::BoxW<double>& b, const raw::SatOut<double>& sat, i
 
 bool decidePair(const raw::BoxW<double>& b, const ObstacleShape& shape, const Samples& s,
                 const PairQuery& q, int link, int obstacle, Result& out) {
+  if (shape.kind == ObstacleShape::Kind::kPoints)
+    return decideCloud(b, shape.point_radius, s, q, link, obstacle, out);
   switch (q.mode) {
     case Mode::kPoints: return decidePoints(b, s, q, link, obstacle, out);
     case Mode::kCertified: return decideCertified(b, shape, s, q, link, obstacle, out);
     case Mode::kExact:
       switch (shape.kind) {
         case ObstacleShape::Kind::kMesh: return decideExactMesh(b, shape, s, q, link, obstacle, out);
-        case ObstacleShape::Kind::kPoints: return decidePoints(b, s, q, link, obstacle, out);
         default: return decideExactConvex(b, shape, s, q, link, obstacle, out);
       }
   }

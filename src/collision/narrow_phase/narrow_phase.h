@@ -20,7 +20,9 @@
 //        closed mesh's containment test settles a box that meets none. An open mesh is a
 //        surface only (nothing is "inside" it).
 //      points only (no solid, no surface: a scan): the points are the geometry, so a point
-//        inside the box decides, as in kPoints.
+//        inside the box decides, as in kPoints; with a radius r > 0 they are closed balls, and a
+//        centre within Euclidean distance r of the box decides. Clouds get this test in every
+//        mode (kPoints and kCertified too): their verdicts agree.
 //    "Exact" is exact for the link model (the fitted OBB grown by the margin), not for the
 //    link's visual mesh.
 //  - kPoints: Algorithm 1 (paper IV-B): a sample inside the box. Misses thin contacts between

@@ -1,6 +1,7 @@
 #include "collision/narrow_phase/obstacle_shape.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -76,6 +77,119 @@ int BoxTree::build(int begin, int end, const std::vector<double>& lo,
   const int right = build(mid, end, lo, hi, centre, leaf_size);
   nodes_[self].first = right;
   nodes_[self].count = -1;
+  return self;
+}
+
+namespace {
+
+// Bit k of i moved to bit 3k: one axis of a Morton code.
+constexpr std::array<std::uint32_t, 64> spreadTable() {
+  std::array<std::uint32_t, 64> t{};
+  for (std::uint32_t i = 0; i < 64; ++i)
+    for (int k = 0; k < 6; ++k) t[i] |= ((i >> k) & 1u) << (3 * k);
+  return t;
+}
+constexpr std::array<std::uint32_t, 64> kSpread = spreadTable();
+
+}  // namespace
+
+void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
+                             const double lo[3], const double hi[3], int leaf_size, double slack,
+                             std::vector<double>& sx, std::vector<double>& sy,
+                             std::vector<double>& sz, std::vector<std::int64_t>& orig,
+                             std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& hist) {
+  frame_ = raw::BoxW<double>{};
+  for (int k = 0; k < 3; ++k) {
+    frame_.c[k] = n > 0 ? 0.5 * (lo[k] + hi[k]) : 0.0;
+    frame_.axis[k][k] = 1.0;
+  }
+  slack_ = slack;
+  nodes_.clear();
+  order_.clear();
+  sx.resize(n);
+  sy.resize(n);
+  sz.resize(n);
+  orig.resize(n);
+  if (n == 0) return;
+  // About four points a cell for a solid, more on a scanned surface; 2^6 cells an axis at most
+  // keeps the histogram (1 MiB) in cache.
+  int bits = 1;
+  while (bits < 6 && (std::size_t{1} << (3 * bits)) < n / 4) ++bits;
+  const int cells = 1 << bits;
+  double inv[3];
+  for (int k = 0; k < 3; ++k) {
+    const double extent = hi[k] - lo[k];
+    inv[k] = extent > 0.0 ? cells / extent : 0.0;
+  }
+  const auto cell = [&](double v, int k) {
+    const double c = (v - lo[k]) * inv[k];  // >= 0: lo is the minimum
+    return c >= cells - 1 ? static_cast<std::uint32_t>(cells - 1) : static_cast<std::uint32_t>(c);
+  };
+  keys.resize(n);
+  hist.assign((std::size_t{1} << (3 * bits)) + 1, 0u);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t key =
+        kSpread[cell(x[i], 0)] | (kSpread[cell(y[i], 1)] << 1) | (kSpread[cell(z[i], 2)] << 2);
+    keys[i] = key;
+    ++hist[key + 1];
+  }
+  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t at = hist[keys[i]]++;
+    sx[at] = x[i];
+    sy[at] = y[i];
+    sz[at] = z[i];
+    orig[at] = static_cast<std::int64_t>(i);
+  }
+  // Leaves: consecutive runs in Morton order, cells in the frame (x - c, exactly as toBoxFrame
+  // computes it for the identity axes).
+  const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
+  thread_local std::vector<Node> leaves;
+  leaves.resize(num_leaves);
+  const double cx = frame_.c[0], cy = frame_.c[1], cz = frame_.c[2];
+  for (std::size_t l = 0; l < num_leaves; ++l) {
+    const std::size_t b = l * static_cast<std::size_t>(leaf_size);
+    const std::size_t e = std::min(n, b + static_cast<std::size_t>(leaf_size));
+    Node& node = leaves[l];
+    double mn[3] = {sx[b] - cx, sy[b] - cy, sz[b] - cz};
+    double mx[3] = {mn[0], mn[1], mn[2]};
+    for (std::size_t i = b + 1; i < e; ++i) {
+      const double u[3] = {sx[i] - cx, sy[i] - cy, sz[i] - cz};
+      for (int k = 0; k < 3; ++k) {
+        mn[k] = std::min(mn[k], u[k]);
+        mx[k] = std::max(mx[k], u[k]);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      node.lo[k] = mn[k];
+      node.hi[k] = mx[k];
+    }
+    node.first = static_cast<int>(b);
+    node.count = static_cast<int>(e - b);
+  }
+  nodes_.reserve(2 * num_leaves);
+  buildOverLeaves(leaves, 0, static_cast<int>(num_leaves));
+}
+
+int BoxTree::buildOverLeaves(const std::vector<Node>& leaves, int l, int r) {
+  const int self = static_cast<int>(nodes_.size());
+  if (r - l == 1) {
+    nodes_.push_back(leaves[static_cast<std::size_t>(l)]);
+    return self;
+  }
+  nodes_.push_back(Node{});
+  const int mid = l + (r - l) / 2;
+  buildOverLeaves(leaves, l, mid);
+  const int right = buildOverLeaves(leaves, mid, r);
+  Node& n = nodes_[static_cast<std::size_t>(self)];
+  const Node& a = nodes_[static_cast<std::size_t>(self + 1)];
+  const Node& b = nodes_[static_cast<std::size_t>(right)];
+  for (int k = 0; k < 3; ++k) {
+    n.lo[k] = std::min(a.lo[k], b.lo[k]);
+    n.hi[k] = std::max(a.hi[k], b.hi[k]);
+  }
+  n.first = right;
+  n.count = -1;
   return self;
 }
 
@@ -246,6 +360,13 @@ ObstacleShape makeObstacleShape(const std::string& name, const Polyhedron& solid
 }
 
 ObstacleShape makeObstacleShape(const Obstacle& o) {
+  if (o.cloud_radius) {
+    ObstacleShape s;
+    s.name = o.name;
+    s.kind = ObstacleShape::Kind::kPoints;
+    s.point_radius = *o.cloud_radius;
+    return s;
+  }
   return makeObstacleShape(o.name, o.polyhedron_W, o.surface_W, o.convex);
 }
 

@@ -28,8 +28,21 @@ class BoxTree {
   BoxTree(const raw::BoxW<double>& frame, const std::vector<double>& corners, int per_item,
           int leaf_size, double slack);
 
+  /// The fast build for point clouds replaced every frame (Checker::updatePointCloud): no
+  /// median splits but one counting sort of the points into a grid of cells in Morton order
+  /// (at most 2^18 cells), then leaves of `leaf_size` consecutive sorted points and a balanced
+  /// tree over the leaves; O(n). Cells are axis-aligned, centred at the middle of [lo, hi] (the
+  /// points' bounds in W). Writes the points in tree order to sx/sy/sz and their input indices
+  /// to orig; `keys` and `hist` are scratch kept by the caller so a rebuild allocates nothing.
+  /// order() stays empty.
+  void buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
+                      const double lo[3], const double hi[3], int leaf_size, double slack,
+                      std::vector<double>& sx, std::vector<double>& sy, std::vector<double>& sz,
+                      std::vector<std::int64_t>& orig, std::vector<std::uint32_t>& keys,
+                      std::vector<std::uint32_t>& hist);
+
   const std::vector<int>& order() const { return order_; }
-  bool empty() const { return order_.empty(); }
+  bool empty() const { return nodes_.empty(); }
 
   /// Calls visit(first, count) for each leaf whose cell may meet box_F grown by `grow`; items
   /// first .. first + count - 1 in tree order. visit returns true to stop; returns true if it
@@ -45,6 +58,8 @@ class BoxTree {
   };
   int build(int begin, int end, const std::vector<double>& lo, const std::vector<double>& hi,
             const std::vector<double>& centre, int leaf_size);
+  /// Inner nodes over the leaves leaf_nodes[l, r) (preorder, as build()): returns the node.
+  int buildOverLeaves(const std::vector<Node>& leaves, int l, int r);
 
   raw::BoxW<double> frame_{};
   double slack_ = 0.0;
@@ -60,6 +75,8 @@ struct ObstacleShape {
     kMesh,    ///< a non-convex triangle mesh: triangle SAT + containment when closed
     kPoints,  ///< no solid and no surface, only points (a scan): the points are the geometry
   };
+  /// kPoints: the points are closed balls of this radius (Obstacle::cloud_radius; 0: points).
+  double point_radius = 0.0;
   /// Hulls with more vertices are decided by method 1's LP instead of face x edge axes (whose
   /// number grows with the edges and each costs a pass over the vertices).
   static constexpr int kSatMaxVertices = 64;

@@ -51,10 +51,10 @@ std::string signalName(int sig) {
 /// out of readIsolated (an exception included) leaves a child or a zombie behind.
 class Child {
  public:
-  Child(const fs::path& helper, const fs::path& file, const Limits& limits,
-        const std::string& what) {
+  Child(const fs::path& helper, const fs::path& file, const Limits& limits, const std::string& what,
+        bool points, const std::string& cannot) {
     int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) fail(what, "cannot read mesh: cannot create a pipe");
+    if (::pipe2(fds, O_CLOEXEC) != 0) fail(what, cannot + ": cannot create a pipe");
     read_fd_ = fds[0];
     // A 1 MiB pipe (the unprivileged maximum by default) instead of 64 KiB: a typical reply then
     // passes in one or two hand-overs instead of dozens, each a context switch on a loaded
@@ -86,8 +86,9 @@ class Child {
 
     std::string cpu = std::to_string(limits.cpu_seconds);
     std::string address_space = std::to_string(limits.address_space_bytes);
-    std::string helper_arg = helper.string(), file_arg = file.string();
-    char* argv[] = {helper_arg.data(), file_arg.data(), cpu.data(), address_space.data(), nullptr};
+    std::string helper_arg = helper.string(), file_arg = file.string(), mode = "points";
+    char* argv[] = {helper_arg.data(), file_arg.data(), cpu.data(), address_space.data(),
+                    points ? mode.data() : nullptr, nullptr};
     // The helper is a fresh process whose heap starts empty: on the 66,000-triangle STL of
     // docs/reliability.md two thirds of its CPU time went to page faults. glibc's malloc with
     // transparent huge pages and a 64 MiB top pad faults a twentieth as often (253 -> 84 ms CPU).
@@ -108,7 +109,7 @@ class Child {
     if (rc != 0) {
       pid_ = -1;
       ::close(read_fd_);
-      fail(what, "cannot read mesh: cannot start " + helper.string() + ": " + std::strerror(rc));
+      fail(what, cannot + ": cannot start " + helper.string() + ": " + std::strerror(rc));
     }
   }
   Child(const Child&) = delete;
@@ -205,24 +206,23 @@ fs::path findHelper(const std::string& what) {
                  MANIPCD_MESH_READER_INSTALL_PATH + "; set MANIPCD_MESH_READER to its path)");
 }
 
-RawMesh readIsolated(const fs::path& file, const std::string& what) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(file, ec);
-  return readIsolated(file, what, findHelper(what), limitsFor(ec ? 0 : size));
-}
+namespace {
 
-RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::path& helper,
-                     const Limits& limits) {
+// One run of the helper on one file: its decoded reply (a mesh, or a cloud when `points`), or
+// Error "<what>: <cannot>: <problem>".
+Reply runHelper(const fs::path& file, const std::string& what, const fs::path& helper,
+                const Limits& limits, bool points) {
+  const std::string cannot = points ? "cannot read point cloud" : "cannot read mesh";
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(limits.wall_seconds));
   char seconds[32];
   std::snprintf(seconds, sizeof seconds, "%.1f", limits.wall_seconds);
   const std::string timed_out =
-      std::string("cannot read mesh: the mesh reader did not finish in ") + seconds +
+      std::string(cannot + ": the mesh reader did not finish in ") + seconds +
       " s (the file is malformed or too large)";
 
-  Child child(helper, file, limits, what);
+  Child child(helper, file, limits, what, points, cannot);
   // Read everything before waiting for the exit: a helper blocked on a full pipe never exits.
   std::string reply;
   bool cut_off = false;
@@ -233,7 +233,7 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
     if (left.count() <= 0) fail(what, timed_out);
     pollfd p{child.readFd(), POLLIN, 0};
     const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count() + 1, 1000)));
-    if (ready < 0 && errno != EINTR) fail(what, "cannot read mesh: poll failed on the mesh reader");
+    if (ready < 0 && errno != EINTR) fail(what, cannot + ": poll failed on the mesh reader");
     if (ready <= 0) continue;
     const std::size_t old = reply.size();
     reply.resize(old + kChunk);
@@ -241,7 +241,7 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
     reply.resize(old + (n > 0 ? static_cast<std::size_t>(n) : 0));
     if (n == 0) break;
     if (n < 0 && errno != EINTR && errno != EAGAIN) {
-      fail(what, "cannot read mesh: reading from the mesh reader failed");
+      fail(what, cannot + ": reading from the mesh reader failed");
     }
     if (reply.size() > replyLengthBound(reply)) {
       cut_off = true;
@@ -254,20 +254,20 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
     // More than the header allows, or no header at all: the helper need not finish, and what is
     // wrong is decode's to say.
     child.killAndReap();
-    if (!decode(reply, why)) fail(what, "cannot read mesh: " + why);
-    fail(what, "cannot read mesh: the mesh reader's reply is longer than its header says");
+    if (!decode(reply, why)) fail(what, cannot + ": " + why);
+    fail(what, cannot + ": the mesh reader's reply is longer than its header says");
   }
   const std::optional<int> status = child.waitUntil(deadline);
   if (!status && child.running()) fail(what, timed_out);
   if (status && WIFSIGNALED(*status)) {
     const int sig = WTERMSIG(*status);
     if (sig == SIGXCPU) {
-      fail(what, "cannot read mesh: the mesh reader ran out of CPU time (" +
+      fail(what, cannot + ": the mesh reader ran out of CPU time (" +
                      std::to_string(limits.cpu_seconds) +
                      " s; the file is malformed or too large)");
     }
-    if (sig == SIGKILL) fail(what, "cannot read mesh: the mesh reader was killed (out of memory?)");
-    fail(what, "cannot read mesh: the mesh reader crashed on this file (" + signalName(sig) +
+    if (sig == SIGKILL) fail(what, cannot + ": the mesh reader was killed (out of memory?)");
+    fail(what, cannot + ": the mesh reader crashed on this file (" + signalName(sig) +
                    "; the file is malformed)");
   }
   if (status && WIFEXITED(*status) && WEXITSTATUS(*status) != 0) {
@@ -280,13 +280,40 @@ RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::pa
       std::abort();
     }
 #endif
-    fail(what, "cannot read mesh: the mesh reader failed (exit status " +
+    fail(what, cannot + ": the mesh reader failed (exit status " +
                    std::to_string(WEXITSTATUS(*status)) + ")");
   }
   std::optional<Reply> decoded = decode(reply, why);
-  if (!decoded) fail(what, "cannot read mesh: " + why);
+  if (!decoded) fail(what, cannot + ": " + why);
   if (decoded->error) fail(what, *decoded->error);
-  return std::move(decoded->mesh);
+  if (decoded->is_points != points)
+    fail(what, cannot + ": the mesh reader replied with a " +
+                   (decoded->is_points ? "point cloud" : "mesh"));
+  return std::move(*decoded);
+}
+
+}  // namespace
+
+RawMesh readIsolated(const fs::path& file, const std::string& what) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  return readIsolated(file, what, findHelper(what), limitsFor(ec ? 0 : size));
+}
+
+RawMesh readIsolated(const fs::path& file, const std::string& what, const fs::path& helper,
+                     const Limits& limits) {
+  return std::move(runHelper(file, what, helper, limits, false).mesh);
+}
+
+RawPoints readPointsIsolated(const fs::path& file, const std::string& what) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  return readPointsIsolated(file, what, findHelper(what), limitsFor(ec ? 0 : size));
+}
+
+RawPoints readPointsIsolated(const fs::path& file, const std::string& what,
+                             const fs::path& helper, const Limits& limits) {
+  return std::move(runHelper(file, what, helper, limits, true).points);
 }
 
 }  // namespace manipcd::mesh_reader

@@ -33,4 +33,10 @@ RawMesh readIsolated(const std::filesystem::path& file, const std::string& what)
 RawMesh readIsolated(const std::filesystem::path& file, const std::string& what,
                      const std::filesystem::path& helper, const Limits& limits);
 
+/// The same for a point cloud (.ply, .pcd or .xyz, which the helper parses: see cloud_reader.h):
+/// the helper's validated 'P' reply, errors "<what>: cannot read point cloud: <problem>".
+RawPoints readPointsIsolated(const std::filesystem::path& file, const std::string& what);
+RawPoints readPointsIsolated(const std::filesystem::path& file, const std::string& what,
+                             const std::filesystem::path& helper, const Limits& limits);
+
 }  // namespace manipcd::mesh_reader

@@ -1,5 +1,6 @@
-// manipcd-mesh-reader FILE CPU_SECONDS ADDRESS_SPACE_BYTES
-// Reads one mesh file with assimp and writes the reply of protocol.h to standard output. Started
+// manipcd-mesh-reader FILE CPU_SECONDS ADDRESS_SPACE_BYTES [points]
+// Reads one mesh file with assimp (or, with "points", one point-cloud file with cloud_reader) and
+// writes the reply of protocol.h to standard output. Started
 // by the library (client.cpp) for every mesh file, so that a file on which assimp crashes, hangs
 // or runs out of memory ends this process and not the caller's. It sets its own resource limits
 // first: posix_spawn has no way to set them in the child.
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "scene/mesh_reader/assimp_reader.h"
+#include "scene/mesh_reader/cloud_reader.h"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define MANIPCD_READER_SANITIZED 1
@@ -63,8 +65,10 @@ void limit(int resource, rlim_t value) {
 
 int main(int argc, char** argv) {
   using namespace manipcd::mesh_reader;
-  if (argc != 4)
-    reply(encodeError("cannot read mesh: usage: manipcd-mesh-reader FILE CPU_SECONDS AS_BYTES"));
+  const bool points = argc == 5 && std::string(argv[4]) == "points";
+  if (argc != 4 && !points)
+    reply(encodeError(
+        "cannot read mesh: usage: manipcd-mesh-reader FILE CPU_SECONDS AS_BYTES [points]"));
   char* end = nullptr;
   const unsigned long long cpu = std::strtoull(argv[2], &end, 10);
   const bool cpu_ok = *argv[2] != '\0' && *end == '\0';
@@ -77,12 +81,16 @@ int main(int argc, char** argv) {
   limit(RLIMIT_AS, address_space);
 #endif
 #ifdef MANIPCD_READER_SANITIZED
-  const std::string out_of_memory = "cannot read mesh: out of memory (limit 4096 MiB)";
+  const std::string out_of_memory =
+      std::string(points ? "cannot read point cloud" : "cannot read mesh") +
+      ": out of memory (limit 4096 MiB)";
 #else
   const std::string out_of_memory =
-      "cannot read mesh: out of memory (limit " + std::to_string(address_space >> 20) + " MiB)";
+      std::string(points ? "cannot read point cloud" : "cannot read mesh") +
+      ": out of memory (limit " + std::to_string(address_space >> 20) + " MiB)";
 #endif
   try {
+    if (points) reply(encodePoints(readPointCloud(argv[1])));
     reply(encodeMesh(readWithAssimp(argv[1])));
   } catch (const std::bad_alloc&) {
     reply(encodeError(out_of_memory));
@@ -91,6 +99,7 @@ int main(int argc, char** argv) {
     const std::string what = e.what();
     reply(encodeError(what.find("bad_alloc") != std::string::npos ? out_of_memory : what));
   } catch (...) {
-    reply(encodeError("cannot read mesh: unknown error"));
+    reply(encodeError(points ? "cannot read point cloud: unknown error"
+                             : "cannot read mesh: unknown error"));
   }
 }

@@ -3,8 +3,9 @@
 // so the layout is native (byte order, double, int32); the magic carries a version so that a stale
 // helper from another build is refused instead of misread.
 //
-//   "MCDMESH1"  8 bytes
+//   "MCDMESH2"  8 bytes
 //   'M'  u64 vertex count V, u64 triangle count T, V*3 doubles (x y z), T*3 int32 (vertex indices)
+//   'P'  u64 point count N, N*3 doubles (x y z): a point cloud (helper started with "points")
 //   'E'  u32 length L, L bytes: why the file cannot be read (one line)
 #pragma once
 
@@ -26,11 +27,21 @@ struct RawMesh {
   std::vector<std::int32_t> triangles;  ///< 3 per triangle, indices into the vertices
 };
 
-inline constexpr char kMagic[8] = {'M', 'C', 'D', 'M', 'E', 'S', 'H', '1'};
+/// A point cloud as the helper hands it back: coordinates in the file's own units and frame.
+struct RawPoints {
+  std::vector<double> xyz;  ///< 3 per point
+};
+
+// Version 2 added the point-cloud reply; a version-1 helper would not understand "points".
+inline constexpr char kMagic[8] = {'M', 'C', 'D', 'M', 'E', 'S', 'H', '2'};
 // The decoder refuses larger replies before the parent allocates for them: 2^23 vertices and
 // triangles (~300 MB of reply) is far beyond any mesh worth sampling for collision checks.
 inline constexpr std::uint64_t kMaxVertices = std::uint64_t{1} << 23;
 inline constexpr std::uint64_t kMaxTriangles = std::uint64_t{1} << 23;
+/// The most points a cloud file may hold (manipcd::kMaxScenePoints; scene_loader.cpp asserts
+/// they agree). The helper refuses larger files from their header or as soon as it counts past
+/// it, so a file of millions of points more costs no more than the limit.
+inline constexpr std::uint64_t kMaxPoints = 5'000'000;
 inline constexpr std::size_t kMaxMessageBytes = 1024;
 inline constexpr std::size_t kHeaderBytes = sizeof kMagic + 1 + 2 * sizeof(std::uint64_t);
 
@@ -41,6 +52,7 @@ inline constexpr std::size_t kHeaderBytes = sizeof kMagic + 1 + 2 * sizeof(std::
 inline std::size_t replyLengthBound(std::string_view head) {
   constexpr std::size_t kMaxReplyBytes =
       kHeaderBytes + kMaxVertices * 3 * sizeof(double) + kMaxTriangles * 3 * sizeof(std::int32_t);
+  constexpr std::size_t kPointsHeaderBytes = sizeof kMagic + 1 + sizeof(std::uint64_t);
   const std::size_t magic = std::min(head.size(), sizeof kMagic);
   if (std::memcmp(head.data(), kMagic, magic) != 0) return 0;
   if (head.size() <= sizeof kMagic) return kMaxReplyBytes;
@@ -50,6 +62,12 @@ inline std::size_t replyLengthBound(std::string_view head) {
     if (head.size() < sizeof kMagic + 1 + sizeof length) return kMaxReplyBytes;
     std::memcpy(&length, head.data() + sizeof kMagic + 1, sizeof length);
     return length > kMaxMessageBytes ? 0 : sizeof kMagic + 1 + sizeof length + length;
+  }
+  if (kind == 'P') {
+    if (head.size() < kPointsHeaderBytes) return kMaxReplyBytes;
+    std::uint64_t count = 0;
+    std::memcpy(&count, head.data() + sizeof kMagic + 1, sizeof count);
+    return count > kMaxPoints ? 0 : kPointsHeaderBytes + count * 3 * sizeof(double);
   }
   if (kind != 'M') return 0;
   if (head.size() < kHeaderBytes) return kMaxReplyBytes;
@@ -73,6 +91,16 @@ inline std::string encodeMesh(const RawMesh& mesh) {
   return out;
 }
 
+inline std::string encodePoints(const RawPoints& points) {
+  const std::uint64_t count = points.xyz.size() / 3;
+  std::string out(kMagic, sizeof kMagic);
+  out += 'P';
+  out.append(reinterpret_cast<const char*>(&count), sizeof count);
+  if (count > 0)
+    out.append(reinterpret_cast<const char*>(points.xyz.data()), count * 3 * sizeof(double));
+  return out;
+}
+
 inline std::string encodeError(std::string_view message) {
   message = message.substr(0, kMaxMessageBytes);
   const auto length = static_cast<std::uint32_t>(message.size());
@@ -83,9 +111,12 @@ inline std::string encodeError(std::string_view message) {
   return out;
 }
 
-/// A decoded reply: a mesh, or the helper's reason for refusing the file.
+/// A decoded reply: a mesh or a point cloud (`is_points`), or the helper's reason for refusing
+/// the file.
 struct Reply {
   RawMesh mesh;
+  RawPoints points;
+  bool is_points = false;
   std::optional<std::string> error;
 };
 
@@ -117,6 +148,33 @@ inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
       if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = ' ';
     }
     reply.error = message.empty() ? std::string("unknown error") : message;
+    return reply;
+  }
+  if (kind == 'P') {
+    std::uint64_t count = 0;
+    if (bytes.size() < sizeof count) {
+      why = "truncated reply";
+      return std::nullopt;
+    }
+    std::memcpy(&count, bytes.data(), sizeof count);
+    bytes.remove_prefix(sizeof count);
+    if (count > kMaxPoints) {
+      why = "point cloud has more than " + std::to_string(kMaxPoints) + " points";
+      return std::nullopt;
+    }
+    if (bytes.size() != count * 3 * sizeof(double)) {
+      why = "reply size does not match its point count";
+      return std::nullopt;
+    }
+    reply.is_points = true;
+    reply.points.xyz.resize(count * 3);
+    if (count > 0) std::memcpy(reply.points.xyz.data(), bytes.data(), bytes.size());
+    for (std::size_t i = 0; i < reply.points.xyz.size(); ++i) {
+      if (!std::isfinite(reply.points.xyz[i])) {
+        why = "point " + std::to_string(i / 3) + " is not finite";
+        return std::nullopt;
+      }
+    }
     return reply;
   }
   if (kind != 'M') {

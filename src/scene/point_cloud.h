@@ -1,0 +1,25 @@
+// Point-cloud obstacles (issue 15): the checks every cloud passes, whether it comes from a file
+// or from Checker::updatePointCloud, and the optional voxel filter of the scene format.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "manipcd/core/types.h"
+
+namespace manipcd {
+
+/// Throws Error "<what>: <problem>" for a non-finite coordinate, one beyond kMaxCoordinate, or
+/// more than kMaxScenePoints points (empty is allowed: a frame may see nothing).
+void checkPointCloud(const PointsSoA& points, const std::string& what);
+
+/// One point per occupied cell of the grid of edge `voxel` (metres, > 0) anchored at the origin:
+/// the first of the cell's points in input order, so every kept point is a measured one (a
+/// centroid would put points where the sensor saw none). Order of first appearance is kept.
+PointsSoA voxelFilter(const PointsSoA& points, double voxel);
+
+/// The points of a .ply, .pcd or .xyz file, parsed in the mesh reader helper (never in this
+/// process) and validated as its reply. Throws Error naming `what`.
+PointsSoA readPointCloudFile(const std::filesystem::path& file, const std::string& what);
+
+}  // namespace manipcd
