@@ -332,6 +332,12 @@ void printRow(const std::string& scene, const std::string& set, const MethodRun&
 SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   SceneReport rep;
   const Scenario world = loadScenario(scene_arg);
+  // Every row is compared with method 1, which needs solids; clouds have their own row.
+  for (const Obstacle& ob : world.scene.obstacles)
+    if (ob.cloud_radius)
+      fail(world.scene.source.string(), "obstacle '" + ob.name +
+                                            "' is a point cloud; the method comparison needs "
+                                            "solids (the cloud update has its own row)");
   const Checker checker(world.robot, world.scene);
   const RobotModel& robot = checker.robot();
   const Scene& scene = checker.scene();

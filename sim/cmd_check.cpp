@@ -146,6 +146,9 @@ void runCheck(const CheckOptions& o) {
   long min_distance_step = -1;
   std::string min_distance_what;
 
+  // A request the scene cannot serve (a method that needs solids on a point cloud, certified
+  // mode without a covering bound) fails here, before any output.
+  if (!traj.q.empty()) (void)checker.check(traj.q.front(), req);
   if (!o.quiet)
     std::printf("scene %s (%zu obstacles, %zu points), %zu configurations from %s, method %s%s\n",
                 scene.name.c_str(), scene.obstacles.size(), scene.numPoints(), traj.q.size(),

@@ -49,6 +49,11 @@ void runInfo(const std::string& scene_arg) {
   double rho_max = 0.0;
   for (const Obstacle& o : s.obstacles) {
     rho_max = std::max(rho_max, o.samples.covering_radius);
+    if (o.cloud_radius) {
+      std::printf("  %-14s %-7s %6zu points, radius %.4f m (the points are the geometry)\n",
+                  o.name.c_str(), "cloud", o.samples.points.size(), *o.cloud_radius);
+      continue;
+    }
     std::printf("  %-14s %-7s %3d planes %6zu points  rho %.4f m%s\n", o.name.c_str(),
                 o.convex ? "convex" : "mesh", o.polyhedron_W.numPlanes(), o.samples.points.size(),
                 o.samples.covering_radius, o.samples.covering_radius_is_bound ? "" : " (estimate)");

@@ -88,6 +88,13 @@ void runValidate(const ValidateCliOptions& o) {
   // The directory is still made before the (long) validation run, so that an unwritable one fails
   // at once.
   const Scenario world = loadScenario(o.scene);
+  // The references are Bullet's GJK and method 1 on solids; a cloud has none (its exactness is
+  // tested against brute force in tests/collision/test_point_cloud.cpp).
+  for (const Obstacle& ob : world.scene.obstacles)
+    if (ob.cloud_radius)
+      fail(world.scene.source.string(), "obstacle '" + ob.name +
+                                            "' is a point cloud; validate compares solids "
+                                            "(check a cloud with manipcd check)");
   std::filesystem::path out_dir;
   if (!o.out.empty()) {
     out_dir = o.out;

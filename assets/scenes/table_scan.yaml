@@ -6,7 +6,7 @@
 name: table_scan
 robot: ../robots/rv2fq/rv2fq.urdf
 srdf: ../robots/rv2fq/rv2fq.srdf
-trajectory: ../trajectories/scene1.csv
+trajectory: ../trajectories/table_scan.csv
 obstacles:
   # 5 mm voxels keep one measured point per cell; 3 mm balls close the gaps between
   # neighbouring points of the scan a little (a link box must come within 3 mm of a point).

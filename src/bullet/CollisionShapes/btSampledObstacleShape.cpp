@@ -62,8 +62,33 @@ btSampledObstacleShape::btSampledObstacleShape(PointsSoA points_O, double coveri
 
 btSampledObstacleShape::~btSampledObstacleShape() { delete m_exactHull; }
 
+btSampledObstacleShape::btSampledObstacleShape(CloudTag, const Obstacle& cloud, int obstacle_index)
+    : m_points_O(cloud.samples.points),
+      m_coveringRadius(0.0),
+      m_coveringRadiusIsBound(true),
+      m_obstacleIndex(obstacle_index),
+      m_isPointCloud(true) {
+  const std::string what = "btSampledObstacleShape '" + cloud.name + "'";
+  if (m_points_O.empty()) fail(what, "no points");
+  m_shapeType = kSampledObstacleShapeType;
+  m_exactHull = new btConvexHullShape();
+  for (std::size_t i = 0; i < m_points_O.size(); ++i)
+    m_exactHull->addPoint(bt_convert::toBt(m_points_O[i]), false);
+  m_exactHull->setMargin(0);
+  m_exactHull->recalcLocalAabb();
+  m_localAabbMin = bt_convert::toBt(cloud.aabb_min_W);  // the balls' AABB
+  m_localAabbMax = bt_convert::toBt(cloud.aabb_max_W);
+  m_narrow = std::make_unique<NarrowData>();
+  m_narrow->scene.obstacles.push_back(cloud);
+  m_narrow->index = PointIndex(m_narrow->scene);
+  m_narrow->shape = narrow::makeObstacleShape(m_narrow->scene.obstacles[0]);
+}
+
 std::unique_ptr<btSampledObstacleShape> btSampledObstacleShape::fromObstacle(
     const Obstacle& obstacle, int obstacle_index) {
+  if (obstacle.cloud_radius)
+    return std::unique_ptr<btSampledObstacleShape>(
+        new btSampledObstacleShape(CloudTag{}, obstacle, obstacle_index));
   return std::make_unique<btSampledObstacleShape>(
       obstacle.samples.points, obstacle.samples.covering_radius,
       obstacle.samples.covering_radius_is_bound, obstacle.polyhedron_W, obstacle_index,

@@ -336,6 +336,9 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
   bool any_dynamic = false;
   for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
     const Obstacle& ob = scene.obstacles[o];
+    // Contacts for physics need solids (obstacle hulls, resting on the floor plane).
+    if (ob.cloud_radius)
+      fail(where, "obstacle '" + ob.name + "' is a point cloud; physics needs solid obstacles");
     const int index = static_cast<int>(o);
     btTransform X_WO = btTransform::getIdentity();
     btScalar body_mass = 0.0;

@@ -43,8 +43,13 @@ btSampledObstacleShape : public btConcaveShape {
   ~btSampledObstacleShape() override;
 
   /// A scene obstacle (world frame: put it in a collision object with the identity transform).
+  /// A point cloud (Obstacle::cloud_radius) becomes a cloud shape: its points, or balls of the
+  /// radius, are the geometry for the narrow phase; it has no solid, so exact_O() is empty and
+  /// exactHull() is the hull of the points (a superset, for queries that need a convex shape).
   static std::unique_ptr<btSampledObstacleShape> fromObstacle(const Obstacle& obstacle,
                                                               int obstacle_index);
+  /// Whether this shape is a point cloud (fromObstacle of a cloud obstacle).
+  bool isPointCloud() const { return m_isPointCloud; }
   /// A box of the given half extents centred at O's origin, sampled with the paper's face
   /// subdivision (n = `subdivisions`: an (n+1) x (n+1) grid per face).
   static std::unique_ptr<btSampledObstacleShape> box(const btVector3& half_extents,
@@ -74,6 +79,8 @@ btSampledObstacleShape : public btConcaveShape {
   const NarrowData& narrow() const { return *m_narrow; }
 
  private:
+  struct CloudTag {};
+  btSampledObstacleShape(CloudTag, const Obstacle& cloud, int obstacle_index);
   std::unique_ptr<NarrowData> m_narrow;
   PointsSoA m_points_O;
   double m_coveringRadius = 0.0;
@@ -81,6 +88,7 @@ btSampledObstacleShape : public btConcaveShape {
   Polyhedron m_exact_O;
   btConvexHullShape* m_exactHull = nullptr;  // owned (Bullet's aligned allocator)
   int m_obstacleIndex = -1;
+  bool m_isPointCloud = false;
   btVector3 m_localAabbMin, m_localAabbMax;
   btVector3 m_localScaling{1, 1, 1};
 };
