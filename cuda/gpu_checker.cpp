@@ -634,10 +634,10 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
   }
 }
 
-void GpuChecker::updatePointCloud(int obstacle, PointsSoA points_W) {
+void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mu);
-  m.cpu.updatePointCloud(obstacle, std::move(points_W));  // validates, throws before any change
+  m.cpu.updatePointCloud(obstacle, points_W);  // validates, throws before any change
   const Scene& scene = m.cpu.scene();
   const PointsSoA& p = scene.obstacles[static_cast<std::size_t>(obstacle)].samples.points;
   m.setObstacleAabb(static_cast<std::size_t>(obstacle), p);

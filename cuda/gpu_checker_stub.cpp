@@ -44,8 +44,8 @@ bool GpuChecker::resident() const { return impl_->resident; }
 bool GpuChecker::exactOnGpu() const { return false; }
 std::uint64_t GpuChecker::lastDoublePasses() const { return 0; }
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
-void GpuChecker::updatePointCloud(int obstacle, PointsSoA points_W) {
-  impl_->cpu.updatePointCloud(obstacle, std::move(points_W));
+void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
+  impl_->cpu.updatePointCloud(obstacle, points_W);
 }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {

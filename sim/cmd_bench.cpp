@@ -749,51 +749,71 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
 }
 
 // Checker::updatePointCloud (issue 15): a camera-sized cloud replaced every frame, index rebuild
-// included, one core. Goal: <= 2 ms for 300,000 points. Two frames alternate so that every update
-// moves every point; the updated checker's verdicts are then checked against a fresh one.
+// included, one core. Goal: <= 2 ms for 300,000 points. Frames come in raster order, as a depth
+// camera delivers them (neighbours in the array are neighbours in space), and shuffled (the worst
+// case for the rebuild's memory access). Two frames alternate so every update moves every point;
+// the updated checker's verdicts are then checked against a fresh one.
 nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>& failures) {
   const Scenario world = loadScenario("scene2");
-  constexpr std::size_t kPoints = 300'000;
+  constexpr int kCols = 600, kRows = 500;  // 300,000 points
   std::mt19937_64 rng(o.seed + 15);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // A scan-like cloud: most points on a table top, the rest on clutter above it.
+  // A scan of a table top with clutter: each "pixel" lands on the table or on a box above it.
   auto frame = [&](double shift) {
     PointsSoA p;
-    p.reserve(kPoints);
-    for (std::size_t i = 0; i < kPoints; ++i) {
-      const bool top = i % 4 != 0;
-      p.push_back(Vec3(0.55 + 0.2 * u(rng) + shift, 0.4 * u(rng),
-                       top ? 0.05 + 0.001 * u(rng) : 0.15 + 0.1 * u(rng)));
-    }
+    p.reserve(static_cast<std::size_t>(kCols) * kRows);
+    for (int r = 0; r < kRows; ++r)
+      for (int c = 0; c < kCols; ++c) {
+        const double x = 0.35 + 0.4 * c / kCols + shift, y = -0.4 + 0.8 * r / kRows;
+        const bool clutter = std::fabs(x - 0.5) < 0.05 && std::fabs(y - 0.1) < 0.08;
+        p.push_back(Vec3(x + 0.0005 * u(rng), y + 0.0005 * u(rng),
+                         (clutter ? 0.2 : 0.05) + 0.001 * u(rng)));
+      }
     return p;
   };
-  const PointsSoA frames[2] = {frame(0.0), frame(0.01)};
+  auto shuffled = [&](const PointsSoA& p) {
+    std::vector<std::size_t> perm(p.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), rng);
+    PointsSoA q;
+    q.reserve(p.size());
+    for (std::size_t i : perm) q.push_back(p[i]);
+    return q;
+  };
+  const PointsSoA raster[2] = {frame(0.0), frame(0.01)};
+  const PointsSoA mixed[2] = {shuffled(raster[0]), shuffled(raster[1])};
+  const std::size_t n = raster[0].size();
   Scene scene = world.scene;
-  scene.obstacles.push_back(makePointCloudObstacle("scan", frames[0], 0.0));
+  scene.obstacles.push_back(makePointCloudObstacle("scan", raster[0], 0.0));
   const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
   Checker checker(world.robot, scene);
   const int reps = o.short_mode ? 10 : 100;
-  std::vector<double> copy_ms, move_ms;
-  for (int r = 0; r < reps + 2; ++r) {
-    const PointsSoA& next = frames[(r + 1) % 2];
-    auto t0 = Clock::now();
-    checker.updatePointCloud(cloud, next);  // the caller keeps its buffer: a copy included
-    const double c = usSince(t0, Clock::now()) / 1000.0;
-    PointsSoA moved = frames[r % 2];
-    t0 = Clock::now();
-    checker.updatePointCloud(cloud, std::move(moved));
-    const double m = usSince(t0, Clock::now()) / 1000.0;
-    if (r >= 2) {  // the first two grow the buffers
-      copy_ms.push_back(c);
-      move_ms.push_back(m);
+  struct Row {
+    const char* name;
+    const char* key;
+    const PointsSoA* frames;
+    bool move;
+    std::vector<double> ms;
+  } rows[] = {{"raster order, copied in (const&)", "raster_copy", raster, false, {}},
+              {"raster order, moved in (&&)", "raster_move", raster, true, {}},
+              {"shuffled, copied in (const&)", "shuffled_copy", mixed, false, {}}};
+  for (Row& row : rows)
+    for (int r = 0; r < reps + 2; ++r) {
+      const PointsSoA& next = row.frames[r % 2];
+      PointsSoA moved;
+      if (row.move) moved = next;  // outside the timed region: the caller's own buffer
+      const auto t0 = Clock::now();
+      if (row.move) checker.updatePointCloud(cloud, std::move(moved));
+      else checker.updatePointCloud(cloud, next);
+      const double ms = usSince(t0, Clock::now()) / 1000.0;
+      if (r >= 2) row.ms.push_back(ms);  // the first two grow the buffers
     }
-  }
   const auto t0 = Clock::now();
   Scene fresh_scene = world.scene;
-  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", frames[1], 0.0));
+  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", mixed[1], 0.0));
   const Checker fresh(world.robot, fresh_scene);
   const double build_ms = usSince(t0, Clock::now()) / 1000.0;
-  checker.updatePointCloud(cloud, frames[1]);
+  checker.updatePointCloud(cloud, mixed[1]);
   std::size_t bad = 0;
   const auto qs = randomConfigurations(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
   for (const auto& q : qs) bad += checker.check(q).colliding != fresh.check(q).colliding;
@@ -805,24 +825,21 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
     return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
   };
   std::printf("\npoint-cloud update (scene 2 + a %zu-point cloud, 1 core, %d frames; goal <= 2 ms)\n",
-              kPoints, reps);
-  std::printf("%-34s %10s %10s\n", "", "median ms", "p90 ms");
-  std::printf("%-34s %10s %10s\n", "updatePointCloud (copied in)", fmt(pct(copy_ms, 0.5), 3).c_str(),
-              fmt(pct(copy_ms, 0.9), 3).c_str());
-  std::printf("%-34s %10s %10s\n", "updatePointCloud (moved in)", fmt(pct(move_ms, 0.5), 3).c_str(),
-              fmt(pct(move_ms, 0.9), 3).c_str());
-  std::printf("%-34s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
+              n, reps);
+  std::printf("%-36s %10s %10s\n", "updatePointCloud", "median ms", "p90 ms");
+  nlohmann::json out = {{"points", n}, {"frames", reps}, {"goal_ms", 2.0}};
+  for (const Row& row : rows) {
+    std::printf("%-36s %10s %10s\n", row.name, fmt(pct(row.ms, 0.5), 3).c_str(),
+                fmt(pct(row.ms, 0.9), 3).c_str());
+    out[std::string(row.key) + "_median_ms"] = pct(row.ms, 0.5);
+    out[std::string(row.key) + "_p90_ms"] = pct(row.ms, 0.9);
+  }
+  std::printf("%-36s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
   std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
-  return {{"points", kPoints},
-          {"frames", reps},
-          {"update_copy_median_ms", pct(copy_ms, 0.5)},
-          {"update_copy_p90_ms", pct(copy_ms, 0.9)},
-          {"update_move_median_ms", pct(move_ms, 0.5)},
-          {"update_move_p90_ms", pct(move_ms, 0.9)},
-          {"fresh_checker_ms", build_ms},
-          {"goal_ms", 2.0},
-          {"verdicts_checked", qs.size()},
-          {"mismatches", bad}};
+  out["fresh_checker_ms"] = build_ms;
+  out["verdicts_checked"] = qs.size();
+  out["mismatches"] = bad;
+  return out;
 }
 
 // The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.

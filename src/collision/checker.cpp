@@ -87,6 +87,8 @@ struct Checker::Impl {
   void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
+  /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
+  void rebuildCloud(int obstacle);
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -299,29 +301,50 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
   }
 }
 
-void Checker::updatePointCloud(int obstacle, PointsSoA points_W) {
-  Impl& m = *impl_;
+namespace {
+// The checks of updatePointCloud, before anything changes: the obstacle, then the points.
+Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W) {
   const std::string what = "Checker::updatePointCloud";
-  if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= m.scene.obstacles.size())
+  if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= scene.obstacles.size())
     fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
-                   std::to_string(m.scene.obstacles.size()) + ")");
-  Obstacle& o = m.scene.obstacles[static_cast<std::size_t>(obstacle)];
+                   std::to_string(scene.obstacles.size()) + ")");
+  Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
   checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
-  const std::size_t others = m.scene.numPoints() - o.samples.points.size();
+  const std::size_t others = scene.numPoints() - o.samples.points.size();
   if (others + points_W.size() > kMaxScenePoints)
     fail(what, "obstacle '" + o.name + "' would bring the scene to " +
                    std::to_string(others + points_W.size()) + " points, above the limit of " +
                    std::to_string(kMaxScenePoints));
-  const double r = *o.cloud_radius;
+  return o;
+}
+}  // namespace
+
+void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
+  // Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
+  PointsSoA& p = o.samples.points;
+  p.x.assign(points_W.x.begin(), points_W.x.end());
+  p.y.assign(points_W.y.begin(), points_W.y.end());
+  p.z.assign(points_W.z.begin(), points_W.z.end());
+  impl_->rebuildCloud(obstacle);
+}
+
+void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
   o.samples.points = std::move(points_W);
+  impl_->rebuildCloud(obstacle);
+}
+
+void Checker::Impl::rebuildCloud(int obstacle) {
+  Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   const PointsSoA& p = o.samples.points;
-  m.index.updateCloud(obstacle, p, r);
-  // The AABB the index computed would do, but Obstacle's is public: keep it true.
+  index.updateCloud(obstacle, p, *o.cloud_radius);
+  // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
   if (p.empty()) {
     o.aabb_min_W = o.aabb_max_W = Vec3::Zero();
   } else {
-    const raw::BoxW<double>& b = m.index.bound(obstacle);
+    const raw::BoxW<double>& b = index.bound(obstacle);
     for (int k = 0; k < 3; ++k) {
       o.aabb_min_W[k] = b.c[k] - b.h[k];
       o.aabb_max_W[k] = b.c[k] + b.h[k];

@@ -93,7 +93,11 @@ std::string xyz(const std::vector<Vec3>& p) {
 
 class CloudFiles : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = test::freshDir("cloud_files"); }
+  // One directory per test: ctest runs the tests of this fixture in parallel.
+  void SetUp() override {
+    dir_ = test::freshDir(std::string("cloud_files_") +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);
   }

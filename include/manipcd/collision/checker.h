@@ -142,13 +142,16 @@ class Checker {
   /// Replaces the points of point-cloud obstacle `obstacle` (index into scene().obstacles, whose
   /// cloud_radius is set) by `points_W` (world frame, taken as they are: the scene's voxel
   /// filter applies to files only), and rebuilds its part of the index in O(n), so that every
-  /// later check() equals that of a Checker built from the scene with this cloud. For a camera's
-  /// cloud each frame: the goal is 2 ms for 300,000 points on one core (`manipcd bench` times
-  /// it; docs/benchmarks.md). Not safe concurrently with check() or checkBatch() on this
-  /// Checker. An empty cloud meets nothing. Throws Error, leaving the checker unchanged, for an
-  /// obstacle that is not a cloud, a non-finite coordinate, one beyond kMaxCoordinate, or a scene
-  /// total above kMaxScenePoints.
-  void updatePointCloud(int obstacle, PointsSoA points_W);
+  /// later check() equals that of a Checker built from the scene with this cloud (contacts
+  /// name points by their index in points_W). For a camera's cloud each frame: the goal is 2 ms
+  /// for 300,000 points on one core (`manipcd bench` times it; docs/benchmarks.md). The const&
+  /// overload copies into the previous frame's buffers (no allocation once they are large
+  /// enough); the && one takes the caller's. Not safe concurrently with check() or checkBatch()
+  /// on this Checker. An empty cloud meets nothing. Throws Error, leaving the checker unchanged,
+  /// for an obstacle that is not a cloud, a non-finite coordinate, one beyond kMaxCoordinate, or
+  /// a scene total above kMaxScenePoints.
+  void updatePointCloud(int obstacle, const PointsSoA& points_W);
+  void updatePointCloud(int obstacle, PointsSoA&& points_W);
   /// Whether some obstacle is a point cloud (methods kLp and kLinkPoints then throw).
   bool hasPointCloud() const;
 

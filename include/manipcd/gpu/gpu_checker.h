@@ -121,7 +121,7 @@ class GpuChecker {
   /// the CPU (exactOnGpu() false); with balls of radius > 0, method kPoints takes the candidate
   /// path (check) or a grown filter confirmed by the CPU (checkBatch), so verdicts equal the
   /// CPU's.
-  void updatePointCloud(int obstacle, PointsSoA points_W);
+  void updatePointCloud(int obstacle, const PointsSoA& points_W);
 
   /// The CPU checker used for fallbacks.
   const Checker& cpu() const;

@@ -82,14 +82,27 @@ int BoxTree::build(int begin, int end, const std::vector<double>& lo,
 
 namespace {
 
-// Bit k of i moved to bit 3k: one axis of a Morton code.
-constexpr std::array<std::uint32_t, 64> spreadTable() {
-  std::array<std::uint32_t, 64> t{};
-  for (std::uint32_t i = 0; i < 64; ++i)
-    for (int k = 0; k < 6; ++k) t[i] |= ((i >> k) & 1u) << (3 * k);
-  return t;
+
+// Cell coordinates and their Morton interleave, branch-free so that it vectorises (the AVX2
+// clone converts and clamps four points at once). (v - lo) >= 0 as lo is the minimum; the top
+// cell also takes v == hi.
+__attribute__((target_clones("avx2", "default"))) void mortonKeys(
+    const double* x, const double* y, const double* z, std::size_t n, const double* lo,
+    const double* inv, std::int32_t top, std::uint32_t* key) {
+  const double lx = lo[0], ly = lo[1], lz = lo[2], ix = inv[0], iy = inv[1], iz = inv[2];
+  const auto spread = [](std::uint32_t v) {  // bit k to bit 3k, for 6 bits
+    v = (v | (v << 8)) & 0x0000F00Fu;
+    v = (v | (v << 4)) & 0x000C30C3u;
+    v = (v | (v << 2)) & 0x00249249u;
+    return v;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cx = static_cast<std::uint32_t>(std::min(static_cast<std::int32_t>((x[i] - lx) * ix), top));
+    const auto cy = static_cast<std::uint32_t>(std::min(static_cast<std::int32_t>((y[i] - ly) * iy), top));
+    const auto cz = static_cast<std::uint32_t>(std::min(static_cast<std::int32_t>((z[i] - lz) * iz), top));
+    key[i] = spread(cx) | (spread(cy) << 1) | (spread(cz) << 2);
+  }
 }
-constexpr std::array<std::uint32_t, 64> kSpread = spreadTable();
 
 }  // namespace
 
@@ -111,58 +124,64 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
   sz.resize(n);
   orig.resize(n);
   if (n == 0) return;
-  // About four points a cell for a solid, more on a scanned surface; 2^6 cells an axis at most
-  // keeps the histogram (1 MiB) in cache.
+  // About four points a cell for a solid, more on a scanned surface; 2^5 cells an axis at most
+  // keep the histogram (128 KiB) in cache: with 2^6 the rebuild of 300,000 points took longer.
   int bits = 1;
-  while (bits < 6 && (std::size_t{1} << (3 * bits)) < n / 4) ++bits;
+  while (bits < 5 && (std::size_t{1} << (3 * bits)) < n / 4) ++bits;
   const int cells = 1 << bits;
   double inv[3];
   for (int k = 0; k < 3; ++k) {
     const double extent = hi[k] - lo[k];
     inv[k] = extent > 0.0 ? cells / extent : 0.0;
+    // A subnormal extent would give an infinite scale and NaN cells; one cell along k instead.
+    // Otherwise (v - lo) * inv lies in [0, cells (1 + 1e-15)], safe to convert.
+    if (!std::isfinite(inv[k])) inv[k] = 0.0;
   }
-  const auto cell = [&](double v, int k) {
-    const double c = (v - lo[k]) * inv[k];  // >= 0: lo is the minimum
-    return c >= cells - 1 ? static_cast<std::uint32_t>(cells - 1) : static_cast<std::uint32_t>(c);
-  };
   keys.resize(n);
   hist.assign((std::size_t{1} << (3 * bits)) + 1, 0u);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t key =
-        kSpread[cell(x[i], 0)] | (kSpread[cell(y[i], 1)] << 1) | (kSpread[cell(z[i], 2)] << 2);
-    keys[i] = key;
-    ++hist[key + 1];
-  }
+  std::uint32_t* key = keys.data();
+  mortonKeys(x, y, z, n, lo, inv, cells - 1, key);
+  for (std::size_t i = 0; i < n; ++i) ++hist[key[i] + 1];
   for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t at = hist[keys[i]]++;
-    sx[at] = x[i];
-    sy[at] = y[i];
-    sz[at] = z[i];
-    orig[at] = static_cast<std::int64_t>(i);
+  // The permutation first (one small write a point), then the coordinates gathered in order:
+  // scattering all four arrays at once kept four times as many write streams open.
+  for (std::size_t i = 0; i < n; ++i) orig[hist[keys[i]]++] = static_cast<std::int64_t>(i);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = static_cast<std::size_t>(orig[j]);
+    sx[j] = x[i];
+    sy[j] = y[i];
+    sz[j] = z[i];
   }
   // Leaves: consecutive runs in Morton order, cells in the frame (x - c, exactly as toBoxFrame
-  // computes it for the identity axes).
+  // computes it for the identity axes). Two running bounds a coordinate halve the chain of
+  // dependent min/max.
   const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
   thread_local std::vector<Node> leaves;
   leaves.resize(num_leaves);
-  const double cx = frame_.c[0], cy = frame_.c[1], cz = frame_.c[2];
+  const double c[3] = {frame_.c[0], frame_.c[1], frame_.c[2]};
+  const double* s3[3] = {sx.data(), sy.data(), sz.data()};
   for (std::size_t l = 0; l < num_leaves; ++l) {
     const std::size_t b = l * static_cast<std::size_t>(leaf_size);
     const std::size_t e = std::min(n, b + static_cast<std::size_t>(leaf_size));
     Node& node = leaves[l];
-    double mn[3] = {sx[b] - cx, sy[b] - cy, sz[b] - cz};
-    double mx[3] = {mn[0], mn[1], mn[2]};
-    for (std::size_t i = b + 1; i < e; ++i) {
-      const double u[3] = {sx[i] - cx, sy[i] - cy, sz[i] - cz};
-      for (int k = 0; k < 3; ++k) {
-        mn[k] = std::min(mn[k], u[k]);
-        mx[k] = std::max(mx[k], u[k]);
-      }
-    }
     for (int k = 0; k < 3; ++k) {
-      node.lo[k] = mn[k];
-      node.hi[k] = mx[k];
+      const double* v = s3[k];
+      double lo0 = v[b] - c[k], hi0 = lo0, lo1 = lo0, hi1 = lo0;
+      std::size_t i = b + 1;
+      for (; i + 1 < e; i += 2) {
+        const double u0 = v[i] - c[k], u1 = v[i + 1] - c[k];
+        lo0 = std::min(lo0, u0);
+        hi0 = std::max(hi0, u0);
+        lo1 = std::min(lo1, u1);
+        hi1 = std::max(hi1, u1);
+      }
+      if (i < e) {
+        const double u = v[i] - c[k];
+        lo0 = std::min(lo0, u);
+        hi0 = std::max(hi0, u);
+      }
+      node.lo[k] = std::min(lo0, lo1);
+      node.hi[k] = std::max(hi0, hi1);
     }
     node.first = static_cast<int>(b);
     node.count = static_cast<int>(e - b);

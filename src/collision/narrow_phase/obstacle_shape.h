@@ -30,7 +30,7 @@ class BoxTree {
 
   /// The fast build for point clouds replaced every frame (Checker::updatePointCloud): no
   /// median splits but one counting sort of the points into a grid of cells in Morton order
-  /// (at most 2^18 cells), then leaves of `leaf_size` consecutive sorted points and a balanced
+  /// (at most 2^15 cells), then leaves of `leaf_size` consecutive sorted points and a balanced
   /// tree over the leaves; O(n). Cells are axis-aligned, centred at the middle of [lo, hi] (the
   /// points' bounds in W). Writes the points in tree order to sx/sy/sz and their input indices
   /// to orig; `keys` and `hist` are scratch kept by the caller so a rebuild allocates nothing.
