@@ -836,6 +836,24 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
   }
   std::printf("%-36s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
   std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
+  // GpuChecker::updatePointCloud: the CPU's update plus the upload (goal <= 1 ms on the GPU's
+  // side; the CPU's part is the rows above).
+  std::string why;
+  if (gpu::gpuAvailable(&why)) {
+    gpu::GpuChecker gc(world.robot, scene);
+    std::vector<double> ms;
+    for (int r = 0; r < reps + 2; ++r) {
+      const auto g0 = Clock::now();
+      gc.updatePointCloud(cloud, raster[r % 2]);
+      if (r >= 2) ms.push_back(usSince(g0, Clock::now()) / 1000.0);
+    }
+    std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(pct(ms, 0.5), 3).c_str(),
+                fmt(pct(ms, 0.9), 3).c_str(), gc.status().c_str());
+    out["gpu_raster_copy_median_ms"] = pct(ms, 0.5);
+    out["gpu_raster_copy_p90_ms"] = pct(ms, 0.9);
+  } else {
+    std::printf("%-36s  no GPU: %s\n", "GpuChecker", why.c_str());
+  }
   out["fresh_checker_ms"] = build_ms;
   out["verdicts_checked"] = qs.size();
   out["mismatches"] = bad;

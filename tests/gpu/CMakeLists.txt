@@ -24,3 +24,8 @@ if(MANIPCD_HAVE_CUDA)
   target_include_directories(test_gpu_exact PRIVATE ${PROJECT_SOURCE_DIR}/cuda ${PROJECT_SOURCE_DIR}/src)
 endif()
 target_link_options(test_gpu_exact PRIVATE -Wl,--as-needed)
+
+# GpuChecker::updatePointCloud (issue 15) against a fresh CPU Checker; device tests skip without
+# a GPU, the fallback test runs everywhere.
+manipcd_add_test(test_gpu_cloud test_gpu_cloud.cpp)
+target_link_options(test_gpu_cloud PRIVATE -Wl,--as-needed)

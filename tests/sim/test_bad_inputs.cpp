@@ -56,6 +56,18 @@ std::string meshScene(const std::string& file, bool convex) {
          ", convex: " + (convex ? "true" : "false") + "}\n";
 }
 
+// Scene YAML with one point-cloud obstacle (and the built-in robot, so commands get past it).
+std::string cloudScene(const std::string& file, const std::string& extra = "") {
+  return "robot: {assets}/robots/rv2fq/rv2fq.urdf\nobstacles:\n  - name: scan\n    pointcloud: {file: " +
+         file + extra + "}\n";
+}
+
+// A binary little-endian PLY header for `n` float vertices.
+std::string plyHeader(long long n) {
+  return "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
+         "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+}
+
 // A one-link URDF whose collision geometry is `geometry`.
 std::string oneLinkUrdf(const std::string& geometry) {
   return "<robot name=\"r\"><link name=\"a\"><collision><geometry>" + geometry +
@@ -395,6 +407,60 @@ std::vector<Row> makeRows() {
        "info --scene {dir}/s.yaml", 2, kCrashMessage},
       {"mesh zipped Collada (.zae)", {{"s.yaml", meshScene("m.zae", false)}, {"m.zae", "PK"}},
        "info --scene {dir}/s.yaml", 2, "unsupported mesh format: zipped Collada"},
+      // ---- point clouds (issue 15), read by the same helper ----
+      {"cloud NaN point", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n0.5 nan 0.2\n"}},
+       "info --scene {dir}/s.yaml", 2, "c.xyz: cannot read point cloud: point 1 is not finite"},
+      {"cloud empty", {{"s.yaml", cloudScene("c.ply")}, {"c.ply", plyHeader(0)}},
+       "info --scene {dir}/s.yaml", 2, "c.ply' has no points"},
+      {"cloud truncated binary PLY",
+       {{"s.yaml", cloudScene("c.ply")}, {"c.ply", plyHeader(10) + std::string(12 * 9 + 5, '\0')}},
+       "info --scene {dir}/s.yaml", 2, "truncated: the header declares 10 vertices, the data ends at vertex 9"},
+      {"cloud truncated binary PCD",
+       {{"s.yaml", cloudScene("c.pcd")},
+        {"c.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4\nHEIGHT 1\nPOINTS 4\nDATA binary\n" +
+                      std::string(12 * 3, '\0')}},
+       "info --scene {dir}/s.yaml", 2, "truncated: the header declares 4 points, the data ends at point 3"},
+      {"cloud truncated XYZ line", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n0.5 0."}},
+       "info --scene {dir}/s.yaml", 2, "c.xyz: cannot read point cloud: line 2: expected three numbers"},
+      {"cloud millions above the limit (PLY header)",
+       {{"s.yaml", cloudScene("c.ply")}, {"c.ply", plyHeader(20'000'000)}}, "info --scene {dir}/s.yaml", 2,
+       "declares 20000000 points, above the limit of 5000000"},
+      {"cloud millions above the limit (PCD header)",
+       {{"s.yaml", cloudScene("c.pcd")},
+        {"c.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3000\nHEIGHT 3000\nDATA binary\n"}},
+       "info --scene {dir}/s.yaml", 2, "declares 9000000 points, above the limit of 5000000"},
+      {"cloud above the limit (XYZ, no header)",
+       {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", [] {
+          std::string t;
+          t.reserve(6 * 5'000'001);
+          for (int i = 0; i < 5'000'001; ++i) t += "1 1 1\n";
+          return t;
+        }()}},
+       "info --scene {dir}/s.yaml", 2, "holds more than 5000000 points, the limit"},
+      {"cloud unknown format", {{"s.yaml", cloudScene("c.las")}, {"c.las", "LASF"}},
+       "info --scene {dir}/s.yaml", 2, "unknown point cloud format '.las' (expected .ply, .pcd or .xyz)"},
+      {"cloud compressed PCD",
+       {{"s.yaml", cloudScene("c.pcd")},
+        {"c.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA binary_compressed\n"}},
+       "info --scene {dir}/s.yaml", 2, "binary_compressed' is not supported"},
+      {"cloud negative radius", {{"s.yaml", cloudScene("c.xyz", ", radius: -0.01")}, {"c.xyz", "0.5 0 0.2\n"}},
+       "info --scene {dir}/s.yaml", 2, "pointcloud radius must be >= 0"},
+      {"cloud with a mass",
+       {{"s.yaml", "robot: {assets}/robots/rv2fq/rv2fq.urdf\nobstacles:\n  - name: scan\n    mass: 1\n"
+                   "    pointcloud: {file: c.xyz}\n"},
+        {"c.xyz", "0.5 0 0.2\n"}},
+       "info --scene {dir}/s.yaml", 2, "a pointcloud is static; it cannot have a mass"},
+      {"cloud with method lp", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n"}},
+       check + "--scene {dir}/s.yaml --trajectory {assets}/trajectories/scene1.csv --method lp", 2,
+       "method lp needs solid obstacles; obstacle 'scan' is a point cloud"},
+      {"cloud with method link-points", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n"}},
+       "check --json {dir}/out.json --scene {dir}/s.yaml --trajectory {assets}/trajectories/scene1.csv "
+       "--method link-points", 2, "method link-points needs solid obstacles"},
+      {"cloud in validate", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n"}},
+       "validate --scene {dir}/s.yaml --configs 10 --out {dir}/o", 2, "obstacle 'scan' is a point cloud", {"o"}},
+      {"cloud with --dynamics", {{"s.yaml", cloudScene("c.xyz")}, {"c.xyz", "0.5 0 0.2\n"}},
+       "run --quiet --no-render --dynamics --scene {dir}/s.yaml --trajectory {assets}/trajectories/scene1.csv "
+       "--out {dir}/o", 2, "physics needs solid obstacles", {"o"}},
       // ---- trajectory / configuration CSV ----
       {"csv truncated row", {{"t.csv", std::string(kCsvHeader) + "0,0,0.2,0,0,0\n0,0,0."}}, traj,
        2, "{dir}/t.csv:3: row has 3 values"},
