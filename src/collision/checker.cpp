@@ -88,7 +88,7 @@ struct Checker::Impl {
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
-  void rebuildCloud(int obstacle);
+  void rebuildCloud(int obstacle, const CloudBounds& bounds);
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -302,15 +302,16 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
 }
 
 namespace {
-// The checks of updatePointCloud, before anything changes: the obstacle, then the points.
-Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W) {
+// The checks of updatePointCloud, before anything changes: the obstacle, then the points (whose
+// bounds the rebuild takes from here).
+Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, CloudBounds& bounds) {
   const std::string what = "Checker::updatePointCloud";
   if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= scene.obstacles.size())
     fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
                    std::to_string(scene.obstacles.size()) + ")");
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
-  checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
+  bounds = checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
   const std::size_t others = scene.numPoints() - o.samples.points.size();
   if (others + points_W.size() > kMaxScenePoints)
     fail(what, "obstacle '" + o.name + "' would bring the scene to " +
@@ -321,25 +322,27 @@ Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W) 
 }  // namespace
 
 void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
-  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
+  CloudBounds bounds;
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
   // Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
   PointsSoA& p = o.samples.points;
   p.x.assign(points_W.x.begin(), points_W.x.end());
   p.y.assign(points_W.y.begin(), points_W.y.end());
   p.z.assign(points_W.z.begin(), points_W.z.end());
-  impl_->rebuildCloud(obstacle);
+  impl_->rebuildCloud(obstacle, bounds);
 }
 
 void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
-  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
+  CloudBounds bounds;
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
   o.samples.points = std::move(points_W);
-  impl_->rebuildCloud(obstacle);
+  impl_->rebuildCloud(obstacle, bounds);
 }
 
-void Checker::Impl::rebuildCloud(int obstacle) {
+void Checker::Impl::rebuildCloud(int obstacle, const CloudBounds& bounds) {
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   const PointsSoA& p = o.samples.points;
-  index.updateCloud(obstacle, p, *o.cloud_radius);
+  index.updateCloud(obstacle, p, *o.cloud_radius, bounds);
   // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
   if (p.empty()) {
     o.aabb_min_W = o.aabb_max_W = Vec3::Zero();

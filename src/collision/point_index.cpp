@@ -7,6 +7,7 @@
 #include <string>
 
 #include "manipcd/geometry/obb.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd {
 
@@ -58,40 +59,15 @@ void PointIndex::setAabb(std::size_t o, const ObstacleBound& b) {
   max_z_[o] = hi[2];
 }
 
-namespace {
-
-// Smallest and largest of v[0, n) (finite values, n > 0). Eight independent lanes: a single
-// running minimum waits on each comparison, 2.5 ms for 300,000 points against 0.2 ms.
-void minMax(const double* v, std::size_t n, double& lo, double& hi) {
-  __m128d mn[4], mx[4];
-  for (int a = 0; a < 4; ++a) mn[a] = mx[a] = _mm_set1_pd(v[0]);
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int a = 0; a < 4; ++a) {
-      const __m128d x = _mm_loadu_pd(v + i + 2 * a);
-      mn[a] = _mm_min_pd(mn[a], x);
-      mx[a] = _mm_max_pd(mx[a], x);
-    }
-  const __m128d m = _mm_min_pd(_mm_min_pd(mn[0], mn[1]), _mm_min_pd(mn[2], mn[3]));
-  const __m128d M = _mm_max_pd(_mm_max_pd(mx[0], mx[1]), _mm_max_pd(mx[2], mx[3]));
-  lo = std::min(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
-  hi = std::max(_mm_cvtsd_f64(M), _mm_cvtsd_f64(_mm_unpackhi_pd(M, M)));
-  for (; i < n; ++i) {
-    lo = std::min(lo, v[i]);
-    hi = std::max(hi, v[i]);
-  }
-}
-
-}  // namespace
-
-void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, double slack) {
+void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, double slack,
+                            const CloudBounds& bounds) {
   const std::size_t n = pts.size();
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  if (n > 0) {
-    minMax(pts.x.data(), n, lo[0], hi[0]);
-    minMax(pts.y.data(), n, lo[1], hi[1]);
-    minMax(pts.z.data(), n, lo[2], hi[2]);
-  }
+  if (n > 0)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = bounds.lo[k];
+      hi[k] = bounds.hi[k];
+    }
   double extent = 0.0;
   for (int k = 0; k < 3; ++k) extent = std::max({extent, std::fabs(lo[k]), std::fabs(hi[k])});
   ObstacleBound& b = obstacles_[o];
@@ -115,8 +91,9 @@ void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, 
                            s.x, s.y, s.z, s.orig, keys_, hist_);
 }
 
-void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radius) {
-  buildCloud(static_cast<std::size_t>(obstacle), points, radius, slack_);
+void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radius,
+                             const CloudBounds& bounds) {
+  buildCloud(static_cast<std::size_t>(obstacle), points, radius, slack_, bounds);
 }
 
 PointIndex::PointIndex(const Scene& scene) {
@@ -183,7 +160,7 @@ PointIndex::PointIndex(const Scene& scene) {
     const Obstacle& o = scene.obstacles[oi];
     const PointsSoA& pts = o.samples.points;
     if (o.cloud_radius) {
-      buildCloud(oi, pts, *o.cloud_radius, slack_);
+      buildCloud(oi, pts, *o.cloud_radius, slack_, checkPointCloud(pts, "obstacle '" + o.name + "'"));
       continue;
     }
     setAabb(oi, obstacles_[oi]);

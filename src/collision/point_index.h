@@ -24,6 +24,7 @@
 #include "collision/point_box_kernel.h"
 #include "manipcd/core/types.h"
 #include "manipcd/scene/scene.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd {
 
@@ -82,11 +83,12 @@ class PointIndex {
   narrow::Samples samples(const Scene& scene, int obstacle) const;
 
   /// Rebuilds what the index holds of point-cloud obstacle `obstacle` (bound, AABB, tree, sorted
-  /// copy) from `points` (validated by the caller) with balls of `radius`: O(n), and allocation
-  /// free once the buffers have grown to the cloud's size. The result is the index a fresh
+  /// copy) from `points` (validated by the caller, whose checkPointCloud gave `bounds`) with
+  /// balls of `radius`: O(n), and allocation free once the buffers have grown to the cloud's
+  /// size. The result is the index a fresh
   /// PointIndex would build for a scene holding that cloud, up to the round-off slack, which
   /// never shrinks below the one of construction.
-  void updateCloud(int obstacle, const PointsSoA& points, double radius);
+  void updateCloud(int obstacle, const PointsSoA& points, double radius, const CloudBounds& bounds);
   /// Obstacle o's bound (stage 2's box; a cloud's: the AABB of its balls).
   const raw::BoxW<double>& bound(int obstacle) const {
     return obstacles_[static_cast<std::size_t>(obstacle)].obb_W;
@@ -101,7 +103,8 @@ class PointIndex {
     std::vector<double> x, y, z;
     std::vector<std::int64_t> orig;
   };
-  void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack);
+  void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack,
+                  const CloudBounds& bounds);
   void setAabb(std::size_t o, const ObstacleBound& b);
 
   double slack_ = 1e-9;

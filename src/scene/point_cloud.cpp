@@ -1,6 +1,10 @@
 #include "scene/point_cloud.h"
 
+#include <emmintrin.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdint>
 #include <unordered_set>
 
@@ -13,31 +17,68 @@ namespace manipcd {
 static_assert(mesh_reader::kMaxPoints == kMaxScenePoints,
               "the helper's cap on a cloud file is the scene's cap on points");
 
-void checkPointCloud(const PointsSoA& p, const std::string& what) {
+namespace {
+
+// Bounds of v[0, n) and whether every |v_i| <= limit (false for NaN and infinities too), in one
+// branch-free pass: four independent pairs of lanes, as a single running minimum would wait on
+// each comparison (2.5 ms for 300,000 points against 0.2 ms).
+bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, double& hi) {
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  if (n == 0) return true;
+  const __m128d sign = _mm_set1_pd(-0.0), lim = _mm_set1_pd(limit);
+  __m128d mn[4], mx[4], ok[4];
+  for (int a = 0; a < 4; ++a) {
+    mn[a] = _mm_set1_pd(lo);
+    mx[a] = _mm_set1_pd(hi);
+    ok[a] = _mm_castsi128_pd(_mm_set1_epi32(-1));
+  }
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int a = 0; a < 4; ++a) {
+      const __m128d x = _mm_loadu_pd(v + i + 2 * a);
+      ok[a] = _mm_and_pd(ok[a], _mm_cmple_pd(_mm_andnot_pd(sign, x), lim));
+      mn[a] = _mm_min_pd(mn[a], x);
+      mx[a] = _mm_max_pd(mx[a], x);
+    }
+  const __m128d m = _mm_min_pd(_mm_min_pd(mn[0], mn[1]), _mm_min_pd(mn[2], mn[3]));
+  const __m128d M = _mm_max_pd(_mm_max_pd(mx[0], mx[1]), _mm_max_pd(mx[2], mx[3]));
+  const __m128d k = _mm_and_pd(_mm_and_pd(ok[0], ok[1]), _mm_and_pd(ok[2], ok[3]));
+  bool good = _mm_movemask_pd(k) == 3;
+  lo = std::min(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
+  hi = std::max(_mm_cvtsd_f64(M), _mm_cvtsd_f64(_mm_unpackhi_pd(M, M)));
+  for (; i < n; ++i) {
+    good = good && std::fabs(v[i]) <= limit;
+    lo = std::min(lo, v[i]);
+    hi = std::max(hi, v[i]);
+  }
+  return good;
+}
+
+}  // namespace
+
+CloudBounds checkPointCloud(const PointsSoA& p, const std::string& what) {
   if (p.y.size() != p.size() || p.z.size() != p.size())
     fail(what, "point cloud arrays x, y, z differ in length");
   if (p.size() > kMaxScenePoints)
     fail(what, "point cloud has " + std::to_string(p.size()) + " points, above the limit of " +
                    std::to_string(kMaxScenePoints));
-  // One branch-free pass first (it vectorises: a frame of 300,000 points in about 0.1 ms);
-  // !(|v| <= limit) holds for NaN and infinities too. Only a bad cloud takes the loop below,
-  // which names the first bad point.
+  CloudBounds b;
   bool ok = true;
-  for (const std::vector<double>* c : {&p.x, &p.y, &p.z}) {
-    const double* v = c->data();
-    int good = 1;
-    for (std::size_t i = 0, n = c->size(); i < n; ++i) good &= std::fabs(v[i]) <= kMaxCoordinate;
-    ok = ok && good;
-  }
-  if (ok) return;
+  ok &= boundsWithin(p.x.data(), p.size(), kMaxCoordinate, b.lo[0], b.hi[0]);
+  ok &= boundsWithin(p.y.data(), p.size(), kMaxCoordinate, b.lo[1], b.hi[1]);
+  ok &= boundsWithin(p.z.data(), p.size(), kMaxCoordinate, b.lo[2], b.hi[2]);
+  if (ok) return b;
+  // A bad cloud only: name its first bad point.
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double m = std::fmax(std::fabs(p.x[i]), std::fmax(std::fabs(p.y[i]), std::fabs(p.z[i])));
     if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.z[i]))
       fail(what, "point " + std::to_string(i) + " of the point cloud is not finite (NaN or infinite)");
+    const double m = std::fmax(std::fabs(p.x[i]), std::fmax(std::fabs(p.y[i]), std::fabs(p.z[i])));
     if (!(m <= kMaxCoordinate))
       fail(what, "point " + std::to_string(i) + " of the point cloud lies beyond " +
                      std::to_string(static_cast<long long>(kMaxCoordinate)) + " m");
   }
+  return b;
 }
 
 namespace {

@@ -9,9 +9,15 @@
 
 namespace manipcd {
 
+/// The points' axis-aligned bounds (lo > hi when there is none).
+struct CloudBounds {
+  double lo[3], hi[3];
+};
+
 /// Throws Error "<what>: <problem>" for a non-finite coordinate, one beyond kMaxCoordinate, or
-/// more than kMaxScenePoints points (empty is allowed: a frame may see nothing).
-void checkPointCloud(const PointsSoA& points, const std::string& what);
+/// more than kMaxScenePoints points (empty is allowed: a frame may see nothing). Returns the
+/// bounds, found in the same pass (the index rebuild of a frame needs them: one pass fewer).
+CloudBounds checkPointCloud(const PointsSoA& points, const std::string& what);
 
 /// One point per occupied cell of the grid of edge `voxel` (metres, > 0) anchored at the origin:
 /// the first of the cell's points in input order, so every kept point is a measured one (a
