@@ -331,6 +331,12 @@ SampleDistance DistanceQuery::Impl::witness(const raw::BoxW<double>& b, int link
   s.point = best.i;
   s.p_W = scene.obstacles[obstacle].samples.points[static_cast<std::size_t>(best.i)];
   s.distance = signedDistanceWitness(b, s.p_W, &s.p_link_W, &s.normal_W);
+  // A cloud of balls: every ball's distance is its centre's minus the radius, so the nearest
+  // centre is the nearest ball, and the witness moves to the ball's surface toward the box.
+  if (const auto r = scene.obstacles[obstacle].cloud_radius; r && *r > 0.0) {
+    s.distance -= *r;
+    s.p_W += s.normal_W * *r;
+  }
   return s;
 }
 

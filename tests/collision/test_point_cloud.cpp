@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <cmath>
 #include <set>
 #include <string>
@@ -13,6 +14,7 @@
 #include "collision/candidate_check.h"
 #include "collision/point_index.h"
 #include "manipcd/collision/checker.h"
+#include "manipcd/collision/distance.h"
 #include "manipcd/core/error.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
@@ -303,6 +305,38 @@ TEST(PointCloud, GridTreeLeavesHoldEveryPointNearTheBox) {
       }
       ASSERT_EQ(got, expect) << "shape " << shape << " box " << n;
     }
+  }
+}
+
+// Distances to a cloud of balls: the nearest centre's signed distance minus the radius, indexed
+// equal to brute force; the sign agrees with the checker's verdict.
+TEST(PointCloud, DistanceToBallsIsTheCentresMinusTheRadius) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  test::Random rng(test::testSeed());
+  const double r = 0.02;
+  const Scene scene = withCloud(w.scene, randomCloud(rng, 2000), r, false);
+  const DistanceQuery dq(w.robot, scene);
+  const Checker checker(w.robot, scene);
+  const PointsSoA& p = scene.obstacles[0].samples.points;
+  for (int k = 0; k < 300; ++k) {
+    const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+    DistanceRequest req;
+    req.self_collision = false;
+    const DistanceResult fast = dq.compute(q, req);
+    req.use_index = false;
+    const DistanceResult naive = dq.compute(q, req);
+    const std::vector<Obb> boxes = dq.linkBoxes(q, 0.0);
+    bool any_inside = false;
+    for (std::size_t li = 0; li < boxes.size(); ++li) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < p.size(); ++i) best = std::min(best, pointBoxSignedDistance(boxes[li], p[i]));
+      ASSERT_EQ(fast.per_link[li].distance, naive.per_link[li].distance);
+      EXPECT_NEAR(fast.per_link[li].distance, best - r, 1e-12) << "config " << k << " slot " << li;
+      any_inside |= fast.per_link[li].distance <= 0.0;
+    }
+    Request creq;
+    creq.self_collision = false;
+    ASSERT_EQ(checker.check(q, creq).colliding, any_inside) << "config " << k;
   }
 }
 

@@ -54,7 +54,9 @@ struct SampleDistance {
   std::int64_t point = -1;  ///< witness sample, index within Obstacle::samples
   /// Signed: > 0 the witness sample is outside the box by that Euclidean distance (the norm of
   /// its clamped excess over the half extents in box coordinates); <= 0 it is inside, and this
-  /// is minus its smallest face slack. +inf when there is no sample.
+  /// is minus its smallest face slack. +inf when there is no sample. For a point cloud of balls
+  /// (Obstacle::cloud_radius r > 0) the radius is subtracted and p_W is the ball's point toward
+  /// the box.
   double distance = std::numeric_limits<double>::infinity();
   Vec3 p_W = Vec3::Zero();       ///< the witness sample
   Vec3 p_link_W = Vec3::Zero();  ///< the box point closest to it (its projection on the nearest face when inside)
