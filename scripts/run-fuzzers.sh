@@ -21,14 +21,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_urdf fuzz_srdf fuzz_scene fuzz_trajectory fuzz_mesh)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_urdf fuzz_srdf fuzz_scene fuzz_trajectory fuzz_mesh fuzz_cloud)
 
 # Default executions per target, sized so that all five take a few minutes in all on 2 cores
 # (measured rates on a loaded 2-core machine: urdf ~430/s, srdf ~420/s, trajectory ~830/s,
 # scene ~55/s (it samples surfaces and builds hulls), mesh ~10/s once its corpus holds large
 # files (assimp, then the scene loader twice)).
 declare -A default_runs=([fuzz_urdf]=20000 [fuzz_srdf]=15000 [fuzz_scene]=3000
-                         [fuzz_trajectory]=10000 [fuzz_mesh]=2000)
+                         [fuzz_trajectory]=10000 [fuzz_mesh]=2000 [fuzz_cloud]=2000)
 
 if [ -z "${FUZZ_NO_BUILD:-}" ]; then
   CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$build" -G Ninja \

@@ -202,19 +202,27 @@ RawPoints readPly(std::string_view text) {
   int xyz[3] = {-1, -1, -1};
   for (std::size_t p = 0; p < v.props.size(); ++p)
     for (int k = 0; k < 3; ++k)
-      if (v.props[p].name == std::string_view("xyz" + k, 1)) {
+      if (v.props[p].name == std::string_view(&"xyz"[k], 1)) {
         if (v.props[p].list) bad("PLY vertex property '" + std::string(v.props[p].name) + "' is a list");
         xyz[k] = static_cast<int>(p);
       }
   for (int k = 0; k < 3; ++k)
     if (xyz[k] < 0) bad(std::string("PLY vertex element has no property '") + "xyz"[k] + "'");
 
-  RawPoints out;
-  out.xyz.resize(3 * v.count);
   const auto truncated = [&](std::uint64_t at) {
     bad("truncated: the header declares " + std::to_string(v.count) + " vertices, the data ends at vertex " +
         std::to_string(at));
   };
+  // A binary header that declares more vertices than the data can hold fails before anything is
+  // allocated for them (the loop below would find it too, later): at least the scalar
+  // properties' bytes (and the list counts') per vertex, when the vertices come first.
+  if (format != Format::kAscii && vertex == 0) {
+    std::uint64_t min_bytes = 0;
+    for (const PlyProperty& pr : v.props) min_bytes += pr.list ? sizeOf(pr.count) : sizeOf(pr.item);
+    if (min_bytes > 0 && body.size() / min_bytes < v.count) truncated(body.size() / min_bytes);
+  }
+  RawPoints out;
+  out.xyz.resize(3 * v.count);
   if (format == Format::kAscii) {
     Tokens t(body);
     std::string_view tok;
@@ -333,7 +341,7 @@ RawPoints readPcd(std::string_view text) {
     stride += s * counts[f];
     values += counts[f];
     for (int k = 0; k < 3; ++k)
-      if (fields[f] == std::string_view("xyz" + k, 1)) {
+      if (fields[f] == std::string_view(&"xyz"[k], 1)) {
         if (types[f] != "F" || (s != 4 && s != 8) || counts[f] != 1)
           bad(std::string("PCD field '") + "xyz"[k] + "' must be one float (TYPE F, SIZE 4 or 8, COUNT 1)");
         xyz[k] = static_cast<int>(f);
@@ -342,11 +350,13 @@ RawPoints readPcd(std::string_view text) {
   for (int k = 0; k < 3; ++k)
     if (xyz[k] < 0) bad(std::string("PCD file has no field '") + "xyz"[k] + "'");
   RawPoints out;
-  out.xyz.resize(3 * points);
   const auto truncated = [&](std::uint64_t at) {
     bad("truncated: the header declares " + std::to_string(points) + " points, the data ends at point " +
         std::to_string(at));
   };
+  if (data == "binary" && (stride == 0 || body.size() / stride < points))
+    truncated(stride == 0 ? 0 : body.size() / stride);
+  out.xyz.resize(3 * points);
   if (data == "ascii") {
     Tokens t(body);
     std::string_view tok;
@@ -361,7 +371,6 @@ RawPoints readPcd(std::string_view text) {
     return out;
   }
   if (data == "binary") {
-    if (stride == 0 || body.size() / stride < points) truncated(stride == 0 ? 0 : body.size() / stride);
     for (std::uint64_t i = 0; i < points; ++i)
       for (int c = 0; c < 3; ++c) {
         const std::size_t f = static_cast<std::size_t>(xyz[c]);
