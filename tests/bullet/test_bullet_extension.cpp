@@ -146,7 +146,8 @@ TEST_P(WorldOnScene, SameVerdictsAsTheCheckerRunDirectly) {
   EXPECT_GT(self_hits, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene, ::testing::Values("scene1", "scene2", "scene3"));
+INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene,
+                         ::testing::Values("scene1", "scene2", "scene3", "table_scan"));
 
 TEST(BulletExtension, WorldTestsOnlyLinkObstacleAndSetIPairs) {
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");

@@ -100,7 +100,8 @@ TEST_P(GpuDispatcherOnScene, SameStepResultsAsThePlainDispatcher) {
   EXPECT_GT(colliding, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, GpuDispatcherOnScene, ::testing::Values("scene1", "scene2", "scene3"),
+INSTANTIATE_TEST_SUITE_P(Scenes, GpuDispatcherOnScene,
+                         ::testing::Values("scene1", "scene2", "scene3", "table_scan"),
                          [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
 
 struct ContactList : btCollisionWorld::ContactResultCallback {

@@ -138,7 +138,8 @@ TEST_P(FastPathOnScene, BatchEqualsSerial) {
   EXPECT_THROW(checker.checkBatch(std::span(rows).first(dof + 1)), Error);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, FastPathOnScene, ::testing::Values("scene1", "scene2", "scene3"));
+INSTANTIATE_TEST_SUITE_P(Scenes, FastPathOnScene,
+                         ::testing::Values("scene1", "scene2", "scene3", "table_scan"));
 
 // A scene whose samples sit exactly on (and 1 ulp .. 1e-8 m around) the faces, edges and corners
 // of the link boxes at a few configurations, among filler points in cells that graze the boxes.

@@ -57,6 +57,8 @@ void btGpuCollisionDispatcher::dispatchAllCollisionPairs(btOverlappingPairCache*
         for (int j = 0; j < 3; ++j) q.axis[k][j] = box.axis[k][j];
       }
       q.set = set->second;
+      // A cloud's balls meet the box when their centres are within the radius of it.
+      q.reach = obstacle->pointRadius();
       queries.push_back(q);
       keys.emplace_back(a, b);
     }

@@ -67,7 +67,8 @@ btSampledObstacleShape::btSampledObstacleShape(CloudTag, const Obstacle& cloud, 
       m_coveringRadius(0.0),
       m_coveringRadiusIsBound(true),
       m_obstacleIndex(obstacle_index),
-      m_isPointCloud(true) {
+      m_isPointCloud(true),
+      m_pointRadius(*cloud.cloud_radius) {
   const std::string what = "btSampledObstacleShape '" + cloud.name + "'";
   if (m_points_O.empty()) fail(what, "no points");
   m_shapeType = kSampledObstacleShapeType;

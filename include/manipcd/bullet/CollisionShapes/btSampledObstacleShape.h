@@ -50,6 +50,8 @@ btSampledObstacleShape : public btConcaveShape {
                                                               int obstacle_index);
   /// Whether this shape is a point cloud (fromObstacle of a cloud obstacle).
   bool isPointCloud() const { return m_isPointCloud; }
+  /// A cloud's ball radius (Obstacle::cloud_radius); 0 for bare points and for other shapes.
+  double pointRadius() const { return m_pointRadius; }
   /// A box of the given half extents centred at O's origin, sampled with the paper's face
   /// subdivision (n = `subdivisions`: an (n+1) x (n+1) grid per face).
   static std::unique_ptr<btSampledObstacleShape> box(const btVector3& half_extents,
@@ -89,6 +91,7 @@ btSampledObstacleShape : public btConcaveShape {
   btConvexHullShape* m_exactHull = nullptr;  // owned (Bullet's aligned allocator)
   int m_obstacleIndex = -1;
   bool m_isPointCloud = false;
+  double m_pointRadius = 0.0;
   btVector3 m_localAabbMin, m_localAabbMax;
   btVector3 m_localScaling{1, 1, 1};
 };
