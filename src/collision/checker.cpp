@@ -326,9 +326,11 @@ void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
   // Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
   PointsSoA& p = o.samples.points;
-  p.x.assign(points_W.x.begin(), points_W.x.end());
-  p.y.assign(points_W.y.begin(), points_W.y.end());
-  p.z.assign(points_W.z.begin(), points_W.z.end());
+  if (&p != &points_W) {  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
+    p.x.assign(points_W.x.begin(), points_W.x.end());
+    p.y.assign(points_W.y.begin(), points_W.y.end());
+    p.z.assign(points_W.z.begin(), points_W.z.end());
+  }
   impl_->rebuildCloud(obstacle, bounds);
 }
 
