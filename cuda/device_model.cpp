@@ -82,6 +82,13 @@ ChainModel flattenRobot(const RobotModel& robot) {
 
 HostPoints flattenScene(const Scene& scene, int tile_points, int warp_points) {
   HostPoints h;
+  flattenScene(scene, tile_points, warp_points, h);
+  return h;
+}
+
+void flattenScene(const Scene& scene, int tile_points, int warp_points, HostPoints& h) {
+  h.obstacle_begin.clear();
+  h.obstacle_bounds.clear();
   std::size_t n = 0;
   for (const Obstacle& o : scene.obstacles) {
     h.obstacle_begin.push_back(static_cast<int>(n));
@@ -134,7 +141,6 @@ HostPoints flattenScene(const Scene& scene, int tile_points, int warp_points) {
     }
     h.obstacle_bounds.insert(h.obstacle_bounds.end(), {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]});
   }
-  return h;
 }
 
 }  // namespace manipcd::gpu::detail

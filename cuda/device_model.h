@@ -27,5 +27,8 @@ struct HostPoints {
 };
 
 HostPoints flattenScene(const Scene& scene, int tile_points, int warp_points);
+/// The same into `out`, reusing its buffers (a cloud replaced every frame: no fresh allocation,
+/// whose page faults would cost more than the copy).
+void flattenScene(const Scene& scene, int tile_points, int warp_points, HostPoints& out);
 
 }  // namespace manipcd::gpu::detail

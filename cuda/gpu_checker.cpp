@@ -277,6 +277,7 @@ struct GpuChecker::Impl {
   bool exact_warp_chain = detail::kExactDefaultWarpChain;
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
   double max_radius = 0.0;            // largest point-cloud ball radius (0: none or bare points)
+  detail::HostPoints host_points;     // updatePointCloud's staging, kept between frames
   void setObstacleAabb(std::size_t o, const PointsSoA& p) {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -643,8 +644,8 @@ void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   m.setObstacleAabb(static_cast<std::size_t>(obstacle), p);
   if (!m.dev) return;
   try {
-    const detail::HostPoints pts =
-        detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints);
+    detail::HostPoints& pts = m.host_points;
+    detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints, pts);
     m.num_points = static_cast<std::size_t>(pts.num_points);
     m.dev->uploadPoints(pts, m.num_obstacles);
     m.sets->replacePointSet(obstacle, p);
