@@ -333,6 +333,12 @@ void printRow(const std::string& scene, const std::string& set, const MethodRun&
 SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
   SceneReport rep;
   const Scenario world = loadScenario(scene_arg);
+  // Every row is compared with method 1, which needs solids; clouds have their own row.
+  for (const Obstacle& ob : world.scene.obstacles)
+    if (ob.cloud_radius)
+      fail(world.scene.source.string(), "obstacle '" + ob.name +
+                                            "' is a point cloud; the method comparison needs "
+                                            "solids (the cloud update has its own row)");
   const Checker checker(world.robot, world.scene);
   const RobotModel& robot = checker.robot();
   const Scene& scene = checker.scene();
@@ -767,6 +773,118 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
   return out;
 }
 
+// Checker::updatePointCloud (issue 15): a camera-sized cloud replaced every frame, index rebuild
+// included, one core. Goal: <= 2 ms for 300,000 points. Frames come in raster order, as a depth
+// camera delivers them (neighbours in the array are neighbours in space), and shuffled (the worst
+// case for the rebuild's memory access). Two frames alternate so every update moves every point;
+// the updated checker's verdicts are then checked against a fresh one.
+nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  constexpr int kCols = 600, kRows = 500;  // 300,000 points
+  std::mt19937_64 rng(o.seed + 15);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // A scan of a table top with clutter: each "pixel" lands on the table or on a box above it.
+  auto frame = [&](double shift) {
+    PointsSoA p;
+    p.reserve(static_cast<std::size_t>(kCols) * kRows);
+    for (int r = 0; r < kRows; ++r)
+      for (int c = 0; c < kCols; ++c) {
+        const double x = 0.35 + 0.4 * c / kCols + shift, y = -0.4 + 0.8 * r / kRows;
+        const bool clutter = std::fabs(x - 0.5) < 0.05 && std::fabs(y - 0.1) < 0.08;
+        p.push_back(Vec3(x + 0.0005 * u(rng), y + 0.0005 * u(rng),
+                         (clutter ? 0.2 : 0.05) + 0.001 * u(rng)));
+      }
+    return p;
+  };
+  auto shuffled = [&](const PointsSoA& p) {
+    std::vector<std::size_t> perm(p.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), rng);
+    PointsSoA q;
+    q.reserve(p.size());
+    for (std::size_t i : perm) q.push_back(p[i]);
+    return q;
+  };
+  const PointsSoA raster[2] = {frame(0.0), frame(0.01)};
+  const PointsSoA mixed[2] = {shuffled(raster[0]), shuffled(raster[1])};
+  const std::size_t n = raster[0].size();
+  Scene scene = world.scene;
+  scene.obstacles.push_back(makePointCloudObstacle("scan", raster[0], 0.0));
+  const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
+  Checker checker(world.robot, scene);
+  const int reps = o.short_mode ? 10 : 100;
+  struct Row {
+    const char* name;
+    const char* key;
+    const PointsSoA* frames;
+    bool move;
+    std::vector<double> ms;
+  } rows[] = {{"raster order, copied in (const&)", "raster_copy", raster, false, {}},
+              {"raster order, moved in (&&)", "raster_move", raster, true, {}},
+              {"shuffled, copied in (const&)", "shuffled_copy", mixed, false, {}}};
+  for (Row& row : rows)
+    for (int r = 0; r < reps + 2; ++r) {
+      const PointsSoA& next = row.frames[r % 2];
+      PointsSoA moved;
+      if (row.move) moved = next;  // outside the timed region: the caller's own buffer
+      const auto t0 = Clock::now();
+      if (row.move) checker.updatePointCloud(cloud, std::move(moved));
+      else checker.updatePointCloud(cloud, next);
+      const double ms = usSince(t0, Clock::now()) / 1000.0;
+      if (r >= 2) row.ms.push_back(ms);  // the first two grow the buffers
+    }
+  const auto t0 = Clock::now();
+  Scene fresh_scene = world.scene;
+  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", mixed[1], 0.0));
+  const Checker fresh(world.robot, fresh_scene);
+  const double build_ms = usSince(t0, Clock::now()) / 1000.0;
+  checker.updatePointCloud(cloud, mixed[1]);
+  std::size_t bad = 0;
+  const auto qs = randomConfigurations(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
+  for (const auto& q : qs) bad += checker.check(q).colliding != fresh.check(q).colliding;
+  if (bad)
+    failures.push_back("cloud update: " + std::to_string(bad) +
+                       " verdicts differ from a fresh checker");
+  auto pct = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+  };
+  std::printf("\npoint-cloud update (scene 2 + a %zu-point cloud, 1 core, %d frames; goal <= 2 ms)\n",
+              n, reps);
+  std::printf("%-36s %10s %10s\n", "updatePointCloud", "median ms", "p90 ms");
+  nlohmann::json out = {{"points", n}, {"frames", reps}, {"goal_ms", 2.0}};
+  for (const Row& row : rows) {
+    std::printf("%-36s %10s %10s\n", row.name, fmt(pct(row.ms, 0.5), 3).c_str(),
+                fmt(pct(row.ms, 0.9), 3).c_str());
+    out[std::string(row.key) + "_median_ms"] = pct(row.ms, 0.5);
+    out[std::string(row.key) + "_p90_ms"] = pct(row.ms, 0.9);
+  }
+  std::printf("%-36s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
+  std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
+  // GpuChecker::updatePointCloud: the CPU's update plus the upload (goal <= 1 ms on the GPU's
+  // side; the CPU's part is the rows above).
+  std::string why;
+  if (gpu::gpuAvailable(&why)) {
+    gpu::GpuChecker gc(world.robot, scene);
+    std::vector<double> ms;
+    for (int r = 0; r < reps + 2; ++r) {
+      const auto g0 = Clock::now();
+      gc.updatePointCloud(cloud, raster[r % 2]);
+      if (r >= 2) ms.push_back(usSince(g0, Clock::now()) / 1000.0);
+    }
+    std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(pct(ms, 0.5), 3).c_str(),
+                fmt(pct(ms, 0.9), 3).c_str(), gc.status().c_str());
+    out["gpu_raster_copy_median_ms"] = pct(ms, 0.5);
+    out["gpu_raster_copy_p90_ms"] = pct(ms, 0.9);
+  } else {
+    std::printf("%-36s  no GPU: %s\n", "GpuChecker", why.c_str());
+  }
+  out["fresh_checker_ms"] = build_ms;
+  out["verdicts_checked"] = qs.size();
+  out["mismatches"] = bad;
+  return out;
+}
+
 // The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.
 void runGpuBenchFor(const BenchOptions& o) {
 #if defined(MANIPCD_HAVE_GPU_BENCH)
@@ -836,6 +954,7 @@ void runBench(BenchOptions o) {
       "points,fast_median_us,fast_free_median_us,fast_colliding_median_us,fast_p99_us,"
       "naive_median_us,index_build_ms,mismatches\n";
   if (!o.no_scaling) scaling = scalingStudy(o, scaling_csv, failures);
+  const nlohmann::json cloud_update = cloudUpdateStudy(o, failures);
 
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "bench.csv", csv);
@@ -847,6 +966,7 @@ void runBench(BenchOptions o) {
                               {"fcl", fclBuilt()},
                               {"scenes", scene_json},
                               {"scaling", scaling},
+                              {"cloud_update", cloud_update},
                               {"failures", failures},
                               {"agree", failures.empty()}};
   writeFileAtomic(dir / "bench.json", doc.dump(1) + "\n");

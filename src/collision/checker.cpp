@@ -17,6 +17,7 @@
 #include "manipcd/geometry/obb.h"
 #include "manipcd/geometry/polyhedron.h"
 #include "manipcd/robot/kinematics.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd {
 
@@ -70,6 +71,7 @@ struct Checker::Impl {
   std::vector<double> obstacle_reach;  // per obstacle: covering radius + slack (certified mode)
   double max_reach = 0.0;
   std::string uncertifiable;     // first obstacle without a covering-radius bound, if any
+  std::string first_cloud;       // first point-cloud obstacle, if any (no solid for kLp etc.)
 
   using RawBoxes = std::vector<raw::BoxW<double>>;
   using Candidates = detail::CandidateAccess::Candidates;
@@ -85,6 +87,8 @@ struct Checker::Impl {
   void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
+  /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
+  void rebuildCloud(int obstacle, const CloudBounds& bounds);
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -293,8 +297,67 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
     const double r = bound ? o.samples.covering_radius + narrow::kCertifiedSlack : 0.0;
     m.obstacle_reach.push_back(r);
     m.max_reach = std::max(m.max_reach, r);
+    if (o.cloud_radius && m.first_cloud.empty()) m.first_cloud = o.name;
   }
 }
+
+namespace {
+// The checks of updatePointCloud, before anything changes: the obstacle, then the points (whose
+// bounds the rebuild takes from here).
+Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, CloudBounds& bounds) {
+  const std::string what = "Checker::updatePointCloud";
+  if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= scene.obstacles.size())
+    fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
+                   std::to_string(scene.obstacles.size()) + ")");
+  Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
+  if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
+  bounds = checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
+  const std::size_t others = scene.numPoints() - o.samples.points.size();
+  if (others + points_W.size() > kMaxScenePoints)
+    fail(what, "obstacle '" + o.name + "' would bring the scene to " +
+                   std::to_string(others + points_W.size()) + " points, above the limit of " +
+                   std::to_string(kMaxScenePoints));
+  return o;
+}
+}  // namespace
+
+void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
+  CloudBounds bounds;
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
+  // Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
+  PointsSoA& p = o.samples.points;
+  if (&p != &points_W) {  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
+    p.x.assign(points_W.x.begin(), points_W.x.end());
+    p.y.assign(points_W.y.begin(), points_W.y.end());
+    p.z.assign(points_W.z.begin(), points_W.z.end());
+  }
+  impl_->rebuildCloud(obstacle, bounds);
+}
+
+void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
+  CloudBounds bounds;
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
+  o.samples.points = std::move(points_W);
+  impl_->rebuildCloud(obstacle, bounds);
+}
+
+void Checker::Impl::rebuildCloud(int obstacle, const CloudBounds& bounds) {
+  Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
+  const PointsSoA& p = o.samples.points;
+  index.updateCloud(obstacle, p, *o.cloud_radius, bounds);
+  // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
+  if (p.empty()) {
+    o.aabb_min_W = o.aabb_max_W = Vec3::Zero();
+  } else {
+    const raw::BoxW<double>& b = index.bound(obstacle);
+    for (int k = 0; k < 3; ++k) {
+      o.aabb_min_W[k] = b.c[k] - b.h[k];
+      o.aabb_max_W[k] = b.c[k] + b.h[k];
+    }
+  }
+}
+
+bool Checker::hasPointCloud() const { return !impl_->first_cloud.empty(); }
 
 Checker::~Checker() = default;
 Checker::Checker(Checker&&) noexcept = default;
@@ -309,6 +372,11 @@ void Checker::Impl::validate(std::span<const double> q, const Request& request) 
                                std::to_string(robot.numDof()) + " joints");
   if (!(request.margin >= 0.0) || !std::isfinite(request.margin))
     fail("Checker::check", "margin must be a finite value >= 0");
+  if ((request.method == Method::kLp || request.method == Method::kLinkPoints) &&
+      !first_cloud.empty())
+    fail("Checker::check", std::string("method ") + methodName(request.method) +
+                               " needs solid obstacles; obstacle '" + first_cloud +
+                               "' is a point cloud (use exact or points)");
   if (request.certified) {
     if (request.method != Method::kPoints)
       fail("Checker::check", std::string("certified mode needs method points, not ") +
@@ -417,7 +485,9 @@ void CandidateAccess::validate(const Checker& c, std::span<const double> q, cons
 }
 
 double CandidateAccess::reach(const Checker& c, int obstacle, bool certified) {
-  return certified ? c.impl_->obstacle_reach.at(static_cast<std::size_t>(obstacle)) : 0.0;
+  const std::size_t o = static_cast<std::size_t>(obstacle);
+  const double radius = c.impl_->scene.obstacles.at(o).cloud_radius.value_or(0.0);
+  return (certified ? c.impl_->obstacle_reach.at(o) : 0.0) + radius;
 }
 
 bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {
@@ -427,7 +497,8 @@ bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const doubl
   for (const raw::BoxW<double>& b : box_W) {
     const Vec3 centre_W(b.c[0], b.c[1], b.c[2]);
     for (const Obstacle& o : m.scene.obstacles)
-      if (o.polyhedron_W.maxSlack(centre_W) <= narrow::kCertifiedSlack) return true;
+      if (!o.cloud_radius && o.polyhedron_W.maxSlack(centre_W) <= narrow::kCertifiedSlack)
+        return true;  // a cloud has no inside: its balls are found by their reach
   }
   return false;
 }

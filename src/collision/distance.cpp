@@ -297,9 +297,9 @@ struct DistanceQuery::Impl {
 Best DistanceQuery::Impl::indexed(const raw::BoxW<double>& b, int obstacle) const {
   const Obstacle& o = scene.obstacles[obstacle];
   if (o.samples.points.empty()) return {};
-  const double* X = index.x();
-  const double* Y = index.y();
-  const double* Z = index.z();
+  const double* X = index.x(obstacle);
+  const double* Y = index.y(obstacle);
+  const double* Z = index.z(obstacle);
   const double lower = aabbGap(b, o);
   double step = std::max(0.02, 2.0 * o.samples.covering_radius);
   double g = lower + step;
@@ -307,7 +307,7 @@ Best DistanceQuery::Impl::indexed(const raw::BoxW<double>& b, int obstacle) cons
     Best best;
     index.forLeaves(obstacle, b, g, [&](std::size_t first, std::size_t n) {
       for (std::size_t i = first; i < first + n; ++i)
-        best.offer(signedDistance(b, X[i], Y[i], Z[i]), index.originalIndex(i));
+        best.offer(signedDistance(b, X[i], Y[i], Z[i]), index.originalIndex(obstacle, i));
       return false;
     });
     if (best.i >= 0 && best.d <= g) return best;
@@ -331,6 +331,12 @@ SampleDistance DistanceQuery::Impl::witness(const raw::BoxW<double>& b, int link
   s.point = best.i;
   s.p_W = scene.obstacles[obstacle].samples.points[static_cast<std::size_t>(best.i)];
   s.distance = signedDistanceWitness(b, s.p_W, &s.p_link_W, &s.normal_W);
+  // A cloud of balls: every ball's distance is its centre's minus the radius, so the nearest
+  // centre is the nearest ball, and the witness moves to the ball's surface toward the box.
+  if (const auto r = scene.obstacles[obstacle].cloud_radius; r && *r > 0.0) {
+    s.distance -= *r;
+    s.p_W += s.normal_W * *r;
+  }
   return s;
 }
 

@@ -14,7 +14,7 @@ include(GNUInstallDirs)
 add_library(manipcd_assimp_reader OBJECT mesh_reader/assimp_reader.cpp)
 target_include_directories(manipcd_assimp_reader PUBLIC ${MANIPCD_LAYER_DIR}/src/geometry)
 target_link_libraries(manipcd_assimp_reader PUBLIC assimp::assimp PRIVATE manipcd_warnings)
-add_executable(manipcd_mesh_reader mesh_reader/main.cpp)
+add_executable(manipcd_mesh_reader mesh_reader/main.cpp mesh_reader/cloud_reader.cpp)
 set_target_properties(manipcd_mesh_reader PROPERTIES OUTPUT_NAME manipcd-mesh-reader)
 target_link_libraries(manipcd_mesh_reader PRIVATE manipcd_assimp_reader manipcd_warnings)
 # Whatever links the library gets the helper built too.

@@ -146,7 +146,8 @@ TEST_P(WorldOnScene, SameVerdictsAsTheCheckerRunDirectly) {
   EXPECT_GT(self_hits, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene, ::testing::Values("scene1", "scene2", "scene3"));
+INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene,
+                         ::testing::Values("scene1", "scene2", "scene3", "table_scan"));
 
 // Obstacles sleep and Bullet does not recompute their AABBs; one moved by hand must still be
 // seen where it is now (step() refreshes it), and no longer where it was.

@@ -109,7 +109,8 @@ TEST_P(FastPathOnScene, BatchEqualsSerial) {
   EXPECT_THROW(checker.checkBatch(std::span(rows).first(dof + 1)), Error);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, FastPathOnScene, ::testing::Values("scene1", "scene2", "scene3"));
+INSTANTIATE_TEST_SUITE_P(Scenes, FastPathOnScene,
+                         ::testing::Values("scene1", "scene2", "scene3", "table_scan"));
 
 // A scene whose samples sit exactly on (and 1 ulp .. 1e-8 m around) the faces, edges and corners
 // of the link boxes at a few configurations, among filler points in cells that graze the boxes.
@@ -249,8 +250,8 @@ TEST(PointIndex, LeavesHoldEverySampleInside) {
     if (mask[o / 64] >> (o % 64) & 1) {
       index.forLeaves(o, b, 0.0, [&](std::size_t first, std::size_t count) {
         for (std::size_t i = first; i < first + count; ++i)
-          if (raw::pointInBox(b, index.x()[i], index.y()[i], index.z()[i]))
-            got.insert(index.originalIndex(i));
+          if (raw::pointInBox(b, index.x(o)[i], index.y(o)[i], index.z(o)[i]))
+            got.insert(index.originalIndex(o, i));
         return false;
       });
     }
