@@ -1,5 +1,7 @@
 #include "collision/narrow_phase/obstacle_shape.h"
 
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -153,12 +155,10 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
     sz[j] = z[i];
   }
   // Leaves: consecutive runs in Morton order, cells in the frame (x - c, exactly as toBoxFrame
-  // computes it for the identity axes). Two running bounds a coordinate halve the chain of
-  // dependent min/max.
+  // computes it for the identity axes), two lanes and two chains a coordinate.
   const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
   thread_local std::vector<Node> leaves;
   leaves.resize(num_leaves);
-  const double c[3] = {frame_.c[0], frame_.c[1], frame_.c[2]};
   const double* s3[3] = {sx.data(), sy.data(), sz.data()};
   for (std::size_t l = 0; l < num_leaves; ++l) {
     const std::size_t b = l * static_cast<std::size_t>(leaf_size);
@@ -166,22 +166,27 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
     Node& node = leaves[l];
     for (int k = 0; k < 3; ++k) {
       const double* v = s3[k];
-      double lo0 = v[b] - c[k], hi0 = lo0, lo1 = lo0, hi1 = lo0;
-      std::size_t i = b + 1;
-      for (; i + 1 < e; i += 2) {
-        const double u0 = v[i] - c[k], u1 = v[i + 1] - c[k];
-        lo0 = std::min(lo0, u0);
-        hi0 = std::max(hi0, u0);
-        lo1 = std::min(lo1, u1);
-        hi1 = std::max(hi1, u1);
+      const __m128d c = _mm_set1_pd(frame_.c[k]);
+      __m128d lo0 = _mm_set1_pd(v[b] - frame_.c[k]), hi0 = lo0, lo1 = lo0, hi1 = lo0;
+      std::size_t i = b;
+      for (; i + 4 <= e; i += 4) {
+        const __m128d u0 = _mm_sub_pd(_mm_loadu_pd(v + i), c);
+        const __m128d u1 = _mm_sub_pd(_mm_loadu_pd(v + i + 2), c);
+        lo0 = _mm_min_pd(lo0, u0);
+        hi0 = _mm_max_pd(hi0, u0);
+        lo1 = _mm_min_pd(lo1, u1);
+        hi1 = _mm_max_pd(hi1, u1);
       }
-      if (i < e) {
-        const double u = v[i] - c[k];
-        lo0 = std::min(lo0, u);
-        hi0 = std::max(hi0, u);
+      const __m128d lo01 = _mm_min_pd(lo0, lo1), hi01 = _mm_max_pd(hi0, hi1);
+      double mn = std::min(_mm_cvtsd_f64(lo01), _mm_cvtsd_f64(_mm_unpackhi_pd(lo01, lo01)));
+      double mx = std::max(_mm_cvtsd_f64(hi01), _mm_cvtsd_f64(_mm_unpackhi_pd(hi01, hi01)));
+      for (; i < e; ++i) {
+        const double u = v[i] - frame_.c[k];
+        mn = std::min(mn, u);
+        mx = std::max(mx, u);
       }
-      node.lo[k] = std::min(lo0, lo1);
-      node.hi[k] = std::max(hi0, hi1);
+      node.lo[k] = mn;
+      node.hi[k] = mx;
     }
     node.first = static_cast<int>(b);
     node.count = static_cast<int>(e - b);
