@@ -24,7 +24,7 @@ if [ ! -f "$build/build.ninja" ]; then
   cmake -S . -B "$build" -G Ninja -DMANIPCD_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release
 fi
 # Every GPU test binary (tests/*/test_gpu*) and the benchmark; targets this tree lacks are skipped.
-read -r -a wanted <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench test_gpu test_gpu_exact test_gpu_contacts test_gpu_dispatcher test_gpu_distance test_swept}"
+read -r -a wanted <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench test_gpu test_gpu_exact test_gpu_contacts test_gpu_dispatcher test_gpu_distance test_gpu_cloud test_swept}"
 known=$(ninja -C "$build" -t targets all 2>/dev/null | cut -d: -f1)
 targets=()
 for t in "${wanted[@]}"; do
