@@ -7,8 +7,10 @@ folders is checked against the stages the file's stage may use:
        -> ompl (src/ompl) -> render (render/) -> sim (sim/, cuda/bench: the tools, unchecked)
 
 A file may include public headers "manipcd/<stage>/..." of its own stage and those below, its own
-stage's private headers ("<folder>/...", bare names in cuda/), and collision's private kernels
-from gpu and bullet_ext. Third-party headers belong to one stage each: Bullet to bullet_ext, OMPL
+stage's private headers ("<folder>/...", bare names in cuda/), and the internals of the stage
+right below where PRIVATE_USES says so (all downward: scene uses geometry's mesh-reader client
+for point-cloud files, collision scene's point-cloud grid, gpu and bullet_ext collision's
+kernels). Third-party headers belong to one stage each: Bullet to bullet_ext, OMPL
 to ompl, GL/PNG to render, CUDA to cuda/ sources (never a public header), assimp to the mesh
 reader helper, CLI11/nlohmann_json to sim. cuda/ parses no files (no <fstream>, yaml, XML).
 Prints every violation as file:line and exits 1 if there is one. Usage: check-layers.py [root]
@@ -27,7 +29,8 @@ STAGE_OF_HEADER_DIR = {d: s for s, d in HEADER_DIR.items()}
 # Private header prefix of each stage (as included), and whose private headers a stage may use.
 PRIVATE = {"core": "core/", "geometry": "geometry/", "robot": "robot/", "scene": "scene/",
            "collision": "collision/", "bullet_ext": "bullet/", "ompl": "ompl/", "render": "render/"}
-PRIVATE_USES = {"gpu": ["collision"], "bullet_ext": ["collision"]}
+PRIVATE_USES = {"scene": ["geometry"], "collision": ["scene"], "gpu": ["collision"],
+                "bullet_ext": ["collision"]}
 
 # Third-party headers: (pattern, stages allowed to include it).
 THIRD_PARTY = [

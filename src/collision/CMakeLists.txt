@@ -1,7 +1,9 @@
 # The Checker facade, its kernels, the narrow phase, distances and the swept check.
 manipcd_add_stage(collision HEADERS collision PRIVATE_DIR src/collision)
-# The point index builds cloud grids with scene/point_cloud.h (the scene stage's internals).
+# The point index builds cloud grids with scene/point_cloud.h (the scene stage's internals), and
+# its header is among the internals gpu and bullet_ext use.
 target_link_libraries(manipcd_collision PUBLIC manipcd_scene PRIVATE $<BUILD_INTERFACE:manipcd_scene_internal>)
+target_link_libraries(manipcd_collision_internal INTERFACE manipcd_scene_internal)
 target_sources(manipcd_collision PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
                                distance.cpp swept.cpp narrow_phase/narrow_phase.cpp
                                narrow_phase/obstacle_shape.cpp)
