@@ -173,8 +173,10 @@ TEST_F(CloudFiles, BadCloudsAreOneLineErrorsNamingTheFile) {
   truncated_ply.resize(truncated_ply.size() - 7);
   std::string truncated_pcd = pcd(p, true);
   truncated_pcd.resize(truncated_pcd.size() - 1);
+  // Cut at a line end: a cut inside a number ("-", "1e") is a malformed value, not a short file
+  // (also a one-line error, but not the one this row is about).
   std::string truncated_ascii = pcd(p, false);
-  truncated_ascii.resize(truncated_ascii.size() / 2);
+  truncated_ascii.resize(truncated_ascii.rfind('\n', truncated_ascii.size() / 2) + 1);
   std::string nan_xyz = xyz(p) + "1 nan 2\n";
   std::string over = "ply\nformat binary_little_endian 1.0\nelement vertex 7000000\nproperty float x\n"
                      "property float y\nproperty float z\nend_header\n";
