@@ -55,6 +55,16 @@ detail::PairItem packItem(const BoxQuery& q, int begin, int count, int query) {
 }  // namespace
 #endif
 
+namespace {
+// The sets are uploaded as float: every coordinate must be a number first.
+void requireFinite(const PointsSoA& points) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!std::isfinite(points.x[i]) || !std::isfinite(points.y[i]) || !std::isfinite(points.z[i]))
+      fail("PointSetQuery", "point " + std::to_string(i) + " of the new set is not finite");
+}
+
+}  // namespace
+
 struct PointSetQuery::Impl {
   std::vector<std::size_t> begin{0};  // prefix offsets of the sets in the concatenation
   std::vector<float> x, y, z;         // host copy of the concatenation (re-uploaded on add)
@@ -129,9 +139,7 @@ void PointSetQuery::replacePointSet(int set, const PointsSoA& points) {
   Impl& m = *impl_;
   if (set < 0 || set >= numSets()) fail("PointSetQuery::replacePointSet", "unknown point set " + std::to_string(set));
   const std::size_t n = points.size();
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(points.x[i]) || !std::isfinite(points.y[i]) || !std::isfinite(points.z[i]))
-      fail("PointSetQuery", "point " + std::to_string(i) + " of the new set is not finite");
+  requireFinite(points);
   const std::size_t b = m.begin[static_cast<std::size_t>(set)], end = m.begin[static_cast<std::size_t>(set) + 1];
   if (m.x.size() - (end - b) + n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     fail("PointSetQuery", "more than 2^31 points in all");
@@ -161,9 +169,7 @@ int PointSetQuery::addPointSet(const PointsSoA& points) {
   const std::size_t n = points.size();
   if (m.x.size() + n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     fail("PointSetQuery", "more than 2^31 points in all");
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(points.x[i]) || !std::isfinite(points.y[i]) || !std::isfinite(points.z[i]))
-      fail("PointSetQuery", "point " + std::to_string(i) + " of the new set is not finite");
+  requireFinite(points);
   for (std::size_t i = 0; i < n; ++i) {
     m.x.push_back(static_cast<float>(points.x[i]));
     m.y.push_back(static_cast<float>(points.y[i]));

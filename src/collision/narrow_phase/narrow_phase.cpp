@@ -120,6 +120,19 @@ std::vector<std::int64_t>& scratchHits() {
 
 Vec3 centreOf(const raw::BoxW<double>& b) { return {b.c[0], b.c[1], b.c[2]}; }
 
+// True when some sample lies within `reach` (Euclidean) of the closed box; counts each test.
+bool anySampleWithin(const raw::BoxW<double>& b, const Samples& s, double reach, Result& out) {
+  const double reach2 = reach * reach;
+  return forSampleRuns(s, b, reach, [&](const double* x, const double* y, const double* z,
+                                        const std::int64_t*, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      ++out.tests;
+      if (distanceSqToBox(b, x[i], y[i], z[i]) <= reach2) return true;
+    }
+    return false;
+  });
+}
+
 // Samples inside the box as contacts; true when there was one.
 bool addSampleContacts(const raw::BoxW<double>& b, const Samples& s, int link, int obstacle,
                        PairContacts& pair, Result& out) {
@@ -155,18 +168,7 @@ bool decideCertified(const raw::BoxW<double>& b, const ObstacleShape& shape, con
   const bool contained = centre_slack <= kCertifiedSlack;
   ++out.tests;
   if (q.contacts == ContactMode::kNone) {
-    const double reach2 = reach * reach;
-    const bool hit =
-        contained || forSampleRuns(s, b, reach, [&](const double* x, const double* y,
-                                                    const double* z, const std::int64_t*,
-                                                    std::size_t n) {
-          for (std::size_t i = 0; i < n; ++i) {
-            ++out.tests;
-            if (distanceSqToBox(b, x[i], y[i], z[i]) <= reach2) return true;
-          }
-          return false;
-        });
-    if (!hit) return false;
+    if (!contained && !anySampleWithin(b, s, reach, out)) return false;
     out.colliding = true;
     out.pairs.push_back({link, obstacle, -1});
     return true;
@@ -186,17 +188,8 @@ bool decideCertified(const raw::BoxW<double>& b, const ObstacleShape& shape, con
 bool decideCloud(const raw::BoxW<double>& b, double r, const Samples& s, const PairQuery& q,
                  int link, int obstacle, Result& out) {
   if (r == 0.0) return decidePoints(b, s, {Mode::kPoints, q.contacts, q.max_contacts}, link, obstacle, out);
-  const double r2 = r * r;
   if (q.contacts == ContactMode::kNone) {
-    const bool hit = forSampleRuns(s, b, r, [&](const double* x, const double* y, const double* z,
-                                                const std::int64_t*, std::size_t n) {
-      for (std::size_t i = 0; i < n; ++i) {
-        ++out.tests;
-        if (distanceSqToBox(b, x[i], y[i], z[i]) <= r2) return true;
-      }
-      return false;
-    });
-    if (!hit) return false;
+    if (!anySampleWithin(b, s, r, out)) return false;
     out.colliding = true;
     out.pairs.push_back({link, obstacle, -1});
     return true;
