@@ -82,13 +82,23 @@ int BoxTree::build(int begin, int end, const std::vector<double>& lo,
   return self;
 }
 
-namespace {
-
-
+// Under ThreadSanitizer (clang 14) this function's ifunc resolver is instrumented and runs while
+// the program is relocated, before the runtime is up: the test binaries crashed at start-up. So
+// TSan builds get the plain function (the scalar code is the reference anyway).
+#if defined(__SANITIZE_THREAD__)
+#define MANIPCD_MORTON_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define MANIPCD_MORTON_CLONES
+#endif
+#endif
+#ifndef MANIPCD_MORTON_CLONES
+#define MANIPCD_MORTON_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
 // Cell coordinates and their Morton interleave, branch-free so that it vectorises (the AVX2
 // clone converts and clamps four points at once). (v - lo) >= 0 as lo is the minimum; the top
 // cell also takes v == hi.
-__attribute__((target_clones("avx2", "default"))) void mortonKeys(
+MANIPCD_MORTON_CLONES void mortonKeys(
     const double* x, const double* y, const double* z, std::size_t n, const double* lo,
     const double* inv, std::int32_t top, std::uint32_t* key) {
   const double lx = lo[0], ly = lo[1], lz = lo[2], ix = inv[0], iy = inv[1], iz = inv[2];
@@ -105,8 +115,6 @@ __attribute__((target_clones("avx2", "default"))) void mortonKeys(
     key[i] = spread(cx) | (spread(cy) << 1) | (spread(cz) << 2);
   }
 }
-
-}  // namespace
 
 void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                              const double lo[3], const double hi[3], int leaf_size, double slack,
