@@ -93,6 +93,18 @@ struct PointSetQuery::Impl {
   }
   void launch(std::span<const BoxQuery> queries, std::vector<std::vector<std::int64_t>>& out);
 #endif
+  // After the host copy changed: the device gets it again, or the device is given up (the CPU
+  // then tests every point).
+  void resync() {
+#if defined(MANIPCD_HAVE_CUDA)
+    if (!dev) return;
+    try {
+      upload();
+    } catch (const detail::GpuError& e) {
+      disable(e.what());
+    }
+#endif
+  }
 };
 
 PointSetQuery::PointSetQuery() : impl_(std::make_unique<Impl>()) {
@@ -153,15 +165,7 @@ void PointSetQuery::replacePointSet(int set, const PointsSoA& points) {
   const std::ptrdiff_t delta = static_cast<std::ptrdiff_t>(n) - static_cast<std::ptrdiff_t>(end - b);
   for (std::size_t k = static_cast<std::size_t>(set) + 1; k < m.begin.size(); ++k)
     m.begin[k] = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(m.begin[k]) + delta);
-#if defined(MANIPCD_HAVE_CUDA)
-  if (m.dev) {
-    try {
-      m.upload();
-    } catch (const detail::GpuError& e) {
-      m.disable(e.what());
-    }
-  }
-#endif
+  m.resync();
 }
 
 int PointSetQuery::addPointSet(const PointsSoA& points) {
@@ -176,15 +180,7 @@ int PointSetQuery::addPointSet(const PointsSoA& points) {
     m.z.push_back(static_cast<float>(points.z[i]));
   }
   m.begin.push_back(m.x.size());
-#if defined(MANIPCD_HAVE_CUDA)
-  if (m.dev) {
-    try {
-      m.upload();
-    } catch (const detail::GpuError& e) {
-      m.disable(e.what());
-    }
-  }
-#endif
+  m.resync();
   return numSets() - 1;
 }
 

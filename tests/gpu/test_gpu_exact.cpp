@@ -377,6 +377,9 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
     const GpuChecker g(w.robot, w.scene);
     ASSERT_TRUE(g.exactOnGpu()) << g.status();
     const Checker& cpu = g.cpu();
+    // The device's host model, for telling rounding at the threshold from a wrong decision.
+    const gpu::detail::ChainModel chain = gpu::detail::flattenRobot(w.robot);
+    const gpu::detail::HostExactScene ex = gpu::detail::flattenExactScene(w.scene);
     test::Random rng(test::testSeed());
     const int dof = w.robot.numDof();
     for (const Variant& var : kVariants) {
@@ -395,8 +398,6 @@ TEST(GpuExact, NearContactNeedsTheDoublePassAndStaysEqual) {
       const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
       const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
       int colliding = 0, rounding = 0;
-      const gpu::detail::ChainModel chain = gpu::detail::flattenRobot(w.robot);
-      const gpu::detail::HostExactScene ex = gpu::detail::flattenExactScene(w.scene);
       for (std::size_t i = 0; i < n; ++i) {
         colliding += ref[i];
         if (v[i] == ref[i] && samePair(hits[i].pair, first[i])) continue;
