@@ -103,6 +103,21 @@ Measured measure(std::size_t n, F&& f) {
   return m;
 }
 
+// A batch call timed as a user pays it: mean microseconds per row of the fastest of `rounds`
+// calls after one warm-up (the minimum drops preemptions); `run` returns the verdicts.
+template <typename F>
+double timeBatch(std::size_t rows, int rounds, F&& run, std::vector<std::uint8_t>* verdicts) {
+  std::vector<std::uint8_t> v = run();  // warm-up
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < rounds; ++r) {
+    const auto t0 = Clock::now();
+    v = run();
+    best = std::min(best, usSince(t0, Clock::now()));
+  }
+  if (verdicts) *verdicts = std::move(v);
+  return best / static_cast<double>(std::max<std::size_t>(1, rows));
+}
+
 // Several methods timed together: per configuration, `rounds` rounds over all methods, each
 // method's block of reps back to back, and the fastest round kept. Interleaving at this grain
 // lets a changing machine load hit every method alike (ratios stay fair), and the minimum drops
@@ -467,11 +482,8 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     mt.note = "checkBatch, mean only";
     const std::vector<double> trows = rowMajor(traj), rrows = rowMajor(rnd);
     auto batch = [&](const std::vector<double>& rows, Measured& m) {
-      const std::size_t n = rows.size() / dof;
-      m.verdict = checker.checkBatch(rows, exact_req, hw);  // warm-up
-      const auto t0 = Clock::now();
-      m.verdict = checker.checkBatch(rows, exact_req, hw);
-      m.mean_us = usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, n));
+      m.mean_us = timeBatch(rows.size() / dof, 1,
+                            [&] { return checker.checkBatch(rows, exact_req, hw); }, &m.verdict);
     };
     batch(trows, mt.traj);
     batch(rrows, mt.random);
@@ -885,6 +897,64 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
   return out;
 }
 
+// Checker::checkBatch on scene 2's random configurations, per lane width (issue 15): one core
+// per width (every width's verdicts against one check() per row), then the widest on every
+// hardware thread. Widths are timed in alternation, best of several rounds, so load hits all.
+nlohmann::json batchStudy(const BenchOptions& o, std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  const Checker checker(world.robot, world.scene);
+  const std::size_t n = o.short_mode ? 4000 : 100000;
+  const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, n, o.seed + 17));
+  const BatchLanes lanes = batchLanes();
+  const int hw = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  constexpr int kRounds = 3;
+  struct Row {
+    int lanes, threads;
+    double us = std::numeric_limits<double>::infinity();
+    std::vector<std::uint8_t> v;
+  };
+  std::vector<Row> table;
+  for (int w : lanes.widths) table.push_back({w, 1});
+  table.push_back({lanes.best, hw});
+  for (int round = 0; round < kRounds; ++round)
+    for (Row& r : table) {
+      std::vector<std::uint8_t> v;
+      r.us = std::min(r.us, timeBatch(n, 1, [&] { return checker.checkBatch(rows, {}, r.threads, r.lanes); },
+                                      &v));
+      r.v = std::move(v);
+    }
+  const Row& scalar = table.front();
+  const Row* one_core_best = &scalar;
+  std::printf("\nbatch path (scene 2, %zu random configurations, exact, self-collision; %s)\n", n,
+              lanes.description.c_str());
+  std::printf("%-34s %9s %12s %10s %11s\n", "checkBatch", "us/config", "M configs/s", "vs 1 lane",
+              "mismatches");
+  nlohmann::json out = {{"configs", n}, {"best", lanes.description}, {"goal_us", 0.125}};
+  for (const Row& r : table) {
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < n; ++i) bad += r.v[i] != scalar.v[i];
+    if (bad)
+      failures.push_back("batch path: " + std::to_string(r.lanes) + " lanes, " +
+                         std::to_string(r.threads) + " threads: " + std::to_string(bad) +
+                         " verdicts differ from check()");
+    if (r.threads == 1 && r.us < one_core_best->us) one_core_best = &r;
+    const std::string name = (r.lanes == 1 ? std::string("check() per row") : std::to_string(r.lanes) + " lanes") +
+                             ", " + std::to_string(r.threads) + (r.threads == 1 ? " thread" : " threads");
+    std::printf("%-34s %9s %12s %9sx %11zu\n", name.c_str(), fmt(r.us, 3).c_str(),
+                fmt(1.0 / r.us, 2).c_str(), fmt(scalar.us / r.us, 2).c_str(), bad);
+    out["rows"].push_back({{"lanes", r.lanes}, {"threads", r.threads}, {"us", r.us}, {"mismatches", bad}});
+  }
+  const double scaling = one_core_best->us / table.back().us;
+  std::printf("goal >= 8 M configs/s per core (<= 0.125 us): %s at %s us; %d threads scale %sx "
+              "(goal >= 1.8x on 2 cores)\n",
+              one_core_best->us <= 0.125 ? "met" : "not met", fmt(one_core_best->us, 3).c_str(), hw,
+              fmt(scaling, 2).c_str());
+  out["one_core_us"] = one_core_best->us;
+  out["thread_scaling"] = scaling;
+  out["threads"] = hw;
+  return out;
+}
+
 // The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.
 void runGpuBenchFor(const BenchOptions& o) {
 #if defined(MANIPCD_HAVE_GPU_BENCH)
@@ -955,6 +1025,7 @@ void runBench(BenchOptions o) {
       "naive_median_us,index_build_ms,mismatches\n";
   if (!o.no_scaling) scaling = scalingStudy(o, scaling_csv, failures);
   const nlohmann::json cloud_update = cloudUpdateStudy(o, failures);
+  const nlohmann::json batch = batchStudy(o, failures);
 
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "bench.csv", csv);
@@ -967,6 +1038,7 @@ void runBench(BenchOptions o) {
                               {"scenes", scene_json},
                               {"scaling", scaling},
                               {"cloud_update", cloud_update},
+                              {"batch", batch},
                               {"failures", failures},
                               {"agree", failures.empty()}};
   writeFileAtomic(dir / "bench.json", doc.dump(1) + "\n");

@@ -151,12 +151,15 @@ floating-point dtype (float32, float16, longdouble) or memory order (Fortran, st
 costs one converted copy. Anything else (a list, an integer or bool dtype, another shape) raises
 manipcd.Error, as does a row with a NaN, an infinity or a joint outside its limits (naming the
 row). batch_input(Q) returns the array this call reads. The GIL is released while the rows are
-checked, and the array must not be written meanwhile. threads: 0 = one per hardware thread.)doc";
+checked, and the array must not be written meanwhile. threads: 0 = one per hardware thread.
+lanes: configurations per SIMD register for the default method (0 = the widest this CPU runs,
+1 = one check per row, 2/4/8 = that width; batch_lanes() lists them). Verdicts do not depend
+on it.)doc";
 
 // The GIL-free part of Checker.check_batch.
 py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string& method,
                       double margin, bool self_collision, bool certified, int threads,
-                      bool return_pairs) {
+                      bool return_pairs, int lanes) {
   requireThreads(threads);
   const Request req = makeRequest(method, margin, self_collision, certified);
   const Batch b = asBatch(Q, c.checker.robot(), "Q");
@@ -165,7 +168,7 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
     std::vector<std::uint8_t> v;
     {
       py::gil_scoped_release release;
-      v = c.checker.checkBatch(q, req, threads);
+      v = c.checker.checkBatch(q, req, threads, lanes);
     }
     return verdictArray(v.data(), v.size());
   }
@@ -287,7 +290,7 @@ void bindChecker(py::module_& m) {
       .def("check_batch", &checkBatch, py::arg("Q"), py::kw_only(),
            py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
            py::arg("self_collision") = true, py::arg("certified") = false, py::arg("threads") = 0,
-           py::arg("return_pairs") = false, kBatchDoc)
+           py::arg("return_pairs") = false, py::arg("lanes") = 0, kBatchDoc)
       .def(
           "batch_input",
           [](const PyChecker& c, const py::handle& Q) {
@@ -331,6 +334,14 @@ void bindChecker(py::module_& m) {
       "gpu_available", [] { return gpu::gpuAvailable(); },
       "True when this build has the CUDA backend and a usable device.");
   m.def("gpu_description", &gpu::gpuDescription);
+  m.def(
+      "batch_lanes",
+      [] {
+        const BatchLanes b = batchLanes();
+        return py::make_tuple(b.widths, b.best, b.description);
+      },
+      "(widths, best, description): the lane widths Checker.check_batch runs on this CPU (1 = one "
+      "check per row), the default, and its name (e.g. 'AVX2, 4 lanes').");
 
   py::class_<PyGpuChecker>(
       m, "GpuChecker",

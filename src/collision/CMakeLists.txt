@@ -6,7 +6,16 @@ target_link_libraries(manipcd_collision PUBLIC manipcd_scene PRIVATE $<BUILD_INT
 target_link_libraries(manipcd_collision_internal INTERFACE manipcd_scene_internal)
 target_sources(manipcd_collision PRIVATE checker.cpp link_box_chain.cpp point_index.cpp points_in_box_cpu.cpp
                                distance.cpp swept.cpp narrow_phase/narrow_phase.cpp
-                               narrow_phase/obstacle_shape.cpp)
+                               narrow_phase/obstacle_shape.cpp batch_lanes.cpp batch_lanes_sse2.cpp)
+# The batch path's kernels, one translation unit per ISA (batch_lanes.h says why). No FMA
+# contraction in any of them: each lane must round like the scalar code.
+set_source_files_properties(batch_lanes_sse2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(manipcd_collision PRIVATE batch_lanes_avx2.cpp batch_lanes_avx512.cpp)
+  set_source_files_properties(batch_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-Wno-psabi")
+  set_source_files_properties(batch_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mfma;-ffp-contract=off;-Wno-psabi")
+  set_source_files_properties(batch_lanes.cpp PROPERTIES COMPILE_DEFINITIONS MANIPCD_LANES_X86)
+endif()
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:
 # the AVX2 clone must evaluate the point predicate bit for bit like the scalar code elsewhere, so
 # that every path (naive, indexed, contacts) agrees on samples that lie on a box face. The narrow

@@ -34,6 +34,14 @@ struct CandidateAccess {
   static Result completePoints(const Checker& c, std::span<const double> q, const Request& request,
                                const Candidates& candidates);
 
+  /// Checker::checkBatch with the batch kernel of `lanes` lanes (1: check() per row; a width
+  /// this CPU lacks throws Error), for tests and the benchmark that compare the widths.
+  /// *in_lanes (when given) receives how many rows the lanes decided without check().
+  static std::vector<std::uint8_t> checkBatchLanes(const Checker& c, std::span<const double> q,
+                                                   const Request& request, int lanes,
+                                                   int threads = 1,
+                                                   std::size_t* in_lanes = nullptr);
+
   /// Certified mode's containment test (b) alone: true when some link centre lies in some
   /// obstacle's polyhedron, which no sample near the link reveals.
   static bool anyCentreContained(const Checker& c, std::span<const double> q);

@@ -1,12 +1,14 @@
 #include "manipcd/collision/checker.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <exception>
 #include <mutex>
 #include <thread>
 
+#include "collision/batch_lanes.h"
 #include "collision/candidate_check.h"
 #include "collision/link_box_chain.h"
 #include "collision/narrow_phase/narrow_phase.h"
@@ -73,6 +75,12 @@ struct Checker::Impl {
   std::string uncertifiable;     // first obstacle without a covering-radius bound, if any
   std::string first_cloud;       // first point-cloud obstacle, if any (no solid for kLp etc.)
 
+  // The batch path's view of the obstacles (lanes::Plan): boxes decided in lanes.
+  std::vector<std::uint8_t> lane_box;
+  std::vector<raw::BoxW<double>> lane_obstacle_box;
+  std::vector<double> lane_tol;
+  std::vector<std::uint32_t> lane_self_slots;
+
   using RawBoxes = std::vector<raw::BoxW<double>>;
   using Candidates = detail::CandidateAccess::Candidates;
 
@@ -85,6 +93,21 @@ struct Checker::Impl {
                       const Candidates* candidates, Result& out) const;
   void checkSelf(const RawBoxes& box_W, const Request& req, bool use_lp, Result& out) const;
   void checkSelfIndexed(const RawBoxes& box_W, const Request& req, Result& out) const;
+  /// Self pair p's bounding-sphere reach squared at `margin` (the spheres' test of
+  /// checkSelfIndexed, for the given half extents).
+  double selfReach2(std::size_t p, const double* ha, const double* hb, double margin) const;
+  /// The batch kernel's plan for `req` (self_reach2 is filled for req.margin), or false when the
+  /// lanes cannot serve it (method, mode, sizes).
+  bool lanePlan(const Request& req, lanes::Plan& plan, std::vector<double>& self_reach2) const;
+  /// checkBatch with `kernel` (width 1: check() per row).
+  std::vector<std::uint8_t> batch(const Checker& self, std::span<const double> q_rowmajor,
+                                  const Request& request, int threads,
+                                  const lanes::KernelInfo& kernel, std::size_t* in_lanes) const;
+  /// Verdicts of rows [lo, hi) into v: lanes of `kernel` where it runs, check() for the rest.
+  /// Returns how many rows the lanes decided.
+  std::size_t batchRange(std::span<const double> q, std::size_t lo, std::size_t hi, const Request& req,
+                  const lanes::KernelInfo& kernel, const lanes::Plan* plan,
+                  std::vector<std::uint8_t>& v, const Checker& self) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
@@ -245,16 +268,7 @@ void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
     // within the SAT's or the LP's tolerance).
     double d2 = 0.0;
     for (int k = 0; k < 3; ++k) d2 += (a0.c[k] - b0.c[k]) * (a0.c[k] - b0.c[k]);
-    double reach2 = self_reach2[p];
-    if (req.margin != 0.0) {
-      double ra2 = 0.0, rb2 = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        ra2 += (a0.h[k] + req.margin) * (a0.h[k] + req.margin);
-        rb2 += (b0.h[k] + req.margin) * (b0.h[k] + req.margin);
-      }
-      const double reach_ab = std::sqrt(ra2) + std::sqrt(rb2) + 1e-6;
-      reach2 = reach_ab * reach_ab;
-    }
+    const double reach2 = selfReach2(p, a0.h, b0.h, req.margin);
     ++out.tests;
     if (d2 > reach2) continue;
     const raw::BoxW<double> a = grown(a0, req.margin), b = grown(b0, req.margin);
@@ -265,6 +279,18 @@ void Checker::Impl::checkSelfIndexed(const RawBoxes& box_W, const Request& req,
         req.contacts == ContactMode::kNone)
       return;
   }
+}
+
+double Checker::Impl::selfReach2(std::size_t p, const double* ha, const double* hb,
+                                 double margin) const {
+  if (margin == 0.0) return self_reach2[p];
+  double ra2 = 0.0, rb2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    ra2 += (ha[k] + margin) * (ha[k] + margin);
+    rb2 += (hb[k] + margin) * (hb[k] + margin);
+  }
+  const double reach_ab = std::sqrt(ra2) + std::sqrt(rb2) + 1e-6;
+  return reach_ab * reach_ab;
 }
 
 Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_unique<Impl>()) {
@@ -298,6 +324,15 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
     m.obstacle_reach.push_back(r);
     m.max_reach = std::max(m.max_reach, r);
     if (o.cloud_radius && m.first_cloud.empty()) m.first_cloud = o.name;
+  }
+  for (const narrow::ObstacleShape& sh : m.shapes) {
+    m.lane_box.push_back(sh.kind == narrow::ObstacleShape::Kind::kBox ? 1 : 0);
+    m.lane_obstacle_box.push_back(sh.box);
+    m.lane_tol.push_back(sh.tolerance());
+  }
+  for (const auto& [a, b] : m.self_slots) {
+    m.lane_self_slots.push_back(static_cast<std::uint32_t>(a));
+    m.lane_self_slots.push_back(static_cast<std::uint32_t>(b));
   }
 }
 
@@ -430,9 +465,42 @@ std::size_t hardwareThreads() {
 }
 }  // namespace
 
+BatchLanes batchLanes() {
+  BatchLanes out;
+  out.widths.push_back(1);
+  for (int w : {2, 4, 8})
+    if (lanes::kernelFor(w).run) out.widths.push_back(w);
+  const lanes::KernelInfo best = lanes::bestKernel();
+  out.best = best.width;
+  out.description = best.isa;
+  return out;
+}
+
+namespace {
+lanes::KernelInfo kernelNamed(int lanes) {
+  if (lanes == 0) return lanes::bestKernel();
+  if (lanes == 1) return {};
+  const lanes::KernelInfo k = lanes::kernelFor(lanes);
+  if (!k.run)
+    fail("Checker::checkBatch", "no " + std::to_string(lanes) +
+                                    "-lane kernel on this CPU (batchLanes() lists the widths)");
+  return k;
+}
+}  // namespace
+
 std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor,
-                                              const Request& request, int threads) const {
-  const std::size_t dof = static_cast<std::size_t>(impl_->robot.numDof());
+                                              const Request& request, int threads,
+                                              int lanes) const {
+  return impl_->batch(*this, q_rowmajor, request, threads, kernelNamed(lanes), nullptr);
+}
+
+std::vector<std::uint8_t> Checker::Impl::batch(const Checker& self,
+                                               std::span<const double> q_rowmajor,
+                                               const Request& request, int threads,
+                                               const lanes::KernelInfo& kernel,
+                                               std::size_t* in_lanes) const {
+  const Impl& m = *this;
+  const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
   if (dof == 0 || q_rowmajor.size() % dof != 0)
     fail("Checker::checkBatch", std::to_string(q_rowmajor.size()) +
                                     " values are not a whole number of configurations of " +
@@ -441,15 +509,23 @@ std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor
   std::vector<std::uint8_t> verdicts(rows, 0);
   Request req = request;
   req.contacts = ContactMode::kNone;
+  if (rows == 0) return verdicts;
+  m.validate(q_rowmajor.subspan(0, dof), req);  // the request's checks, once
+  lanes::Plan plan;
+  std::vector<double> lane_reach2;
+  const bool use_lanes = kernel.run && m.lanePlan(req, plan, lane_reach2);
+  std::atomic<std::size_t> decided{0};
   auto work = [&](std::size_t lo, std::size_t hi) {
-    for (std::size_t i = lo; i < hi; ++i)
-      verdicts[i] = check(q_rowmajor.subspan(i * dof, dof), req).colliding ? 1 : 0;
+    decided += m.batchRange(q_rowmajor, lo, hi, req, kernel, use_lanes ? &plan : nullptr,
+                            verdicts, self);
   };
+
   std::size_t n_threads =
       threads > 0 ? static_cast<std::size_t>(threads) : hardwareThreads();
   n_threads = std::max<std::size_t>(1, std::min(n_threads, rows));
   if (n_threads <= 1) {
     work(0, rows);
+    if (in_lanes) *in_lanes = decided;
     return verdicts;
   }
   std::vector<std::thread> pool;
@@ -467,7 +543,58 @@ std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor
   for (std::thread& th : pool) th.join();
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
+  if (in_lanes) *in_lanes = decided;
   return verdicts;
+}
+
+bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan,
+                             std::vector<double>& reach2) const {
+  if (req.method != Method::kExact || req.certified) return false;
+  const ChainView view = chain.view();
+  if (!lanes::fits(robot.numDof(), view.num_steps, view.num_boxes)) return false;
+  plan.chain = view;
+  plan.dof = robot.numDof();
+  plan.num_obstacles = scene.obstacles.size();
+  index.aabbArrays(plan.aabb);
+  plan.box_obstacle = lane_box.data();
+  plan.obstacle_box = lane_obstacle_box.data();
+  plan.obstacle_tol = lane_tol.data();
+  plan.margin = req.margin;
+  plan.self_collision = req.self_collision;
+  plan.num_self = self_slots.size();
+  plan.self_slots = lane_self_slots.data();
+  reach2.resize(self_slots.size());
+  for (std::size_t p = 0; p < self_slots.size(); ++p)
+    reach2[p] = selfReach2(p, view.half + 3 * self_slots[p].first,
+                           view.half + 3 * self_slots[p].second, req.margin);
+  plan.self_reach2 = reach2.data();
+  return true;
+}
+
+std::size_t Checker::Impl::batchRange(std::span<const double> q, std::size_t lo, std::size_t hi,
+                               const Request& req, const lanes::KernelInfo& kernel,
+                               const lanes::Plan* plan, std::vector<std::uint8_t>& v,
+                               const Checker& self) const {
+  const std::size_t dof = static_cast<std::size_t>(robot.numDof());
+  auto scalar = [&](std::size_t i) {
+    v[i] = self.check(q.subspan(i * dof, dof), req).colliding ? 1 : 0;
+  };
+  if (!plan) {
+    for (std::size_t i = lo; i < hi; ++i) scalar(i);
+    return 0;
+  }
+  const std::size_t w = static_cast<std::size_t>(kernel.width);
+  std::size_t undecided = 0;
+  for (std::size_t i = lo; i < hi; i += w) {
+    const std::size_t count = std::min(w, hi - i);
+    kernel.run(*plan, q.data() + i * dof, count, v.data() + i);
+    for (std::size_t k = i; k < i + count; ++k)
+      if (v[k] == lanes::kUndecided) {
+        scalar(k);
+        ++undecided;
+      }
+  }
+  return hi - lo - undecided;
 }
 
 }  // namespace manipcd
@@ -488,6 +615,14 @@ double CandidateAccess::reach(const Checker& c, int obstacle, bool certified) {
   const std::size_t o = static_cast<std::size_t>(obstacle);
   const double radius = c.impl_->scene.obstacles.at(o).cloud_radius.value_or(0.0);
   return (certified ? c.impl_->obstacle_reach.at(o) : 0.0) + radius;
+}
+
+std::vector<std::uint8_t> CandidateAccess::checkBatchLanes(const Checker& c,
+                                                           std::span<const double> q,
+                                                           const Request& request, int lanes,
+                                                           int threads, std::size_t* in_lanes) {
+  const lanes::KernelInfo k = kernelNamed(lanes);
+  return c.impl_->batch(c, q, request, threads, k, in_lanes);
 }
 
 bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {

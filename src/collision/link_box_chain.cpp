@@ -10,73 +10,12 @@ namespace {
 // Link poses are kept on the stack for chains up to this many links; longer chains allocate.
 constexpr std::size_t kStackLinks = 32;
 
-inline void mul33(const double* A, const double* B, double* C) {
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
-}
-
-inline void mul3(const double* A, const double* v, double* out) {
-  for (int i = 0; i < 3; ++i) out[i] = A[3 * i] * v[0] + A[3 * i + 1] * v[1] + A[3 * i + 2] * v[2];
-}
-
-}  // namespace
-
-namespace {
-
-// Round to nearest integer for |y| < 2^51 by adding and removing 1.5 * 2^52 (a fused multiply-add
-// in front rounds once, which is the same).
-[[gnu::always_inline]] inline double roundNearest(double y) {
-  constexpr double kRound = 6755399441055744.0;
-  return (y + kRound) - kRound;
-}
-
 // GCC 12 finds no vector type for this loop inside a target_clones function itself ("no
 // vectype"); inlined into each clone from a plain function it vectorises.
 [[gnu::always_inline]] inline void sinCosLoop(const double* __restrict x, double* __restrict s,
                                               double* __restrict c, int n) {
-  // fdlibm's three-part pi/2 (33 + 33 + 53 bits): k * pio2_1 and k * pio2_2 are exact.
-  constexpr double kTwoOverPi = 6.36619772367581382433e-01;
-  constexpr double kPio2_1 = 1.57079632673412561417e+00;
-  constexpr double kPio2_2 = 6.07710050630396597660e-11;
-  constexpr double kPio2_3 = 2.02226624871116645580e-21;
 #pragma omp simd
-  for (int i = 0; i < n; ++i) {
-    const double k = roundNearest(x[i] * kTwoOverPi);
-    const double r = ((x[i] - k * kPio2_1) - k * kPio2_2) - k * kPio2_3;
-    const double z = r * r;
-    // Cephes sin/cos kernels on [-pi/4, pi/4].
-    const double ps = ((((1.58962301576546568060e-10 * z - 2.50507477628578072866e-8) * z +
-                         2.75573136213857245213e-6) *
-                            z -
-                        1.98412698295895385996e-4) *
-                           z +
-                       8.33333333332211858878e-3) *
-                          z -
-                      1.66666666666666307295e-1;
-    const double sr = r + r * z * ps;
-    const double pc = ((((-1.13585365213876817300e-11 * z + 2.08757008419747316778e-9) * z -
-                         2.75573141792967388112e-7) *
-                            z +
-                        2.48015872888517045348e-5) *
-                           z -
-                       1.38888888888730564116e-3) *
-                          z +
-                      4.16666666666665929218e-2;
-    const double cr = 1.0 - 0.5 * z + z * z * pc;
-    // Quadrant q = k mod 4 in exact double arithmetic (floor(j / 4) of an integer j as
-    // roundNearest((j - 1.5) / 4): GCC 12 vectorises neither std::floor nor
-    // std::nearbyint here); the selections below
-    // are exact too (products with 0 and 1, sums with 0).
-    const double q = k - 4.0 * roundNearest((k - 1.5) * 0.25);
-    const double half = roundNearest((q - 0.5) * 0.5);  // 1 for q = 2, 3
-    const double odd = q - 2.0 * half;                  // 1 for q = 1, 3
-    const double sign_s = 1.0 - 2.0 * half;
-    const double q1 = (q + 1.0) - 4.0 * roundNearest((q - 0.5) * 0.25);  // (q + 1) mod 4
-    const double sign_c = 1.0 - 2.0 * roundNearest((q1 - 0.5) * 0.5);    // -1 for q = 1, 2
-    s[i] = sign_s * (odd * cr + (1.0 - odd) * sr);
-    c[i] = sign_c * (odd * sr + (1.0 - odd) * cr);
-  }
+  for (int i = 0; i < n; ++i) sinCosKernel(x[i], s[i], c[i]);
 }
 
 }  // namespace
@@ -91,7 +30,7 @@ LinkBoxChain::LinkBoxChain(const RobotModel& robot, std::span<const int> links,
   const auto& model_links = robot.links();
   steps_.resize(model_links.size());
   for (std::size_t i = 0; i < model_links.size(); ++i) {
-    Step& s = steps_[i];
+    ChainView::Step& s = steps_[i];
     if (model_links[i].parent_joint < 0) {
       const Mat3 I = Mat3::Identity();
       for (int r = 0; r < 9; ++r) s.R_PJ[r] = I(r / 3, r % 3);
@@ -121,7 +60,7 @@ LinkBoxChain::LinkBoxChain(const RobotModel& robot, std::span<const int> links,
     R_LB_identity_.push_back(R == Mat3::Identity());
     steps_needed_ = std::max(steps_needed_, static_cast<std::size_t>(links[b]) + 1);
     for (int k = 0; k < 3; ++k) t_LB_.push_back(obb_L[b].X_FB.translation()[k]);
-    half_.push_back(obb_L[b].half_extents);
+    for (int k = 0; k < 3; ++k) half_.push_back(obb_L[b].half_extents[k]);
   }
 }
 
@@ -135,6 +74,19 @@ void LinkBoxChain::boxes(std::span<const double> q, std::span<Obb> box_W) const 
   }
   rawBoxes(q, std::span(raw_W, box_link_.size()));
   for (std::size_t b = 0; b < box_link_.size(); ++b) box_W[b] = toObb(raw_W[b]);
+}
+
+ChainView LinkBoxChain::view() const {
+  ChainView v;
+  v.steps = steps_.data();
+  v.num_steps = steps_needed_;
+  v.box_link = box_link_.data();
+  v.num_boxes = box_link_.size();
+  v.R_LB = R_LB_.data();
+  v.t_LB = t_LB_.data();
+  v.R_LB_identity = R_LB_identity_.data();
+  v.half = half_.data();
+  return v;
 }
 
 void LinkBoxChain::rawBoxes(std::span<const double> q, std::span<raw::BoxW<double>> box_W) const {
@@ -162,75 +114,9 @@ void LinkBoxChain::rawBoxes(std::span<const double> q, std::span<raw::BoxW<doubl
     cos_q = trig_heap.data() + q.size();
   }
   sinCos(q.data(), sin_q, cos_q, dof);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Step& s = steps_[i];
-    double* R = R_WL + 9 * i;
-    double* t = t_WL + 3 * i;
-    if (s.parent < 0) {
-      for (int k = 0; k < 9; ++k) R[k] = s.R_PJ[k];
-      t[0] = t[1] = t[2] = 0.0;
-      continue;
-    }
-    // X_WJ = X_WP X_PJ, then the joint's own motion. The products are exact shortcuts of the
-    // general ones where the structure allows (identity rotations, coordinate axes), so every
-    // caller of boxes() sees the same bits whichever branch runs.
-    const double* Rp = R_WL + 9 * s.parent;
-    const double* tp = t_WL + 3 * s.parent;
-    double R_WJ_buf[9];
-    const double* R_WJ = Rp;
-    if (!s.R_PJ_identity) {
-      mul33(Rp, s.R_PJ, R_WJ_buf);
-      R_WJ = R_WJ_buf;
-    }
-    mul3(Rp, s.t_PJ, t);
-    for (int k = 0; k < 3; ++k) t[k] += tp[k];
-    const double v = s.dof >= 0 ? q[s.dof] : 0.0;
-    if (s.type == 1 && s.axis >= 0 && s.dof >= 0) {
-      // Rotation about coordinate axis a: columns a1 = a+1, a2 = a+2 (mod 3) turn by v.
-      const double c = cos_q[s.dof], sn = sin_q[s.dof];
-      const int a = s.axis, a1 = (a + 1) % 3, a2 = (a + 2) % 3;
-      for (int r = 0; r < 3; ++r) {
-        const double x1 = R_WJ[3 * r + a1], x2 = R_WJ[3 * r + a2];
-        R[3 * r + a] = R_WJ[3 * r + a];
-        R[3 * r + a1] = c * x1 + sn * x2;
-        R[3 * r + a2] = c * x2 - sn * x1;
-      }
-    } else if (s.type == 1) {
-      // Rodrigues: R(a, v) = c I + s [a]x + (1 - c) a a^T.
-      const double c = s.dof >= 0 ? cos_q[s.dof] : 1.0, sn = s.dof >= 0 ? sin_q[s.dof] : 0.0;
-      const double w = 1.0 - c;
-      const double ax = s.axis_J[0], ay = s.axis_J[1], az = s.axis_J[2];
-      const double M[9] = {c + w * ax * ax,       w * ax * ay - sn * az, w * ax * az + sn * ay,
-                           w * ay * ax + sn * az, c + w * ay * ay,       w * ay * az - sn * ax,
-                           w * az * ax - sn * ay, w * az * ay + sn * ax, c + w * az * az};
-      mul33(R_WJ, M, R);
-    } else {
-      for (int k = 0; k < 9; ++k) R[k] = R_WJ[k];
-      if (s.type == 2) {
-        const double d[3] = {v * s.axis_J[0], v * s.axis_J[1], v * s.axis_J[2]};
-        double dW[3];
-        mul3(R_WJ, d, dW);
-        for (int k = 0; k < 3; ++k) t[k] += dW[k];
-      }
-    }
-  }
-  for (std::size_t b = 0; b < box_link_.size(); ++b) {
-    const double* R = R_WL + 9 * box_link_[b];
-    const double* t = t_WL + 3 * box_link_[b];
-    double R_WB_buf[9], c_W[3];
-    const double* R_WB = R;
-    if (!R_LB_identity_[b]) {
-      mul33(R, R_LB_.data() + 9 * b, R_WB_buf);
-      R_WB = R_WB_buf;
-    }
-    mul3(R, t_LB_.data() + 3 * b, c_W);
-    raw::BoxW<double>& out = box_W[b];
-    for (int k = 0; k < 3; ++k) {
-      out.c[k] = c_W[k] + t[k];
-      out.h[k] = half_[b][k];
-      for (int j = 0; j < 3; ++j) out.axis[k][j] = R_WB[3 * j + k];
-    }
-  }
+  const ChainView v = view();
+  chainPoses(v, q.data(), sin_q, cos_q, R_WL, t_WL);
+  chainBoxes(v, R_WL, t_WL, box_W.data());
 }
 
 }  // namespace manipcd

@@ -43,6 +43,17 @@ class PointIndex {
   std::size_t numObstacles() const { return obstacles_.size(); }
 
   std::size_t numMaskWords() const { return (obstacles_.size() + 63) / 64; }
+  /// The obstacles' world AABBs (grown by the round-off slack) that stage 1 of candidates()
+  /// tests: min x, y, z then max x, y, z, one value per obstacle (an empty cloud's is empty:
+  /// min = +inf, max = -inf). Valid until the index changes.
+  void aabbArrays(const double* out[6]) const {
+    out[0] = min_x_.data();
+    out[1] = min_y_.data();
+    out[2] = min_z_.data();
+    out[3] = max_x_.data();
+    out[4] = max_y_.data();
+    out[5] = max_z_.data();
+  }
   /// For every obstacle, whether its bound (stages 1 and 2) may meet `box_W` grown by `grow`
   /// metres on every face: bit o % 64 of mask[o / 64] is set when it may (numMaskWords() words).
   void candidates(const raw::BoxW<double>& box_W, double grow, std::uint64_t* mask) const;

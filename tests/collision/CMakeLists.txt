@@ -17,3 +17,6 @@ endif()
 # Point-cloud obstacles against brute force, and updatePointCloud against a fresh checker (issue 15).
 manipcd_add_test(test_point_cloud test_point_cloud.cpp)
 target_include_directories(test_point_cloud PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The batch path's SIMD lanes against check() per row, every width the CPU runs (issue 15).
+manipcd_add_test(test_batch_lanes test_batch_lanes.cpp)
+target_include_directories(test_batch_lanes PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -164,3 +164,17 @@ def test_check_batch_releases_the_gil(scenarios, seed):
         last = now
     t.join()
     assert longest_stall < 0.5 * duration[0], (longest_stall, duration[0])
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_batch_lane_widths_agree(scenarios, seed, scene):
+    robot, _, checker = scenarios[scene]
+    widths, best, description = manipcd.batch_lanes()
+    assert widths[0] == 1 and best in widths and description
+    Q = random_configurations(robot, 1001, np.random.default_rng(seed))
+    loop = np.array([checker.check(q).colliding for q in Q])
+    for w in widths:
+        np.testing.assert_array_equal(checker.check_batch(Q, lanes=w, threads=1), loop,
+                                      err_msg=f"{w} lanes, seed {seed}")
+    with pytest.raises(manipcd.Error, match="3-lane kernel"):
+        checker.check_batch(Q, lanes=3)

@@ -119,6 +119,14 @@ struct Result {
   std::uint64_t tests = 0;  ///< point or LP tests performed (for benchmarks)
 };
 
+/// What Checker::checkBatch can run on this CPU.
+struct BatchLanes {
+  std::vector<int> widths;  ///< 1 (check() per row), then 2, 4, 8 as SSE2, AVX2, AVX-512F allow
+  int best = 1;             ///< the default: the widest, unless MANIPCD_BATCH_LANES names another
+  std::string description;  ///< of `best`, e.g. "AVX2, 4 lanes"
+};
+BatchLanes batchLanes();
+
 /// Checks configurations of one robot against one static scene. Construction precomputes
 /// everything static (points, polyhedra, link surface points); check() is const and thread-safe.
 class Checker {
@@ -136,8 +144,15 @@ class Checker {
   /// check(row, request).colliding (request.contacts is treated as kNone). `threads` <= 0 uses
   /// std::thread::hardware_concurrency(); rows are split in contiguous chunks, one std::thread
   /// per chunk (none for threads == 1). Throws Error on a size that is not a multiple of numDof().
+  ///
+  /// Method kExact runs `lanes` configurations at a time in SIMD lanes (forward kinematics, the
+  /// AABB cull and the box SAT, computed by the same templates as check(), so every verdict is
+  /// bit for bit check()'s; a configuration that meets a non-box obstacle is finished by
+  /// check()). lanes: 0 = batchLanes().best, 1 = check() per row, 2/4/8 = that width (Error
+  /// if this CPU lacks it). Other methods run check() per row.
   std::vector<std::uint8_t> checkBatch(std::span<const double> q_rowmajor,
-                                       const Request& request = {}, int threads = 0) const;
+                                       const Request& request = {}, int threads = 0,
+                                       int lanes = 0) const;
 
   /// Replaces the points of point-cloud obstacle `obstacle` (index into scene().obstacles, whose
   /// cloud_radius is set) by `points_W` (world frame, taken as they are: the scene's voxel

@@ -1,4 +1,5 @@
 #include "collision/narrow_phase/narrow_phase.h"
+#include "collision/narrow_phase/sat_lanes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -236,9 +237,9 @@ bool convexOverlaps(const raw::BoxW<double>& b, const ObstacleShape& shape,
   const double tol = shape.tolerance();
   using raw::SatVerdict;
   if (shape.kind == ObstacleShape::Kind::kBox)
-    return (sat ? raw::satBoxBox<double, true>(b, shape.box, tol, 0.0, sat)
-                : raw::satBoxBox<double, false>(b, shape.box, tol, 0.0)) !=
-           SatVerdict::kSeparated;
+    // Verdict only: the predicate the batch path's lanes run (sat_lanes.h).
+    return sat ? raw::satBoxBox<double, true>(b, shape.box, tol, 0.0, sat) != SatVerdict::kSeparated
+               : !raw::satBoxBoxSeparated<double, double>(b, shape.box, tol, false);
   if (static_cast<int>(shape.vx.size()) <= ObstacleShape::kSatMaxVertices)
     return (sat ? raw::satBoxConvex<double, true>(b, shape.convexView(), tol, 0.0, sat)
                 : raw::satBoxConvex<double, false>(b, shape.convexView(), tol, 0.0)) !=
@@ -409,9 +410,9 @@ bool decideSelfPair(const raw::BoxW<double>& a, const raw::BoxW<double>& b, Mode
     const double tol = raw::kSatTolerance + 1e-14 * scale;
     raw::SatOut<double> sat{};
     const bool hit =
-        (contacts == ContactMode::kNone ? raw::satBoxBox<double, false>(a, b, tol, 0.0)
-                                        : raw::satBoxBox<double, true>(a, b, tol, 0.0, &sat)) !=
-        raw::SatVerdict::kSeparated;
+        contacts == ContactMode::kNone
+            ? !raw::satBoxBoxSeparated<double, double>(a, b, tol, false)  // as the batch lanes
+            : raw::satBoxBox<double, true>(a, b, tol, 0.0, &sat) != raw::SatVerdict::kSeparated;
     if (!hit) return false;
     // The contact of link a against link b, as against an obstacle: the point lies on b.
     c = satContact(a, sat, link_a, -1);

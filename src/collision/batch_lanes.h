@@ -1,0 +1,71 @@
+// The batch path: exact verdicts for several configurations at once, one per SIMD lane (the way
+// VAMP vectorises over configurations, not over points). Forward kinematics, the stage-1 AABB
+// cull of the point index and the box-box SAT run in lanes with the very templates the scalar
+// Checker::check runs (link_box_chain.h, sat_lanes.h), so every lane's values are bit for bit
+// the scalar ones and a lane's verdict is check()'s. What the lanes cannot decide (a pair whose
+// AABBs meet with an obstacle that is not a box: convex hull, mesh, point cloud) is handed back
+// as undecided, and the caller asks check() for that configuration.
+//
+// Kernels exist for 2 (SSE2), 4 (AVX2) and 8 (AVX-512F) lanes of double, each compiled in a
+// translation unit of its own with that ISA and everything in an anonymous namespace, so that no
+// shared inline function is emitted with instructions another CPU lacks; the widest one the CPU
+// runs is chosen at run time (MANIPCD_BATCH_LANES=1, 2, 4 or 8 overrides: 1 is check() per row).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "collision/link_box_chain.h"
+#include "collision/point_box_kernel.h"
+
+namespace manipcd::lanes {
+
+inline constexpr int kMaxDof = 32;
+inline constexpr std::size_t kMaxSteps = 64;
+inline constexpr std::size_t kMaxBoxes = 32;
+
+/// Everything a kernel reads, as raw pointers into the Checker's own storage.
+struct Plan {
+  ChainView chain;
+  int dof = 0;
+  std::size_t num_obstacles = 0;
+  const double* aabb[6] = {};                ///< PointIndex::aabbArrays
+  const std::uint8_t* box_obstacle = nullptr;  ///< per obstacle: 1 = a box, decided in lanes
+  const raw::BoxW<double>* obstacle_box = nullptr;
+  const double* obstacle_tol = nullptr;  ///< ObstacleShape::tolerance()
+  double margin = 0.0;
+  bool self_collision = true;
+  std::size_t num_self = 0;
+  const std::uint32_t* self_slots = nullptr;  ///< 2 per pair: box indices
+  const double* self_reach2 = nullptr;        ///< per pair at `margin`, as checkSelfIndexed's
+};
+
+/// A configuration's verdict from a kernel.
+enum : std::uint8_t { kFree = 0, kColliding = 1, kUndecided = 2 };
+
+/// Decides `count` (1 .. width) configurations, row-major at q (plan.dof values each, already
+/// validated), into out[0 .. count).
+using Kernel = void (*)(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+
+struct KernelInfo {
+  int width = 1;              ///< lanes of double; 1: no kernel (check() per row)
+  const char* isa = "scalar";
+  Kernel run = nullptr;
+};
+
+/// The kernel for `width` lanes (2, 4, 8), or {1, "scalar", nullptr} when this CPU or this build
+/// lacks its ISA.
+KernelInfo kernelFor(int width);
+/// The widest kernel this CPU runs, unless MANIPCD_BATCH_LANES names another (read once).
+KernelInfo bestKernel();
+/// Whether a plan with these sizes fits the kernels' stack arrays.
+inline bool fits(int dof, std::size_t steps, std::size_t boxes) {
+  return dof <= kMaxDof && steps <= kMaxSteps && boxes <= kMaxBoxes;
+}
+
+// One per ISA translation unit (batch_lanes_<isa>.cpp).
+void runLanes2(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+void runLanes4(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+void runLanes8(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+
+}  // namespace manipcd::lanes

@@ -1,0 +1,95 @@
+// The body of one batch kernel, included once per ISA translation unit with MANIPCD_LANE_TYPE
+// (D2, D4, D8) and MANIPCD_LANE_ENTRY (the exported function's name) defined. Everything else
+// here has internal linkage (see batch_lanes.h on why).
+#include "collision/batch_lanes.h"
+#include "collision/lanes.h"
+#include "collision/link_box_chain.h"
+#include "collision/narrow_phase/sat_lanes.h"
+
+namespace manipcd::lanes {
+
+namespace {
+
+using L = MANIPCD_LANE_TYPE;
+using M = MaskOf<L>;
+constexpr int kW = LaneTraits<L>::kWidth;
+
+[[gnu::always_inline]] inline void decide(const Plan& p, const double* q, std::size_t count,
+                                          std::uint8_t* out) {
+  const int dof = p.dof;
+  L qv[kMaxDof], sv[kMaxDof], cv[kMaxDof];
+  for (int j = 0; j < dof; ++j) {
+    // Missing lanes repeat the first configuration (their answers are dropped).
+    for (int i = 0; i < kW; ++i)
+      qv[j][i] = q[(static_cast<std::size_t>(i) < count ? static_cast<std::size_t>(i) : 0) * dof + j];
+    sinCosKernel(qv[j], sv[j], cv[j]);
+  }
+  L R[kMaxSteps * 9], t[kMaxSteps * 3];
+  chainPoses(p.chain, qv, sv, cv, R, t);
+  raw::BoxW<L> box[kMaxBoxes];
+  chainBoxes(p.chain, R, t, box);
+
+  M valid = noLanes<L>();
+  for (int i = 0; i < kW; ++i) valid[i] = static_cast<std::size_t>(i) < count ? -1 : 0;
+  M hit = noLanes<L>();         // decided colliding
+  M undecided = noLanes<L>();   // met a pair the lanes do not decide: check() decides
+  auto finished = [&] { return allOf(hit | ~valid); };
+  const L margin = splat<L>(p.margin);
+  for (std::size_t b = 0; b < p.chain.num_boxes && !finished(); ++b) {
+    raw::BoxW<L>& bx = box[b];
+    for (L& h : bx.h) h += margin;
+    // Stage 1 of PointIndex::candidatesAll, lane by lane: the grown box's AABB.
+    L lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      const L r = absOf(bx.axis[0][k]) * bx.h[0] + absOf(bx.axis[1][k]) * bx.h[1] +
+                  absOf(bx.axis[2][k]) * bx.h[2];
+      lo[k] = bx.c[k] - r;
+      hi[k] = bx.c[k] + r;
+    }
+    for (std::size_t o = 0; o < p.num_obstacles; ++o) {
+      const M meet = (splat<L>(p.aabb[0][o]) <= hi[0]) & (splat<L>(p.aabb[3][o]) >= lo[0]) &
+                     (splat<L>(p.aabb[1][o]) <= hi[1]) & (splat<L>(p.aabb[4][o]) >= lo[1]) &
+                     (splat<L>(p.aabb[2][o]) <= hi[2]) & (splat<L>(p.aabb[5][o]) >= lo[2]) &
+                     valid & ~hit;
+      if (!anyOf(meet)) continue;
+      if (!p.box_obstacle[o]) {
+        undecided |= meet;
+        continue;
+      }
+      const M sep = raw::satBoxBoxSeparated<L, double>(bx, p.obstacle_box[o],
+                                                       splat<L>(p.obstacle_tol[o]), ~meet);
+      hit |= meet & ~sep;
+      if (finished()) break;
+    }
+  }
+  if (p.self_collision) {
+    for (std::size_t s = 0; s < p.num_self && !finished(); ++s) {
+      const raw::BoxW<L>& a = box[p.self_slots[2 * s]];
+      const raw::BoxW<L>& b = box[p.self_slots[2 * s + 1]];
+      // Checker's checkSelfIndexed: bounding spheres first, then the SAT as decideSelfPair.
+      L d2 = L{};
+      for (int k = 0; k < 3; ++k) d2 += (a.c[k] - b.c[k]) * (a.c[k] - b.c[k]);
+      const M near = ~(d2 > splat<L>(p.self_reach2[s])) & valid & ~hit;
+      if (!anyOf(near)) continue;
+      L scale = splat<L>(1.0);
+      for (int k = 0; k < 3; ++k) {
+        const L fa = absOf(a.c[k]), fb = absOf(b.c[k]);
+        scale = select<L>(fa > scale, fa, scale);
+        scale = select<L>(fb > scale, fb, scale);
+      }
+      const L tol = raw::kSatTolerance + 1e-14 * scale;
+      const M sep = raw::satBoxBoxSeparated<L, L>(a, b, tol, ~near);
+      hit |= near & ~sep;
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i)
+    out[i] = hit[i] ? kColliding : undecided[i] ? kUndecided : kFree;
+}
+
+}  // namespace
+
+void MANIPCD_LANE_ENTRY(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out) {
+  decide(plan, q, count, out);
+}
+
+}  // namespace manipcd::lanes

@@ -1,0 +1,137 @@
+// Lane types for the batch path: one configuration per lane of a SIMD register, so that the
+// predicates written once as templates (the chain's forward kinematics, the box-box SAT) run for
+// 1 (double), 2 (SSE2), 4 (AVX2) or 8 (AVX-512) configurations with the same operations in the
+// same order, hence bit for bit the same values in every lane as the scalar code computes.
+//
+// GCC/Clang vector extensions: arithmetic and comparisons act lane by lane, a comparison gives a
+// mask vector (all bits set where true), `m ? a : b` selects per lane. The helpers below give
+// double and bool the same vocabulary, so a template reads the same for both. Host code only.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+namespace manipcd::lanes {
+
+using D2 = double __attribute__((vector_size(16)));
+using D4 = double __attribute__((vector_size(32)));
+using D8 = double __attribute__((vector_size(64)));
+using M2 = std::int64_t __attribute__((vector_size(16)));
+using M4 = std::int64_t __attribute__((vector_size(32)));
+using M8 = std::int64_t __attribute__((vector_size(64)));
+
+template <typename T>
+struct LaneTraits;
+template <>
+struct LaneTraits<double> {
+  using Mask = bool;
+  static constexpr int kWidth = 1;
+};
+template <>
+struct LaneTraits<D2> {
+  using Mask = M2;
+  static constexpr int kWidth = 2;
+};
+template <>
+struct LaneTraits<D4> {
+  using Mask = M4;
+  static constexpr int kWidth = 4;
+};
+template <>
+struct LaneTraits<D8> {
+  using Mask = M8;
+  static constexpr int kWidth = 8;
+};
+
+template <typename T>
+using MaskOf = typename LaneTraits<T>::Mask;
+
+/// x in every lane (x itself for double).
+template <typename T>
+[[gnu::always_inline]] inline T splat(double x) {
+  if constexpr (LaneTraits<T>::kWidth == 1) return x;
+  else return T{} + x;
+}
+
+[[gnu::always_inline]] inline bool anyOf(bool m) { return m; }
+[[gnu::always_inline]] inline bool allOf(bool m) { return m; }
+[[gnu::always_inline]] inline double sqrtOf(double x) { return std::sqrt(x); }
+
+/// Vector types only (a scalar mask may arrive as bool or, from `m1 & m2`, as int).
+template <typename V>
+concept Packed = sizeof(V) >= 16;
+
+template <Packed M>
+[[gnu::always_inline]] inline bool anyOf(M m) {
+#if defined(__AVX512F__)
+  if constexpr (sizeof(M) == 64) {
+    const __m512i v = reinterpret_cast<__m512i>(m);
+    return _mm512_test_epi64_mask(v, v) != 0;
+  }
+#endif
+#if defined(__AVX__)
+  if constexpr (sizeof(M) == 32) return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
+#endif
+#if defined(__SSE2__)
+  if constexpr (sizeof(M) == 16) return _mm_movemask_pd(reinterpret_cast<__m128d>(m)) != 0;
+#endif
+  constexpr int n = sizeof(M) / sizeof(std::int64_t);
+  std::int64_t acc = 0;
+  for (int i = 0; i < n; ++i) acc |= m[i];
+  return acc != 0;
+}
+template <Packed M>
+[[gnu::always_inline]] inline bool allOf(M m) {
+  return !anyOf(~m);
+}
+
+// sqrt is correctly rounded in IEEE 754, scalar and packed alike, so every lane equals
+// std::sqrt of its value. (A template, so that translation units without the ISA never see it.)
+template <Packed V>
+[[gnu::always_inline]] inline V sqrtOf(V x) {
+#if defined(__AVX512F__)
+  if constexpr (sizeof(V) == 64) return _mm512_maskz_sqrt_pd(0xFF, x);  // GCC 12 warns on the unmasked form
+#endif
+#if defined(__AVX__)
+  if constexpr (sizeof(V) == 32) return _mm256_sqrt_pd(x);
+#endif
+#if defined(__SSE2__)
+  if constexpr (sizeof(V) == 16) return _mm_sqrt_pd(x);
+#endif
+  V r;
+  for (int i = 0; i < static_cast<int>(sizeof(V) / sizeof(double)); ++i) r[i] = std::sqrt(x[i]);
+  return r;
+}
+
+/// Lane-wise not (for a scalar mask: logical not; `~` on bool would give -1 or -2).
+[[gnu::always_inline]] inline bool notOf(bool m) { return !m; }
+template <Packed M>
+[[gnu::always_inline]] inline M notOf(M m) {
+  return ~m;
+}
+
+/// All-false mask of the lane type T.
+template <typename T>
+[[gnu::always_inline]] inline MaskOf<T> noLanes() {
+  if constexpr (LaneTraits<T>::kWidth == 1) return false;
+  else return MaskOf<T>{};
+}
+
+/// `m ? a : b` lane by lane.
+template <typename T>
+[[gnu::always_inline]] inline T select(MaskOf<T> m, T a, T b) {
+  if constexpr (LaneTraits<T>::kWidth == 1) return m ? a : b;
+  else return m ? a : b;
+}
+
+/// |x| as the scalar SAT computes it (x < 0 ? -x : x), so both give the same bits.
+template <typename T>
+[[gnu::always_inline]] inline T absOf(T x) {
+  return select<T>(x < T{}, -x, x);
+}
+
+}  // namespace manipcd::lanes

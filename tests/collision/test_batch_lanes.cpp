@@ -1,0 +1,179 @@
+// The batch path (configurations in SIMD lanes, src/collision/batch_lanes.h) against Checker::check
+// one row at a time, for every lane width this CPU runs: identical verdicts on fresh random
+// configurations of every built-in scene (boxes decided in lanes; meshes, hulls and clouds handed
+// to check()), with margins and without self-collision, and on configurations bisected to within
+// round-off of a verdict change, where any difference in the lanes' arithmetic would show.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "collision/batch_lanes.h"
+#include "collision/candidate_check.h"
+#include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
+#include "util/random_geometry.h"
+#include "util/scenario.h"
+
+namespace manipcd {
+namespace {
+
+using detail::CandidateAccess;
+
+// The widths to compare on this CPU (1 = check() per row through the batch entry).
+std::vector<int> widths() {
+  std::vector<int> w = {1};
+  for (int k : {2, 4, 8})
+    if (lanes::kernelFor(k).run) w.push_back(k);
+  return w;
+}
+
+std::vector<double> rowsOf(const std::vector<std::vector<double>>& qs) {
+  std::vector<double> rows;
+  for (const auto& q : qs) rows.insert(rows.end(), q.begin(), q.end());
+  return rows;
+}
+
+struct Tally {
+  std::size_t colliding = 0, in_lanes = 0;
+};
+
+// Every width's verdicts against check() per row; returns the colliding count and (for the
+// widest kernel) how many rows its lanes decided.
+Tally compareWidths(const Checker& checker, const std::vector<std::vector<double>>& qs,
+                    const Request& req, const std::string& what, int threads = 1) {
+  std::vector<std::uint8_t> ref;
+  Tally t;
+  for (const auto& q : qs) {
+    ref.push_back(checker.check(q, req).colliding ? 1 : 0);
+    t.colliding += ref.back();
+  }
+  const std::vector<double> rows = rowsOf(qs);
+  for (int w : widths()) {
+    std::size_t in_lanes = 0;
+    const std::vector<std::uint8_t> got =
+        CandidateAccess::checkBatchLanes(checker, rows, req, w, threads, &in_lanes);
+    EXPECT_EQ(got.size(), ref.size());
+    if (got.size() != ref.size()) return t;
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i)
+      if (got[i] != ref[i] && bad++ < 5)
+        ADD_FAILURE() << what << ": " << w << " lanes, row " << i << ": " << int(got[i])
+                      << ", check() says " << int(ref[i]);
+    EXPECT_EQ(bad, 0u) << what << ", " << w << " lanes";
+    if (w == 1) {
+      EXPECT_EQ(in_lanes, 0u);
+    }
+    t.in_lanes = in_lanes;
+  }
+  return t;
+}
+
+std::vector<std::vector<double>> randomRows(const RobotModel& robot, test::Random& rng,
+                                            std::size_t n) {
+  std::vector<std::vector<double>> qs;
+  for (std::size_t i = 0; i < n; ++i) qs.push_back(test::randomConfiguration(robot, rng));
+  return qs;
+}
+
+TEST(BatchLanes, WidthsThisCpuRuns) {
+  std::string list;
+  for (int w : widths()) list += " " + std::to_string(w);
+  std::printf("lane widths compared on this CPU:%s (best: %s)\n", list.c_str(),
+              lanes::bestKernel().isa);
+  // SSE2 is part of x86-64 and the generic vector code runs anywhere: 2 lanes always exist.
+  EXPECT_NE(lanes::kernelFor(2).run, nullptr);
+  EXPECT_EQ(lanes::kernelFor(3).run, nullptr);
+}
+
+TEST(BatchLanes, BoxSceneDecidedInLanes) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const Checker checker(w.robot, w.scene);
+  test::Random rng(test::testSeed());
+  // An odd count: the last group has missing lanes.
+  const auto qs = randomRows(w.robot, rng, 20003);
+  // Self pairs of this robot lie within a centimetre of each other: larger margins go without.
+  const std::pair<double, bool> cases[] = {{0.0, true}, {0.0, false}, {0.002, true}, {0.01, false}};
+  for (const auto& [margin, self] : cases) {
+    {
+      Request req;
+      req.margin = margin;
+      req.self_collision = self;
+      const std::string what = "scene2 margin " + std::to_string(margin) + (self ? "" : " no self");
+      const Tally t = compareWidths(checker, qs, req, what);
+      EXPECT_GT(t.colliding, 100u) << what;
+      EXPECT_LT(t.colliding, qs.size() - 100) << what;
+      // 30 boxes: nothing for check() to decide, whenever a kernel exists.
+      if (widths().size() > 1) {
+        EXPECT_EQ(t.in_lanes, qs.size()) << what;
+      }
+    }
+  }
+}
+
+TEST(BatchLanes, EveryBuiltinScene) {
+  test::Random rng(test::testSeed());
+  for (const char* name : {"scene1", "scene3", "meshes", "arm7_shelf", "table_scan"}) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const Checker checker(w.robot, w.scene);
+    const auto qs = randomRows(w.robot, rng, 3001);
+    Request req;
+    const Tally t = compareWidths(checker, qs, req, name);
+    EXPECT_GT(t.colliding, 0u) << name;
+    EXPECT_LT(t.colliding, qs.size()) << name;
+    Request wide;
+    wide.margin = 0.002;
+    const Tally g = compareWidths(checker, qs, wide, std::string(name) + " margin 0.002", 2);
+    EXPECT_GT(g.colliding, t.colliding) << name;
+    EXPECT_LT(g.colliding, qs.size()) << name;
+  }
+}
+
+// Configurations on the verdict's edge: bisect the segment from a free to a colliding row until
+// the two ends are one ulp apart, and keep both ends, so that the boxes touch within round-off.
+TEST(BatchLanes, BisectedToTheContact) {
+  test::Random rng(test::testSeed());
+  for (const char* name : {"scene2", "scene1", "meshes"}) {
+    const test::LoadedScenario& w = test::loadBuiltinScenario(name);
+    const Checker checker(w.robot, w.scene);
+    std::vector<std::vector<double>> free_q, hit_q;
+    while (free_q.size() < 150 || hit_q.size() < 150) {
+      std::vector<double> q = test::randomConfiguration(w.robot, rng);
+      (checker.check(q).colliding ? hit_q : free_q).push_back(std::move(q));
+    }
+    std::vector<std::vector<double>> edge;
+    for (std::size_t i = 0; i < 150; ++i) {
+      std::vector<double> a = free_q[i], b = hit_q[i];
+      for (int it = 0; it < 200; ++it) {
+        std::vector<double> mid(a.size());
+        bool moved = false;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+          mid[k] = 0.5 * (a[k] + b[k]);
+          moved |= mid[k] != a[k] && mid[k] != b[k];
+        }
+        if (!moved) break;
+        (checker.check(mid).colliding ? b : a) = mid;
+      }
+      edge.push_back(a);
+      edge.push_back(b);
+    }
+    const Tally t = compareWidths(checker, edge, Request{}, std::string(name) + " edge");
+    EXPECT_EQ(t.colliding, edge.size() / 2) << name;
+  }
+}
+
+TEST(BatchLanes, ErrorsAsCheck) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const Checker checker(w.robot, w.scene);
+  std::vector<double> rows(static_cast<std::size_t>(w.robot.numDof()) * 3 + 1, 0.0);
+  EXPECT_THROW(checker.checkBatch(rows), Error);
+  rows.pop_back();
+  Request bad;
+  bad.margin = -1.0;
+  EXPECT_THROW(checker.checkBatch(rows, bad), Error);
+  EXPECT_TRUE(checker.checkBatch(std::span<const double>()).empty());
+}
+
+}  // namespace
+}  // namespace manipcd
