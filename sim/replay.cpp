@@ -57,8 +57,9 @@ StepOutcome CheckerStepEngine::step(std::span<const double> q, double) {
   return out;
 }
 
-Backend resolveBackend(Backend requested, std::string* warning) {
+Backend resolveBackend(Backend requested, std::string* warning, std::size_t batch) {
   if (requested == Backend::kCpu) return Backend::kCpu;
+  if (requested == Backend::kAuto && batch < kAutoGpuMinBatch) return Backend::kCpu;
   std::string why;
   if (gpu::gpuAvailable(&why)) return Backend::kGpu;
   if (requested == Backend::kGpu && warning)

@@ -72,9 +72,18 @@ class CheckerStepEngine : public StepEngine {
 /// when no GPU is available (resolveBackend says so).
 enum class Backend { kCpu, kGpu, kAuto };
 
+/// Configurations per call from which kAuto takes the GPU (when one is usable). Below it the CPU
+/// is the faster choice: one GPU check costs about 11 us against the CPU's 0.2-0.5 us, and a
+/// 1024-configuration GPU batch 28 us end to end against about 180 us on one core
+/// (docs/benchmarks.md, "--backend auto"); the crossover lies between 64 and 1024, so 1024
+/// never picks the slower one. Every CLI command checks one configuration per step, so there
+/// kAuto always means the CPU.
+inline constexpr std::size_t kAutoGpuMinBatch = 1024;
+
 /// The backend a run actually uses: kCpu or kGpu. kGpu without a usable GPU gives kCpu and a
-/// one-line warning in *warning; kAuto without one gives kCpu silently.
-Backend resolveBackend(Backend requested, std::string* warning = nullptr);
+/// one-line warning in *warning; kAuto gives kGpu only for batches of at least
+/// kAutoGpuMinBatch configurations per call on a usable GPU, else kCpu, silently.
+Backend resolveBackend(Backend requested, std::string* warning = nullptr, std::size_t batch = 1);
 
 /// The kinematic replay through Bullet: a btManipulatorWorld (links as kinematic objects with
 /// btLinkPolyhedronShape, obstacles with btSampledObstacleShape, decided in the Checker's mode

@@ -6,11 +6,11 @@
 #include <limits>
 #include <memory>
 #include <random>
-#include <thread>
 
 #include "manipcd/bullet/NarrowPhaseCollision/GjkReference.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/robot/kinematics.h"
 #include "sim/bench_baselines.h"
@@ -399,23 +399,9 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
   };
 
   std::vector<Accumulator> accs(static_cast<std::size_t>(options.threads));
-  if (options.threads == 1) {
-    worker(0, accs[0]);
-  } else {
-    std::vector<std::exception_ptr> errors(accs.size());
-    std::vector<std::thread> pool;
-    for (int t = 0; t < options.threads; ++t)
-      pool.emplace_back([&, t] {
-        try {
-          worker(t, accs[t]);
-        } catch (...) {
-          errors[t] = std::current_exception();
-        }
-      });
-    for (std::thread& th : pool) th.join();
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  parallelChunks(accs.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t t = lo; t < hi; ++t) worker(static_cast<int>(t), accs[t]);
+  });
 
   report.scene = scene.name;
   report.configs = options.configs;

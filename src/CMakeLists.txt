@@ -1,6 +1,8 @@
 # The library's stages, bottom up (cmake/ManipcdStages.cmake); each folder defines its target.
 manipcd_add_stage(core HEADERS core)
-target_sources(manipcd_core PRIVATE core/error.cpp)
+target_sources(manipcd_core PRIVATE core/error.cpp core/parallel.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(manipcd_core PUBLIC Threads::Threads)
 target_link_libraries(manipcd_core PUBLIC Eigen3::Eigen)
 add_subdirectory(geometry)
 add_subdirectory(robot)

@@ -19,6 +19,7 @@ function(manipcd_add_test name)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
 endfunction()
 
+add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(robot)
 add_subdirectory(scene)

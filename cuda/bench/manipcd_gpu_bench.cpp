@@ -34,6 +34,7 @@
 #include "exact_launch.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
@@ -606,11 +607,8 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
       const auto& links = robot.collisionLinks();
       const auto& I = robot.selfCollisionPairs();
       std::vector<std::uint32_t> cpu_code(n_check, 0xffffffffu);
-      const unsigned nt = std::max(1u, std::thread::hardware_concurrency());
-      std::vector<std::thread> pool;
-      for (unsigned t = 0; t < nt; ++t)
-        pool.emplace_back([&, t] {
-          for (int i = static_cast<int>(t); i < n_check; i += static_cast<int>(nt)) {
+      parallelChunks(static_cast<std::size_t>(n_check), 0, [&](std::size_t lo, std::size_t hi) {
+          for (int i = static_cast<int>(lo); i < static_cast<int>(hi); ++i) {
             const Result r = cpu.check(std::span<const double>(&qc[static_cast<std::size_t>(i) * dof], dof), req);
             if (r.pairs.empty()) continue;
             const PairHit& p = r.pairs.front();
@@ -623,7 +621,6 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
             }
           }
         });
-      for (std::thread& th : pool) th.join();
       for (int i = 0; i < n_check; ++i) pair_agree += static_cast<std::uint32_t>(keys[i] >> 32) == cpu_code[i];
       if (pair_agree != n_check) rc = 1;
     }

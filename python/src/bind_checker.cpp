@@ -4,11 +4,11 @@
 
 #include <chrono>
 #include <exception>
-#include <thread>
 
 #include "arrays.h"
 #include "bindings.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/gpu/gpu_checker.h"
 
 namespace manipcd::python {
@@ -109,32 +109,6 @@ py::array_t<bool> verdictArray(const std::uint8_t* v, std::size_t n) {
   return a;
 }
 
-// Runs fn(lo, hi) over [0, rows) in contiguous chunks on `threads` threads (<= 0: hardware
-// concurrency), as Checker::checkBatch splits its rows; rethrows the first error.
-template <class Fn>
-void forRowChunks(std::size_t rows, int threads, Fn fn) {
-  std::size_t n =
-      threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
-  n = std::max<std::size_t>(1, std::min(n, rows));
-  if (n == 1) {
-    fn(std::size_t{0}, rows);
-    return;
-  }
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(n);
-  for (std::size_t t = 0; t < n; ++t)
-    pool.emplace_back([&, t] {
-      try {
-        fn(rows * t / n, rows * (t + 1) / n);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  for (std::thread& th : pool) th.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 void requireThreads(int threads) {
   if (threads < 0) fail("threads", "must be >= 0 (0: one per hardware thread)");
 }
@@ -178,7 +152,8 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
     py::gil_scoped_release release;
     Request one = req;
     one.contacts = ContactMode::kNone;
-    forRowChunks(b.rows, threads, [&](std::size_t lo, std::size_t hi) {
+    // Chunks as Checker::checkBatch splits its rows.
+    parallelChunks(b.rows, threads, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t i = lo; i < hi; ++i) {
         const Result r = c.checker.check(q.subspan(i * b.dof, b.dof), one);
         v[i] = r.colliding ? 1 : 0;

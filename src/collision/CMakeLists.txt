@@ -13,7 +13,7 @@ set_source_files_properties(batch_lanes_sse2.cpp PROPERTIES COMPILE_OPTIONS "-ff
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_sources(manipcd_collision PRIVATE batch_lanes_avx2.cpp batch_lanes_avx512.cpp)
   set_source_files_properties(batch_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-Wno-psabi")
-  set_source_files_properties(batch_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mfma;-ffp-contract=off;-Wno-psabi")
+  set_source_files_properties(batch_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-ffp-contract=off;-Wno-psabi")
   set_source_files_properties(batch_lanes.cpp PROPERTIES COMPILE_DEFINITIONS MANIPCD_LANES_X86)
 endif()
 # -fopenmp-simd honours `#pragma omp simd` without linking an OpenMP runtime. No FMA contraction:

@@ -13,7 +13,9 @@ KernelInfo kernelFor(int width) {
       if (__builtin_cpu_supports("avx2")) return {4, "AVX2, 4 lanes", &runLanes4};
       break;
     case 8:
-      if (__builtin_cpu_supports("avx512f")) return {8, "AVX-512F, 8 lanes", &runLanes8};
+      if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
+        return {8, "AVX-512, 8 lanes", &runLanes8};
       break;
 #endif
     default: break;

@@ -30,6 +30,13 @@ struct Plan {
   int dof = 0;
   std::size_t num_obstacles = 0;
   const double* aabb[6] = {};                ///< PointIndex::aabbArrays
+  /// Obstacles in small groups of neighbours (a cull before their own AABBs): group g holds
+  /// group_members[group_first[g] .. group_first[g + 1]), its AABB is the union of theirs
+  /// (group_aabb: min x, y, z, max x, y, z of group g at 6 g ...).
+  std::size_t num_groups = 0;
+  const std::uint32_t* group_first = nullptr;
+  const std::uint32_t* group_members = nullptr;
+  const double* group_aabb = nullptr;
   const std::uint8_t* box_obstacle = nullptr;  ///< per obstacle: 1 = a box, decided in lanes
   const raw::BoxW<double>* obstacle_box = nullptr;
   const double* obstacle_tol = nullptr;  ///< ObstacleShape::tolerance()

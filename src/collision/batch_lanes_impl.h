@@ -46,19 +46,41 @@ constexpr int kW = LaneTraits<L>::kWidth;
       lo[k] = bx.c[k] - r;
       hi[k] = bx.c[k] + r;
     }
-    for (std::size_t o = 0; o < p.num_obstacles; ++o) {
-      const M meet = (splat<L>(p.aabb[0][o]) <= hi[0]) & (splat<L>(p.aabb[3][o]) >= lo[0]) &
-                     (splat<L>(p.aabb[1][o]) <= hi[1]) & (splat<L>(p.aabb[4][o]) >= lo[1]) &
-                     (splat<L>(p.aabb[2][o]) <= hi[2]) & (splat<L>(p.aabb[5][o]) >= lo[2]) &
-                     valid & ~hit;
-      if (!anyOf(meet)) continue;
-      if (!p.box_obstacle[o]) {
-        undecided |= meet;
-        continue;
+    // Stage 1's test (min <= hi and max >= lo on every axis) as one comparison of the largest
+    // gap: for finite and infinite bounds alike a - b <= 0 exactly when a <= b, and the six
+    // differences and their maxima pipeline where six chained comparisons would wait on each other.
+    auto meets = [&](const double* mn, const double* mx) {
+      L g[6];
+      for (int k = 0; k < 3; ++k) {
+        g[k] = splat<L>(mn[k]) - hi[k];
+        g[3 + k] = lo[k] - splat<L>(mx[k]);
       }
-      const M sep = raw::satBoxBoxSeparated<L, double>(bx, p.obstacle_box[o],
-                                                       splat<L>(p.obstacle_tol[o]), ~meet);
-      hit |= meet & ~sep;
+      const L g01 = select<L>(g[0] > g[1], g[0], g[1]), g23 = select<L>(g[2] > g[3], g[2], g[3]),
+              g45 = select<L>(g[4] > g[5], g[4], g[5]);
+      const L g03 = select<L>(g01 > g23, g01, g23);
+      const L gap = select<L>(g03 > g45, g03, g45);
+      return (gap <= L{}) & valid & ~hit;
+    };
+    for (std::size_t g = 0; g < p.num_groups; ++g) {
+      // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
+      // meets only where the group does.
+      const double* ga = p.group_aabb + 6 * g;
+      const M near = meets(ga, ga + 3);
+      if (!anyOf(near)) continue;
+      for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
+        const std::uint32_t o = p.group_members[k];
+        const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
+        const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
+        const M meet = meets(mn, mx) & near;
+        if (!anyOf(meet)) continue;
+        if (!p.box_obstacle[o]) {
+          undecided |= meet;
+          continue;
+        }
+        const M sep = raw::satBoxBoxSeparated<L, double>(bx, p.obstacle_box[o],
+                                                         splat<L>(p.obstacle_tol[o]), ~meet);
+        hit |= meet & ~sep;
+      }
       if (finished()) break;
     }
   }

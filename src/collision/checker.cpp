@@ -6,7 +6,6 @@
 #include <limits>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "collision/batch_lanes.h"
 #include "collision/candidate_check.h"
@@ -15,6 +14,7 @@
 #include "collision/point_box_kernel.h"
 #include "collision/point_index.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/geometry/lp_intersection.h"
 #include "manipcd/geometry/obb.h"
 #include "manipcd/geometry/polyhedron.h"
@@ -80,6 +80,7 @@ struct Checker::Impl {
   std::vector<raw::BoxW<double>> lane_obstacle_box;
   std::vector<double> lane_tol;
   std::vector<std::uint32_t> lane_self_slots;
+  std::vector<std::uint32_t> lane_group_first, lane_group_members;  // lanes::Plan's groups
 
   using RawBoxes = std::vector<raw::BoxW<double>>;
   using Candidates = detail::CandidateAccess::Candidates;
@@ -98,7 +99,13 @@ struct Checker::Impl {
   double selfReach2(std::size_t p, const double* ha, const double* hb, double margin) const;
   /// The batch kernel's plan for `req` (self_reach2 is filled for req.margin), or false when the
   /// lanes cannot serve it (method, mode, sizes).
-  bool lanePlan(const Request& req, lanes::Plan& plan, std::vector<double>& self_reach2) const;
+  /// Splits the obstacles into groups of neighbours for the batch path's cull (lane_group_*).
+  void groupObstacles();
+  /// Per-call storage of a plan: the self pairs' reach and the groups' AABBs.
+  struct LaneScratch {
+    std::vector<double> reach2, group_aabb;
+  };
+  bool lanePlan(const Request& req, lanes::Plan& plan, LaneScratch& scratch) const;
   /// checkBatch with `kernel` (width 1: check() per row).
   std::vector<std::uint8_t> batch(const Checker& self, std::span<const double> q_rowmajor,
                                   const Request& request, int threads,
@@ -330,6 +337,7 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
     m.lane_obstacle_box.push_back(sh.box);
     m.lane_tol.push_back(sh.tolerance());
   }
+  m.groupObstacles();
   for (const auto& [a, b] : m.self_slots) {
     m.lane_self_slots.push_back(static_cast<std::uint32_t>(a));
     m.lane_self_slots.push_back(static_cast<std::uint32_t>(b));
@@ -457,13 +465,6 @@ Result Checker::check(std::span<const double> q, const Request& request) const {
 
 namespace manipcd {
 
-namespace {
-// Read once: glibc answers from sysfs, about 10 us a call, which a small batch would pay each time.
-std::size_t hardwareThreads() {
-  static const std::size_t n = std::max(1u, std::thread::hardware_concurrency());
-  return n;
-}
-}  // namespace
 
 BatchLanes batchLanes() {
   BatchLanes out;
@@ -512,43 +513,62 @@ std::vector<std::uint8_t> Checker::Impl::batch(const Checker& self,
   if (rows == 0) return verdicts;
   m.validate(q_rowmajor.subspan(0, dof), req);  // the request's checks, once
   lanes::Plan plan;
-  std::vector<double> lane_reach2;
-  const bool use_lanes = kernel.run && m.lanePlan(req, plan, lane_reach2);
+  Impl::LaneScratch scratch;
+  const bool use_lanes = kernel.run && m.lanePlan(req, plan, scratch);
   std::atomic<std::size_t> decided{0};
   auto work = [&](std::size_t lo, std::size_t hi) {
     decided += m.batchRange(q_rowmajor, lo, hi, req, kernel, use_lanes ? &plan : nullptr,
                             verdicts, self);
   };
 
-  std::size_t n_threads =
-      threads > 0 ? static_cast<std::size_t>(threads) : hardwareThreads();
-  n_threads = std::max<std::size_t>(1, std::min(n_threads, rows));
-  if (n_threads <= 1) {
-    work(0, rows);
-    if (in_lanes) *in_lanes = decided;
-    return verdicts;
-  }
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(n_threads);
-  for (std::size_t t = 0; t < n_threads; ++t) {
-    const std::size_t lo = rows * t / n_threads, hi = rows * (t + 1) / n_threads;
-    pool.emplace_back([&, t, lo, hi] {
-      try {
-        work(lo, hi);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& th : pool) th.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  // Chunks of whole lane groups, so that no group straddles two threads.
+  const std::size_t w = static_cast<std::size_t>(std::max(1, kernel.width));
+  const std::size_t groups = (rows + w - 1) / w;
+  parallelChunks(groups, threads, [&](std::size_t lo, std::size_t hi) {
+    work(lo * w, std::min(rows, hi * w));
+  });
   if (in_lanes) *in_lanes = decided;
   return verdicts;
 }
 
-bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan,
-                             std::vector<double>& reach2) const {
+void Checker::Impl::groupObstacles() {
+  // Median splits of the obstacles' AABB centres along the longest axis, down to groups of at
+  // most kGroup: a few group tests then spare most obstacle tests. Only a heuristic (any
+  // grouping gives the same verdicts); a cloud is placed by its first frame.
+  constexpr std::size_t kGroup = 4;
+  std::vector<std::uint32_t> order(scene.obstacles.size());
+  std::vector<Vec3> centre(order.size());
+  for (std::size_t o = 0; o < order.size(); ++o) {
+    order[o] = static_cast<std::uint32_t>(o);
+    const Obstacle& ob = scene.obstacles[o];
+    centre[o] = 0.5 * (ob.aabb_min_W + ob.aabb_max_W);
+    if (!centre[o].allFinite()) centre[o] = Vec3::Zero();
+  }
+  lane_group_first.assign(1, 0);
+  lane_group_members.clear();
+  auto split = [&](auto&& self, std::size_t lo, std::size_t hi) -> void {
+    if (hi - lo <= kGroup) {
+      lane_group_members.insert(lane_group_members.end(), order.begin() + lo, order.begin() + hi);
+      lane_group_first.push_back(static_cast<std::uint32_t>(lane_group_members.size()));
+      return;
+    }
+    Vec3 mn = Vec3::Constant(std::numeric_limits<double>::infinity()), mx = -mn;
+    for (std::size_t i = lo; i < hi; ++i) {
+      mn = mn.cwiseMin(centre[order[i]]);
+      mx = mx.cwiseMax(centre[order[i]]);
+    }
+    int axis = 0;
+    (mx - mn).maxCoeff(&axis);
+    const std::size_t mid = lo + (hi - lo) / 2;
+    std::nth_element(order.begin() + lo, order.begin() + mid, order.begin() + hi,
+                     [&](std::uint32_t a, std::uint32_t b) { return centre[a][axis] < centre[b][axis]; });
+    self(self, lo, mid);
+    self(self, mid, hi);
+  };
+  if (!order.empty()) split(split, 0, order.size());
+}
+
+bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan, LaneScratch& scratch) const {
   if (req.method != Method::kExact || req.certified) return false;
   const ChainView view = chain.view();
   if (!lanes::fits(robot.numDof(), view.num_steps, view.num_boxes)) return false;
@@ -556,6 +576,24 @@ bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan,
   plan.dof = robot.numDof();
   plan.num_obstacles = scene.obstacles.size();
   index.aabbArrays(plan.aabb);
+  // The groups' AABBs from the index's now (a cloud's moves with updatePointCloud).
+  plan.num_groups = lane_group_first.size() - 1;
+  plan.group_first = lane_group_first.data();
+  plan.group_members = lane_group_members.data();
+  scratch.group_aabb.assign(6 * plan.num_groups, 0.0);
+  for (std::size_t g = 0; g < plan.num_groups; ++g) {
+    double* a = scratch.group_aabb.data() + 6 * g;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = std::numeric_limits<double>::infinity();
+      a[3 + k] = -std::numeric_limits<double>::infinity();
+    }
+    for (std::uint32_t i = lane_group_first[g]; i < lane_group_first[g + 1]; ++i)
+      for (int k = 0; k < 3; ++k) {
+        a[k] = std::min(a[k], plan.aabb[k][lane_group_members[i]]);
+        a[3 + k] = std::max(a[3 + k], plan.aabb[3 + k][lane_group_members[i]]);
+      }
+  }
+  plan.group_aabb = scratch.group_aabb.data();
   plan.box_obstacle = lane_box.data();
   plan.obstacle_box = lane_obstacle_box.data();
   plan.obstacle_tol = lane_tol.data();
@@ -563,6 +601,7 @@ bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan,
   plan.self_collision = req.self_collision;
   plan.num_self = self_slots.size();
   plan.self_slots = lane_self_slots.data();
+  std::vector<double>& reach2 = scratch.reach2;
   reach2.resize(self_slots.size());
   for (std::size_t p = 0; p < self_slots.size(); ++p)
     reach2[p] = selfReach2(p, view.half + 3 * self_slots[p].first,

@@ -53,8 +53,12 @@ using MaskOf = typename LaneTraits<T>::Mask;
 /// x in every lane (x itself for double).
 template <typename T>
 [[gnu::always_inline]] inline T splat(double x) {
-  if constexpr (LaneTraits<T>::kWidth == 1) return x;
-  else return T{} + x;
+  if constexpr (LaneTraits<T>::kWidth == 1) {
+    return x;
+  } else {
+    // x - 0 is x for every x (-0 included, unlike 0 + x), so this compiles to one broadcast.
+    return x - T{};
+  }
 }
 
 [[gnu::always_inline]] inline bool anyOf(bool m) { return m; }
