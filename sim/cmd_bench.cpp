@@ -47,6 +47,7 @@ struct BenchOptions {
   std::string out = "bench-out";
   bool short_mode = false;
   bool no_scaling = false;
+  bool scale = false;
   bool gpu = false;
 };
 
@@ -955,6 +956,90 @@ nlohmann::json batchStudy(const BenchOptions& o, std::vector<std::string>& failu
   return out;
 }
 
+// Issue 15's scale table: one point-cloud obstacle of 1e3 .. 5e6 points (kMaxScenePoints) in
+// front of scene 2's robot, single checks and batches of random configurations, on one core,
+// on every core and on the GPU where one is usable. A cloud is the workload where the points are
+// the geometry, so every backend answers the same question: the CPU's exact method, the GPU's
+// points method (equal verdicts for clouds: narrow_phase.h), compared row by row.
+nlohmann::json scaleStudy(const BenchOptions& o, std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  const std::size_t batch = o.short_mode ? 2000 : 100000;
+  const std::size_t singles = o.short_mode ? 200 : 2000;
+  const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, batch, o.seed + 18));
+  const auto qs = randomConfigurations(world.robot, singles, o.seed + 19);
+  const int hw = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  std::mt19937_64 rng(o.seed + 20);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::printf("\nscale (scene 2's robot, one point cloud; %zu single checks, batches of %zu; "
+              "us per configuration)\n",
+              singles, batch);
+  std::printf("%9s %10s %12s %12s %12s %12s %12s %10s\n", "points", "colliding", "check 1 core",
+              "check GPU", "batch 1 core", "batch all", "batch GPU", "mismatch");
+  nlohmann::json out = nlohmann::json::array();
+  std::vector<std::size_t> sizes = {1000, 10000, 100000, 1000000, kMaxScenePoints};
+  if (o.short_mode) sizes = {1000, 100000};
+  for (std::size_t n : sizes) {
+    // A slab in the arm's reach (x 0.2 .. 0.7 m, y -0.4 .. 0.4, z 0 .. 0.3): a cluttered scan.
+    PointsSoA pts;
+    pts.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      pts.push_back(Vec3(0.2 + 0.5 * u(rng), -0.4 + 0.8 * u(rng), 0.3 * u(rng) * u(rng)));
+    Scene scene = world.scene;
+    scene.obstacles.clear();
+    scene.obstacles.push_back(makePointCloudObstacle("scan", std::move(pts), 0.0));
+    const Checker checker(world.robot, scene);
+    Request cpu_req;  // exact
+    Request gpu_req;
+    gpu_req.method = Method::kPoints;  // a cloud's points are the geometry: the same verdicts
+    const Measured one =
+        measure(qs.size(), [&](std::size_t i) { return checker.check(qs[i], cpu_req).colliding; });
+    std::vector<std::uint8_t> v1, vall;
+    const double b1 = timeBatch(batch, 1, [&] { return checker.checkBatch(rows, cpu_req, 1); }, &v1);
+    const double ball = timeBatch(batch, 2, [&] { return checker.checkBatch(rows, cpu_req, hw); }, &vall);
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < batch; ++i) bad += v1[i] != vall[i];
+    double g_one = std::numeric_limits<double>::quiet_NaN(), g_batch = g_one;
+    std::string why;
+    if (gpu::gpuAvailable(&why)) {
+      gpu::GpuChecker gc(world.robot, scene);
+      const Measured g = measure(qs.size(), [&](std::size_t i) { return gc.check(qs[i], gpu_req).colliding; });
+      std::vector<std::size_t> all(qs.size());
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+      g_one = statsOf(g, all).median;
+      for (std::size_t i = 0; i < qs.size(); ++i) bad += g.verdict[i] != one.verdict[i];
+      std::vector<std::uint8_t> vg(batch);
+      g_batch = timeBatch(batch, 2, [&] {
+        gc.checkBatch(rows, vg, gpu_req);
+        return vg;
+      }, &vg);
+      for (std::size_t i = 0; i < batch; ++i) bad += vg[i] != v1[i];
+    }
+    std::vector<std::size_t> all(qs.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    const double c_one = statsOf(one, all).median;
+    if (bad)
+      failures.push_back("scale/" + std::to_string(n) + ": " + std::to_string(bad) +
+                         " verdicts differ between backends");
+    std::size_t hits = 0;
+    for (std::uint8_t v : v1) hits += v;
+    const double frac = static_cast<double>(hits) / static_cast<double>(batch);
+    std::printf("%9zu %9.1f%% %12s %12s %12s %12s %12s %10zu\n", n, 100.0 * frac, fmt(c_one).c_str(),
+                fmt(g_one).c_str(),
+                fmt(b1).c_str(), fmt(ball).c_str(), fmt(g_batch).c_str(), bad);
+    out.push_back({{"points", n},
+                   {"colliding_fraction", frac},
+                   {"check_cpu_median_us", numOrNull(c_one)},
+                   {"check_gpu_median_us", numOrNull(g_one)},
+                   {"batch_cpu_1_us", b1},
+                   {"batch_cpu_all_us", ball},
+                   {"batch_gpu_us", numOrNull(g_batch)},
+                   {"threads", hw},
+                   {"mismatches", bad}});
+  }
+  std::printf("points above %zu are refused (kMaxScenePoints)\n", kMaxScenePoints);
+  return out;
+}
+
 // The GPU benchmark (the same code as manipcd_gpu_bench) on the built-in scenes named in --scenes.
 void runGpuBenchFor(const BenchOptions& o) {
 #if defined(MANIPCD_HAVE_GPU_BENCH)
@@ -1001,7 +1086,7 @@ void runBench(BenchOptions o) {
       "manipcd bench --scenes " + o.scenes + " --iterations " + std::to_string(o.iterations) +
       " --configs " + std::to_string(o.configs) +
       (o.lp_configs ? " --lp-configs " + std::to_string(o.lp_configs) : "") +
-      (o.short_mode ? " --short" : "") + " --out " + o.out;
+      (o.short_mode ? " --short" : "") + (o.scale ? " --scale" : "") + " --out " + o.out;
   std::printf("manipcd bench on %s, %s\n%s\n", machineDescription().c_str(), utcNow().c_str(),
               command.c_str());
   std::printf(
@@ -1026,6 +1111,7 @@ void runBench(BenchOptions o) {
   if (!o.no_scaling) scaling = scalingStudy(o, scaling_csv, failures);
   const nlohmann::json cloud_update = cloudUpdateStudy(o, failures);
   const nlohmann::json batch = batchStudy(o, failures);
+  const nlohmann::json scale = o.scale ? scaleStudy(o, failures) : nlohmann::json();
 
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "bench.csv", csv);
@@ -1039,6 +1125,7 @@ void runBench(BenchOptions o) {
                               {"scaling", scaling},
                               {"cloud_update", cloud_update},
                               {"batch", batch},
+                              {"scale", scale},
                               {"failures", failures},
                               {"agree", failures.empty()}};
   writeFileAtomic(dir / "bench.json", doc.dump(1) + "\n");
@@ -1073,6 +1160,9 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory (CSV, JSON, PNG)")->capture_default_str();
   cmd->add_flag("--short", o->short_mode, "Smoke mode: 200 configurations, 20 iterations");
   cmd->add_flag("--no-scaling", o->no_scaling, "Skip the points scaling study");
+  cmd->add_flag("--scale", o->scale,
+                "Also the scale table: one point cloud of 1e3 .. 5e6 points, single checks and "
+                "batches on one core, every core and the GPU");
   cmd->add_flag("--gpu", o->gpu,
                 "The GPU benchmark instead (ceilings, kernels, latencies, Bullet dispatch, paper loop "
                 "vs the CPU); writes <out>/gpu.md. Needs a CUDA build and a GPU");
