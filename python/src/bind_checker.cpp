@@ -8,7 +8,6 @@
 #include "arrays.h"
 #include "bindings.h"
 #include "manipcd/core/error.h"
-#include "manipcd/core/parallel.h"
 #include "manipcd/gpu/gpu_checker.h"
 
 namespace manipcd::python {
@@ -146,20 +145,11 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
     }
     return verdictArray(v.data(), v.size());
   }
-  std::vector<std::uint8_t> v(b.rows, 0);
+  std::vector<std::uint8_t> v;
   std::vector<PairHit> first(b.rows);
   {
     py::gil_scoped_release release;
-    Request one = req;
-    one.contacts = ContactMode::kNone;
-    // Chunks as Checker::checkBatch splits its rows.
-    parallelChunks(b.rows, threads, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t i = lo; i < hi; ++i) {
-        const Result r = c.checker.check(q.subspan(i * b.dof, b.dof), one);
-        v[i] = r.colliding ? 1 : 0;
-        if (!r.pairs.empty()) first[i] = r.pairs.front();
-      }
-    });
+    v = c.checker.checkBatch(q, first, req, threads, lanes);
   }
   py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(b.rows));
   auto pv = pairs.mutable_unchecked<1>();

@@ -21,6 +21,7 @@
 namespace manipcd::lanes {
 
 inline constexpr int kMaxDof = 32;
+inline constexpr int kMaxWidth = 8;  ///< the widest kernel
 inline constexpr std::size_t kMaxSteps = 64;
 inline constexpr std::size_t kMaxBoxes = 32;
 
@@ -51,8 +52,11 @@ struct Plan {
 enum : std::uint8_t { kFree = 0, kColliding = 1, kUndecided = 2 };
 
 /// Decides `count` (1 .. width) configurations, row-major at q (plan.dof values each, already
-/// validated), into out[0 .. count).
-using Kernel = void (*)(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+/// validated), into out[0 .. count). When `first` is given, first[i] receives the first
+/// colliding pair of a kColliding lane in check()'s order as a code: b * num_obstacles + o for
+/// box b against obstacle o, num_boxes * num_obstacles + s for self pair s; -1 otherwise.
+using Kernel = void (*)(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out,
+                        std::int32_t* first);
 
 struct KernelInfo {
   int width = 1;              ///< lanes of double; 1: no kernel (check() per row)
@@ -71,8 +75,11 @@ inline bool fits(int dof, std::size_t steps, std::size_t boxes) {
 }
 
 // One per ISA translation unit (batch_lanes_<isa>.cpp).
-void runLanes2(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
-void runLanes4(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
-void runLanes8(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out);
+void runLanes2(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out,
+               std::int32_t* first);
+void runLanes4(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out,
+               std::int32_t* first);
+void runLanes8(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out,
+               std::int32_t* first);
 
 }  // namespace manipcd::lanes

@@ -14,8 +14,12 @@ using L = MANIPCD_LANE_TYPE;
 using M = MaskOf<L>;
 constexpr int kW = LaneTraits<L>::kWidth;
 
+// kFirst: also the first colliding pair per lane in check()'s order (links in order, each
+// link's obstacles in scene order, then the self pairs in order), so a link's obstacles are all
+// looked at for the lanes it is the first to hit.
+template <bool kFirst>
 [[gnu::always_inline]] inline void decide(const Plan& p, const double* q, std::size_t count,
-                                          std::uint8_t* out) {
+                                          std::uint8_t* out, std::int32_t* first) {
   const int dof = p.dof;
   L qv[kMaxDof], sv[kMaxDof], cv[kMaxDof];
   for (int j = 0; j < dof; ++j) {
@@ -34,9 +38,15 @@ constexpr int kW = LaneTraits<L>::kWidth;
   M hit = noLanes<L>();         // decided colliding
   M undecided = noLanes<L>();   // met a pair the lanes do not decide: check() decides
   auto finished = [&] { return allOf(hit | ~valid); };
+  // kFirst: per lane the smallest pair code found so far (as double: exact below 2^53).
+  const double kNone = 1e300;
+  L code = splat<L>(kNone);
   const L margin = splat<L>(p.margin);
   for (std::size_t b = 0; b < p.chain.num_boxes && !finished(); ++b) {
     raw::BoxW<L>& bx = box[b];
+    // The lanes this link may still decide; with kFirst they stay open through all its obstacles.
+    const M open_b = valid & ~hit;
+    M hit_b = noLanes<L>();
     for (L& h : bx.h) h += margin;
     // Stage 1 of PointIndex::candidatesAll, lane by lane: the grown box's AABB.
     L lo[3], hi[3];
@@ -59,7 +69,7 @@ constexpr int kW = LaneTraits<L>::kWidth;
               g45 = select<L>(g[4] > g[5], g[4], g[5]);
       const L g03 = select<L>(g01 > g23, g01, g23);
       const L gap = select<L>(g03 > g45, g03, g45);
-      return (gap <= L{}) & valid & ~hit;
+      return (gap <= L{}) & (kFirst ? open_b : valid & ~hit);
     };
     for (std::size_t g = 0; g < p.num_groups; ++g) {
       // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
@@ -79,10 +89,18 @@ constexpr int kW = LaneTraits<L>::kWidth;
         }
         const M sep = raw::satBoxBoxSeparated<L, double>(bx, p.obstacle_box[o],
                                                          splat<L>(p.obstacle_tol[o]), ~meet);
-        hit |= meet & ~sep;
+        const M coll = meet & ~sep;
+        if constexpr (kFirst) {
+          const L mine = splat<L>(static_cast<double>(b * p.num_obstacles + o));
+          code = select<L>(coll & (mine < code), mine, code);
+          hit_b |= coll;
+        } else {
+          hit |= coll;
+        }
       }
-      if (finished()) break;
+      if (!kFirst && finished()) break;
     }
+    if constexpr (kFirst) hit |= hit_b;
   }
   if (p.self_collision) {
     for (std::size_t s = 0; s < p.num_self && !finished(); ++s) {
@@ -101,17 +119,29 @@ constexpr int kW = LaneTraits<L>::kWidth;
       }
       const L tol = raw::kSatTolerance + 1e-14 * scale;
       const M sep = raw::satBoxBoxSeparated<L, L>(a, b, tol, ~near);
-      hit |= near & ~sep;
+      const M coll = near & ~sep;
+      if constexpr (kFirst)
+        code = select<L>(coll, splat<L>(static_cast<double>(p.chain.num_boxes * p.num_obstacles + s)),
+                         code);
+      hit |= coll;
     }
   }
-  for (std::size_t i = 0; i < count; ++i)
-    out[i] = hit[i] ? kColliding : undecided[i] ? kUndecided : kFree;
+  for (std::size_t i = 0; i < count; ++i) {
+    // kFirst: an undecided pair may come before the first one found, so check() decides.
+    out[i] = (kFirst && undecided[i]) ? kUndecided
+             : hit[i]                 ? kColliding
+             : undecided[i]           ? kUndecided
+                                      : kFree;
+    if constexpr (kFirst) first[i] = hit[i] ? static_cast<std::int32_t>(code[i]) : -1;
+  }
 }
 
 }  // namespace
 
-void MANIPCD_LANE_ENTRY(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out) {
-  decide(plan, q, count, out);
+void MANIPCD_LANE_ENTRY(const Plan& plan, const double* q, std::size_t count, std::uint8_t* out,
+                        std::int32_t* first) {
+  if (first) decide<true>(plan, q, count, out, first);
+  else decide<false>(plan, q, count, out, nullptr);
 }
 
 }  // namespace manipcd::lanes

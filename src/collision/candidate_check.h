@@ -36,11 +36,13 @@ struct CandidateAccess {
 
   /// Checker::checkBatch with the batch kernel of `lanes` lanes (1: check() per row; a width
   /// this CPU lacks throws Error), for tests and the benchmark that compare the widths.
-  /// *in_lanes (when given) receives how many rows the lanes decided without check().
+  /// *in_lanes (when given) receives how many rows the lanes decided without check(); `first`
+  /// (when not empty, one per row) the first colliding pairs, as the public overload.
   static std::vector<std::uint8_t> checkBatchLanes(const Checker& c, std::span<const double> q,
                                                    const Request& request, int lanes,
                                                    int threads = 1,
-                                                   std::size_t* in_lanes = nullptr);
+                                                   std::size_t* in_lanes = nullptr,
+                                                   std::span<PairHit> first = {});
 
   /// Certified mode's containment test (b) alone: true when some link centre lies in some
   /// obstacle's polyhedron, which no sample near the link reveals.

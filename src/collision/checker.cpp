@@ -109,12 +109,14 @@ struct Checker::Impl {
   /// checkBatch with `kernel` (width 1: check() per row).
   std::vector<std::uint8_t> batch(const Checker& self, std::span<const double> q_rowmajor,
                                   const Request& request, int threads,
-                                  const lanes::KernelInfo& kernel, std::size_t* in_lanes) const;
+                                  const lanes::KernelInfo& kernel, std::size_t* in_lanes,
+                                  std::span<PairHit> first) const;
   /// Verdicts of rows [lo, hi) into v: lanes of `kernel` where it runs, check() for the rest.
   /// Returns how many rows the lanes decided.
   std::size_t batchRange(std::span<const double> q, std::size_t lo, std::size_t hi, const Request& req,
                   const lanes::KernelInfo& kernel, const lanes::Plan* plan,
-                  std::vector<std::uint8_t>& v, const Checker& self) const;
+                  std::vector<std::uint8_t>& v, std::span<PairHit> first,
+                  const Checker& self) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
@@ -492,14 +494,26 @@ lanes::KernelInfo kernelNamed(int lanes) {
 std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor,
                                               const Request& request, int threads,
                                               int lanes) const {
-  return impl_->batch(*this, q_rowmajor, request, threads, kernelNamed(lanes), nullptr);
+  return impl_->batch(*this, q_rowmajor, request, threads, kernelNamed(lanes), nullptr, {});
+}
+
+std::vector<std::uint8_t> Checker::checkBatch(std::span<const double> q_rowmajor,
+                                              std::span<PairHit> first, const Request& request,
+                                              int threads, int lanes) const {
+  const std::size_t dof = static_cast<std::size_t>(impl_->robot.numDof());
+  if (dof == 0 || first.size() * dof != q_rowmajor.size())
+    fail("Checker::checkBatch", std::to_string(first.size()) + " first pairs for " +
+                                    std::to_string(q_rowmajor.size()) + " joint values of " +
+                                    std::to_string(dof) + " joints");
+  return impl_->batch(*this, q_rowmajor, request, threads, kernelNamed(lanes), nullptr, first);
 }
 
 std::vector<std::uint8_t> Checker::Impl::batch(const Checker& self,
                                                std::span<const double> q_rowmajor,
                                                const Request& request, int threads,
                                                const lanes::KernelInfo& kernel,
-                                               std::size_t* in_lanes) const {
+                                               std::size_t* in_lanes,
+                                               std::span<PairHit> first) const {
   const Impl& m = *this;
   const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
   if (dof == 0 || q_rowmajor.size() % dof != 0)
@@ -518,7 +532,7 @@ std::vector<std::uint8_t> Checker::Impl::batch(const Checker& self,
   std::atomic<std::size_t> decided{0};
   auto work = [&](std::size_t lo, std::size_t hi) {
     decided += m.batchRange(q_rowmajor, lo, hi, req, kernel, use_lanes ? &plan : nullptr,
-                            verdicts, self);
+                            verdicts, first, self);
   };
 
   // Chunks of whole lane groups, so that no group straddles two threads.
@@ -611,27 +625,47 @@ bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan, LaneScratch&
 }
 
 std::size_t Checker::Impl::batchRange(std::span<const double> q, std::size_t lo, std::size_t hi,
-                               const Request& req, const lanes::KernelInfo& kernel,
-                               const lanes::Plan* plan, std::vector<std::uint8_t>& v,
-                               const Checker& self) const {
+                                      const Request& req, const lanes::KernelInfo& kernel,
+                                      const lanes::Plan* plan, std::vector<std::uint8_t>& v,
+                                      std::span<PairHit> first, const Checker& self) const {
   const std::size_t dof = static_cast<std::size_t>(robot.numDof());
+  const bool want_first = !first.empty();
   auto scalar = [&](std::size_t i) {
-    v[i] = self.check(q.subspan(i * dof, dof), req).colliding ? 1 : 0;
+    const Result r = self.check(q.subspan(i * dof, dof), req);
+    v[i] = r.colliding ? 1 : 0;
+    if (want_first) first[i] = r.pairs.empty() ? PairHit{} : r.pairs.front();
   };
   if (!plan) {
     for (std::size_t i = lo; i < hi; ++i) scalar(i);
     return 0;
   }
   const std::size_t w = static_cast<std::size_t>(kernel.width);
+  const std::size_t no = scene.obstacles.size(), nb = links.size();
+  std::int32_t codes[lanes::kMaxWidth];
   std::size_t undecided = 0;
   for (std::size_t i = lo; i < hi; i += w) {
     const std::size_t count = std::min(w, hi - i);
-    kernel.run(*plan, q.data() + i * dof, count, v.data() + i);
-    for (std::size_t k = i; k < i + count; ++k)
-      if (v[k] == lanes::kUndecided) {
-        scalar(k);
+    kernel.run(*plan, q.data() + i * dof, count, v.data() + i, want_first ? codes : nullptr);
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t row = i + k;
+      if (v[row] == lanes::kUndecided) {
+        scalar(row);
         ++undecided;
+      } else if (want_first) {
+        // The kernel's pair code (batch_lanes.h) as check() names the pair.
+        PairHit h;
+        if (codes[k] >= 0) {
+          const std::size_t c = static_cast<std::size_t>(codes[k]);
+          if (c < nb * no) {
+            h = {links[c / no], static_cast<int>(c % no), -1};
+          } else {
+            const auto [sa, sb] = self_slots[c - nb * no];
+            h = {links[sa], -1, links[sb]};
+          }
+        }
+        first[row] = h;
       }
+    }
   }
   return hi - lo - undecided;
 }
@@ -659,9 +693,10 @@ double CandidateAccess::reach(const Checker& c, int obstacle, bool certified) {
 std::vector<std::uint8_t> CandidateAccess::checkBatchLanes(const Checker& c,
                                                            std::span<const double> q,
                                                            const Request& request, int lanes,
-                                                           int threads, std::size_t* in_lanes) {
+                                                           int threads, std::size_t* in_lanes,
+                                                           std::span<PairHit> first) {
   const lanes::KernelInfo k = kernelNamed(lanes);
-  return c.impl_->batch(c, q, request, threads, k, in_lanes);
+  return c.impl_->batch(c, q, request, threads, k, in_lanes, first);
 }
 
 bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {

@@ -44,9 +44,12 @@ struct Tally {
 Tally compareWidths(const Checker& checker, const std::vector<std::vector<double>>& qs,
                     const Request& req, const std::string& what, int threads = 1) {
   std::vector<std::uint8_t> ref;
+  std::vector<PairHit> ref_first;
   Tally t;
   for (const auto& q : qs) {
-    ref.push_back(checker.check(q, req).colliding ? 1 : 0);
+    const Result r = checker.check(q, req);
+    ref.push_back(r.colliding ? 1 : 0);
+    ref_first.push_back(r.pairs.empty() ? PairHit{} : r.pairs.front());
     t.colliding += ref.back();
   }
   const std::vector<double> rows = rowsOf(qs);
@@ -66,6 +69,21 @@ Tally compareWidths(const Checker& checker, const std::vector<std::vector<double
       EXPECT_EQ(in_lanes, 0u);
     }
     t.in_lanes = in_lanes;
+    // The first pairs (the kernel's own order tracking), and the verdicts again with them.
+    std::vector<PairHit> first(ref.size());
+    const std::vector<std::uint8_t> again =
+        CandidateAccess::checkBatchLanes(checker, rows, req, w, threads, nullptr, first);
+    std::size_t bad_first = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      const PairHit& a = first[i];
+      const PairHit& b = ref_first[i];
+      const bool same = a.link == b.link && a.obstacle == b.obstacle && a.other_link == b.other_link;
+      if ((!same || again[i] != ref[i]) && bad_first++ < 5)
+        ADD_FAILURE() << what << ": " << w << " lanes, row " << i << ": first pair (" << a.link
+                      << ", " << a.obstacle << ", " << a.other_link << "), check() says ("
+                      << b.link << ", " << b.obstacle << ", " << b.other_link << ")";
+    }
+    EXPECT_EQ(bad_first, 0u) << what << ", " << w << " lanes, first pairs";
   }
   return t;
 }
@@ -173,6 +191,8 @@ TEST(BatchLanes, ErrorsAsCheck) {
   bad.margin = -1.0;
   EXPECT_THROW(checker.checkBatch(rows, bad), Error);
   EXPECT_TRUE(checker.checkBatch(std::span<const double>()).empty());
+  std::vector<PairHit> first(2);
+  EXPECT_THROW(checker.checkBatch(rows, first), Error);  // 3 rows, 2 first pairs
 }
 
 }  // namespace

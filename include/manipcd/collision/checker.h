@@ -153,6 +153,12 @@ class Checker {
   std::vector<std::uint8_t> checkBatch(std::span<const double> q_rowmajor,
                                        const Request& request = {}, int threads = 0,
                                        int lanes = 0) const;
+  /// checkBatch, and first[i] = the first colliding pair of row i as check(row) reports it with
+  /// ContactMode::kNone (pairs.front()); PairHit{} (link -1) for a free row. first.size() must
+  /// be B (Error otherwise).
+  std::vector<std::uint8_t> checkBatch(std::span<const double> q_rowmajor,
+                                       std::span<PairHit> first, const Request& request = {},
+                                       int threads = 0, int lanes = 0) const;
 
   /// Replaces the points of point-cloud obstacle `obstacle` (index into scene().obstacles, whose
   /// cloud_radius is set) by `points_W` (world frame, taken as they are: the scene's voxel
