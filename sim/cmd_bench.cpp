@@ -345,174 +345,202 @@ void printRow(const std::string& scene, const std::string& set, const MethodRun&
               r.misses_only ? (" (+" + std::to_string(fp) + " conservative)").c_str() : "");
 }
 
-SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
-  SceneReport rep;
-  const Scenario world = loadScenario(scene_arg);
-  // Every row is compared with method 1, which needs solids; clouds have their own row.
-  for (const Obstacle& ob : world.scene.obstacles)
-    if (ob.cloud_radius)
-      fail(world.scene.source.string(), "obstacle '" + ob.name +
-                                            "' is a point cloud; the method comparison needs "
-                                            "solids (the cloud update has its own row)");
-  const Checker checker(world.robot, world.scene);
-  const RobotModel& robot = checker.robot();
-  const Scene& scene = checker.scene();
-  const std::size_t dof = static_cast<std::size_t>(robot.numDof());
-  const std::vector<std::vector<double>> traj = trajectoryIterations(world, o.iterations);
-  const std::vector<std::vector<double>> rnd =
-      randomConfigurations(robot, static_cast<std::size_t>(o.configs), o.seed);
-  std::printf(
-      "\nscene %s: %zu obstacles, %zu points, %zu trajectory iterations, %zu random "
-      "configurations\n",
-      scene.name.c_str(), scene.obstacles.size(), scene.numPoints(), traj.size(), rnd.size());
+// One scene's bench, in stages: the configuration sets, the rows (our methods, then the
+// baselines) with their timing jobs, the interleaved timing, the table per set and the JSON.
+// Rows and jobs refer to the sets, the checker and each other by reference, so the object is
+// built in place and never moved or copied.
+class SceneBench {
+ public:
+  SceneBench(const std::string& scene_arg, const BenchOptions& o)
+      : o_(o), world_(loadSolidScenario(scene_arg)), checker_(world_.robot, world_.scene),
+        robot_(checker_.robot()), scene_(checker_.scene()),
+        dof_(static_cast<std::size_t>(robot_.numDof())),
+        traj_(trajectoryIterations(world_, o.iterations)),
+        rnd_(randomConfigurations(robot_, static_cast<std::size_t>(o.configs), o.seed)) {
+    std::printf(
+        "\nscene %s: %zu obstacles, %zu points, %zu trajectory iterations, %zu random "
+        "configurations\n",
+        scene_.name.c_str(), scene_.obstacles.size(), scene_.numPoints(), traj_.size(),
+        rnd_.size());
+    // Link boxes for the baselines, computed outside their timed region (no FK in their times).
+    for (int l : robot_.collisionLinks()) obb_L_.push_back(*robot_.links()[l].obb_L);
+    traj_boxes_ = boxesOf(traj_);
+    rnd_boxes_ = boxesOf(rnd_);
+    lp_n_ = o.lp_configs > 0 ? static_cast<std::size_t>(o.lp_configs) : rnd_.size();
+    runs_.reserve(16);  // rows refer to each other by reference
+  }
 
-  // Link boxes for the baselines, computed outside their timed region (no FK in their times).
-  std::vector<Obb> obb_L;
-  for (int l : robot.collisionLinks()) obb_L.push_back(*robot.links()[l].obb_L);
-  auto boxesOf = [&](const std::vector<std::vector<double>>& qs) {
+  SceneReport run() {
+    addOurRows();
+    addBaselineRows();
+    // Cheap methods interleaved per configuration (3 rounds, fastest kept); method 1 on its own.
+    measureJoint(traj_jobs_, 3);
+    measureJoint(rnd_jobs_, 3);
+    measureJoint(slow_jobs_, 1);
+    splitSets();
+    nlohmann::json rows = nlohmann::json::array();
+    std::printf("%-7s %-10s %-30s %6s %10s %10s %10s %9s %9s  %s\n", "scene", "set", "method",
+                "n", "median us", "p99 us", "mean us", "x naive", "x Bullet",
+                "verdict mismatches");
+    for (const char* set : {"trajectory", "free", "colliding"}) tableForSet(set, rows);
+    finish(rows);
+    return std::move(rep_);
+  }
+
+ private:
+  // Every row is compared with method 1, which needs solids; clouds have their own row.
+  static Scenario loadSolidScenario(const std::string& scene_arg) {
+    Scenario world = loadScenario(scene_arg);
+    requireSolidObstacles(world.scene,
+                          "the method comparison needs solids (the cloud update has its own row)");
+    return world;
+  }
+
+  std::vector<std::vector<Obb>> boxesOf(const std::vector<std::vector<double>>& qs) const {
     std::vector<std::vector<Obb>> out;
     for (const auto& q : qs) {
-      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
       std::vector<Obb> b;
-      for (std::size_t i = 0; i < obb_L.size(); ++i)
-        b.push_back(obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]));
+      withFk(q, b);
       out.push_back(std::move(b));
     }
     return out;
-  };
-  const auto traj_boxes = boxesOf(traj);
-  const auto rnd_boxes = boxesOf(rnd);
+  }
 
-  bool certifiable = true;
-  for (const Obstacle& ob : scene.obstacles)
-    certifiable &= ob.samples.covering_radius_is_bound && std::isfinite(ob.samples.covering_radius);
+  // What a caller of a baseline pays in all: FK with Eigen, the link boxes in W, the query.
+  void withFk(const std::vector<double>& q, std::vector<Obb>& boxes) const {
+    const std::vector<Iso3> X_WL = forwardKinematics(robot_, q);
+    boxes.resize(obb_L_.size());
+    for (std::size_t i = 0; i < obb_L_.size(); ++i)
+      boxes[i] = obb_L_[i].transformed(X_WL[robot_.collisionLinks()[i]]);
+  }
 
-  std::vector<MethodRun> runs;
-  runs.reserve(16);  // rows refer to each other by reference
-  // Timing is deferred: jobs are collected, then run interleaved (measureJoint).
-  std::vector<Job> traj_jobs, rnd_jobs, slow_jobs;
-  auto checkerRun = [](const std::string& name, const std::string& key, const Request&,
-                       std::size_t) {
-    MethodRun r;
+  // A Checker row: its timing is deferred, its jobs collected and run interleaved later.
+  MethodRun& addCheckerRow(const std::string& name, const std::string& key, Request req,
+                           std::size_t max_random, bool slow) {
+    runs_.emplace_back();
+    MethodRun& r = runs_.back();
     r.name = name;
     r.key = key;
+    const std::size_t n = std::min(rnd_.size(), max_random);
+    (slow ? slow_jobs_ : traj_jobs_).push_back({&r.traj, traj_.size(), [this, req](std::size_t i) {
+                                                  return checker_.check(traj_[i], req).colliding;
+                                                }});
+    (slow ? slow_jobs_ : rnd_jobs_).push_back({&r.random, n, [this, req](std::size_t i) {
+                                                 return checker_.check(rnd_[i], req).colliding;
+                                               }});
     return r;
-  };
-  auto addCheckerJobs = [&](MethodRun& r, Request req, std::size_t max_random, bool slow) {
-    const std::size_t n = std::min(rnd.size(), max_random);
-    (slow ? slow_jobs : traj_jobs)
-        .push_back({&r.traj, traj.size(), [&checker, &traj, req](std::size_t i) {
-                      return checker.check(traj[i], req).colliding;
-                    }});
-    (slow ? slow_jobs : rnd_jobs).push_back({&r.random, n, [&checker, &rnd, req](std::size_t i) {
-                                               return checker.check(rnd[i], req).colliding;
-                                             }});
-  };
-  const std::size_t lp_n = o.lp_configs > 0 ? static_cast<std::size_t>(o.lp_configs) : rnd.size();
+  }
 
-  Request naive_req;
-  naive_req.method = Method::kPoints;
-  naive_req.use_index = false;
-  runs.push_back(checkerRun("method 2 naive (Alg. 1)", "naive", naive_req, rnd.size()));
-  addCheckerJobs(runs.back(), naive_req, rnd.size(), false);
+  void addOurRows() {
+    Request naive_req;
+    naive_req.method = Method::kPoints;
+    naive_req.use_index = false;
+    addCheckerRow("method 2 naive (Alg. 1)", "naive", naive_req, rnd_.size(), false);
 
-  Request lp_req;
-  lp_req.method = Method::kLp;
-  runs.push_back(checkerRun("method 1 LP/Farkas", "lp", lp_req, lp_n));
-  addCheckerJobs(runs.back(), lp_req, lp_n, true);
-  runs.back().reference = "naive";  // informative: sampling gaps, not errors
+    Request lp_req;
+    lp_req.method = Method::kLp;
+    addCheckerRow("method 1 LP/Farkas", "lp", lp_req, lp_n_, true).reference =
+        "naive";  // informative: sampling gaps, not errors
+    obstacleReferences(lp_req);
+    runs_.push_back(gpuRow());
+
+    // The default: exact verdicts (narrow phase), against method 1 on the same configurations.
+    const Request exact_req;
+    MethodRun& exact = addCheckerRow("exact (default), 1 core", "exact", exact_req, rnd_.size(), false);
+    exact.reference = "lp";
+    exact.strict = true;
+
+    Request fast_req;
+    fast_req.method = Method::kPoints;
+    MethodRun& fast = addCheckerRow("fast points, 1 core", "fast", fast_req, rnd_.size(), false);
+    fast.reference = "naive";
+    fast.strict = true;
+
+    runs_.push_back(threadsRow(exact_req));
+    addCertifiedRow(fast_req);
+  }
 
   // Exact link-obstacle verdicts (LP, untimed) for the baselines.
-  Request lp_obst = lp_req;
-  lp_obst.self_collision = false;
-  Request exact_obst;  // exact, link-obstacle pairs: the band test of the baselines
-  exact_obst.self_collision = false;
-  std::vector<std::uint8_t> exact_obst_traj, exact_obst_rnd;
-  for (const auto& q : traj) exact_obst_traj.push_back(checker.check(q, lp_obst).colliding);
-  for (std::size_t i = 0; i < std::min(lp_n, rnd.size()); ++i)
-    exact_obst_rnd.push_back(checker.check(rnd[i], lp_obst).colliding);
+  void obstacleReferences(const Request& lp_req) {
+    Request lp_obst = lp_req;
+    lp_obst.self_collision = false;
+    exact_obst_.self_collision = false;  // exact, link-obstacle pairs: the band test of the baselines
+    for (const auto& q : traj_) exact_obst_traj_.push_back(checker_.check(q, lp_obst).colliding);
+    for (std::size_t i = 0; i < std::min(lp_n_, rnd_.size()); ++i)
+      exact_obst_rnd_.push_back(checker_.check(rnd_[i], lp_obst).colliding);
+  }
 
-  {
+  MethodRun gpuRow() const {
     MethodRun g;
     g.name = "method 3 GPU";
     g.key = "gpu";
     g.reference = "exact";  // GpuChecker's default request is the exact one too
     std::string why;
-    if (gpu::gpuAvailable(&why)) {
-      gpu::GpuChecker gc(robot, scene);
-      g.traj = measure(traj.size(), [&](std::size_t i) { return gc.check(traj[i]).colliding; });
-      const std::vector<double> rows = rowMajor(rnd);
-      std::vector<std::uint8_t> v(rnd.size());
-      gc.checkBatch(rows, v);  // warm-up
-      const auto t0 = Clock::now();
-      gc.checkBatch(rows, v);
-      g.random.mean_us =
-          usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, rnd.size()));
-      g.random.verdict = v;
-      g.note = "batch of " + std::to_string(rnd.size()) + " (mean only); " + gc.status();
-    } else {
+    if (!gpu::gpuAvailable(&why)) {
       g.available = false;
       g.note = "no GPU: " + why;
+      return g;
     }
-    runs.push_back(std::move(g));
+    gpu::GpuChecker gc(robot_, scene_);
+    g.traj = measure(traj_.size(), [&](std::size_t i) { return gc.check(traj_[i]).colliding; });
+    const std::vector<double> rows = rowMajor(rnd_);
+    std::vector<std::uint8_t> v(rnd_.size());
+    gc.checkBatch(rows, v);  // warm-up
+    const auto t0 = Clock::now();
+    gc.checkBatch(rows, v);
+    g.random.mean_us =
+        usSince(t0, Clock::now()) / static_cast<double>(std::max<std::size_t>(1, rnd_.size()));
+    g.random.verdict = v;
+    g.note = "batch of " + std::to_string(rnd_.size()) + " (mean only); " + gc.status();
+    return g;
   }
 
-  // The default: exact verdicts (narrow phase), against method 1 on the same configurations.
-  const Request exact_req;
-  runs.push_back(checkerRun("exact (default), 1 core", "exact", exact_req, rnd.size()));
-  addCheckerJobs(runs.back(), exact_req, rnd.size(), false);
-  runs.back().reference = "lp";
-  runs.back().strict = true;
-
-  Request fast_req;
-  fast_req.method = Method::kPoints;
-  runs.push_back(checkerRun("fast points, 1 core", "fast", fast_req, rnd.size()));
-  addCheckerJobs(runs.back(), fast_req, rnd.size(), false);
-  runs.back().reference = "naive";
-  runs.back().strict = true;
-
-  {
+  MethodRun threadsRow(const Request& exact_req) const {
     const int hw =
-        o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+        o_.threads > 0 ? o_.threads : static_cast<int>(std::thread::hardware_concurrency());
     MethodRun mt;
     mt.name = "exact, " + std::to_string(hw) + " threads";
     mt.key = "fast_mt";
     mt.reference = "exact";
     mt.strict = true;
     mt.note = "checkBatch, mean only";
-    const std::vector<double> trows = rowMajor(traj), rrows = rowMajor(rnd);
+    const std::vector<double> trows = rowMajor(traj_), rrows = rowMajor(rnd_);
     auto batch = [&](const std::vector<double>& rows, Measured& m) {
-      m.mean_us = timeBatch(rows.size() / dof, 1,
-                            [&] { return checker.checkBatch(rows, exact_req, hw); }, &m.verdict);
+      m.mean_us = timeBatch(rows.size() / dof_, 1,
+                            [&] { return checker_.checkBatch(rows, exact_req, hw); }, &m.verdict);
     };
     batch(trows, mt.traj);
     batch(rrows, mt.random);
-    runs.push_back(std::move(mt));
+    return mt;
   }
 
-  if (certifiable) {
+  void addCertifiedRow(const Request& fast_req) {
+    bool certifiable = true;
+    for (const Obstacle& ob : scene_.obstacles)
+      certifiable &=
+          ob.samples.covering_radius_is_bound && std::isfinite(ob.samples.covering_radius);
+    if (!certifiable) {
+      MethodRun c;
+      c.name = "fast certified, 1 core";
+      c.key = "certified";
+      c.available = false;
+      c.note = "an obstacle has no covering-radius bound";
+      runs_.push_back(std::move(c));
+      return;
+    }
     Request cert = fast_req;
     cert.certified = true;
     cert.method = Method::kPoints;
-    runs.push_back(checkerRun("fast certified, 1 core", "certified", cert, rnd.size()));
-    addCheckerJobs(runs.back(), cert, rnd.size(), false);
-    runs.back().reference = "lp";
-    runs.back().strict = true;
-    runs.back().misses_only = true;
-  } else {
-    MethodRun c;
-    c.name = "fast certified, 1 core";
-    c.key = "certified";
-    c.available = false;
-    c.note = "an obstacle has no covering-radius bound";
-    runs.push_back(std::move(c));
+    MethodRun& r = addCheckerRow("fast certified, 1 core", "certified", cert, rnd_.size(), false);
+    r.reference = "lp";
+    r.strict = true;
+    r.misses_only = true;
   }
 
-  std::vector<std::unique_ptr<Baseline>> baselines;
-  auto baselineRow = [&](const std::string& name, const std::string& key,
-                         const std::string& note) -> MethodRun& {
-    runs.emplace_back();
-    MethodRun& r = runs.back();
+  MethodRun& baselineRow(const std::string& name, const std::string& key,
+                         const std::string& note) {
+    runs_.emplace_back();
+    MethodRun& r = runs_.back();
     r.name = name;
     r.key = key;
     r.reference = "lp-obst";
@@ -520,9 +548,10 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
     r.band_checked = true;
     r.note = note;
     return r;
-  };
-  auto baselineRun = [&](const std::string& name, const std::string& key,
-                         std::unique_ptr<Baseline> b, const std::string& missing) {
+  }
+
+  void addBaseline(const std::string& name, const std::string& key, std::unique_ptr<Baseline> b,
+                   const std::string& missing) {
     MethodRun& r = baselineRow(name, key, "link-obstacle pairs only, FK excluded");
     if (!b) {
       r.available = false;
@@ -530,197 +559,238 @@ SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
       return;
     }
     Baseline* raw_b = b.get();
-    baselines.push_back(std::move(b));
-    traj_jobs.push_back({&r.traj, traj.size(), [raw_b, &traj_boxes](std::size_t i) {
-                           return raw_b->collides(traj_boxes[i]);
+    baselines_.push_back(std::move(b));
+    traj_jobs_.push_back({&r.traj, traj_.size(), [this, raw_b](std::size_t i) {
+                            return raw_b->collides(traj_boxes_[i]);
+                          }});
+    rnd_jobs_.push_back({&r.random, rnd_.size(), [this, raw_b](std::size_t i) {
+                           return raw_b->collides(rnd_boxes_[i]);
                          }});
-    rnd_jobs.push_back({&r.random, rnd.size(), [raw_b, &rnd_boxes](std::size_t i) {
-                          return raw_b->collides(rnd_boxes[i]);
-                        }});
-  };
-  // What a caller of a baseline pays in all: FK with Eigen, the link boxes in W, the query.
-  auto withFk = [&](const std::vector<double>& q, std::vector<Obb>& boxes) {
-    const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
-    boxes.resize(obb_L.size());
-    for (std::size_t i = 0; i < obb_L.size(); ++i)
-      boxes[i] = obb_L[i].transformed(X_WL[robot.collisionLinks()[i]]);
-  };
-  auto baselineWithFkRun = [&](const std::string& name, const std::string& key, Baseline* b) {
+  }
+
+  void addBaselineWithFk(const std::string& name, const std::string& key, Baseline* b) {
     MethodRun& r = baselineRow(name, key, "link-obstacle pairs only, FK included");
-    auto job = [b, withFk](const std::vector<std::vector<double>>* qs) {
-      return [b, withFk, qs](std::size_t i) {
+    auto job = [this, b](const std::vector<std::vector<double>>* qs) {
+      return [this, b, qs](std::size_t i) {
         thread_local std::vector<Obb> boxes;
         withFk((*qs)[i], boxes);
         return b->collides(boxes);
       };
     };
-    traj_jobs.push_back({&r.traj, traj.size(), job(&traj)});
-    rnd_jobs.push_back({&r.random, rnd.size(), job(&rnd)});
-  };
-  {
-    // What the baselines' callers add on top: FK with Eigen and the link boxes in W.
+    traj_jobs_.push_back({&r.traj, traj_.size(), job(&traj_)});
+    rnd_jobs_.push_back({&r.random, rnd_.size(), job(&rnd_)});
+  }
+
+  // What the baselines' callers add on top: FK with Eigen and the link boxes in W.
+  void addFkRow() {
     MethodRun fk;
     fk.name = "FK + link boxes (Eigen), for ref.";
     fk.key = "fk_eigen";
     fk.note = "not a collision check: what a baseline's caller adds per configuration";
-    auto fkOnce = [withFk](const std::vector<double>& q) {
+    auto fkOnce = [this](const std::vector<double>& q) {
       thread_local std::vector<Obb> boxes;
       withFk(q, boxes);
       double acc = 0.0;
       for (const Obb& b : boxes) acc += b.X_FB.translation().x();
       return acc > 1e300;
     };
-    runs.push_back(std::move(fk));
-    MethodRun& r = runs.back();
-    traj_jobs.push_back(
-        {&r.traj, traj.size(), [fkOnce, &traj](std::size_t i) { return fkOnce(traj[i]); }});
-    rnd_jobs.push_back(
-        {&r.random, rnd.size(), [fkOnce, &rnd](std::size_t i) { return fkOnce(rnd[i]); }});
+    runs_.push_back(std::move(fk));
+    MethodRun& r = runs_.back();
+    traj_jobs_.push_back(
+        {&r.traj, traj_.size(), [this, fkOnce](std::size_t i) { return fkOnce(traj_[i]); }});
+    rnd_jobs_.push_back(
+        {&r.random, rnd_.size(), [this, fkOnce](std::size_t i) { return fkOnce(rnd_[i]); }});
   }
-  baselineRun("Bullet pipeline (hulls, GJK)", "bullet", makeBulletBaseline(scene, obb_L), "");
-  baselineRun("FCL primitives (AABB tree)", "fcl_prim", makeFclBaseline(scene, obb_L, false),
-              "FCL not built");
-  if (runs.back().available)
-    baselineWithFkRun("FCL primitives + the same FK", "fcl_prim_fk", baselines.back().get());
-  baselineRun("FCL meshes (OBBRSS)", "fcl_mesh", makeFclBaseline(scene, obb_L, true),
-              "FCL not built");
-  // Cheap methods interleaved per configuration (3 rounds, fastest kept); method 1 on its own.
-  measureJoint(traj_jobs, 3);
-  measureJoint(rnd_jobs, 3);
-  measureJoint(slow_jobs, 1);
+
+  void addBaselineRows() {
+    addFkRow();
+    addBaseline("Bullet pipeline (hulls, GJK)", "bullet", makeBulletBaseline(scene_, obb_L_), "");
+    addBaseline("FCL primitives (AABB tree)", "fcl_prim", makeFclBaseline(scene_, obb_L_, false),
+                "FCL not built");
+    if (runs_.back().available)
+      addBaselineWithFk("FCL primitives + the same FK", "fcl_prim_fk", baselines_.back().get());
+    addBaseline("FCL meshes (OBBRSS)", "fcl_mesh", makeFclBaseline(scene_, obb_L_, true),
+                "FCL not built");
+  }
 
   // Subsets: trajectory, and random split by the naive verdict (self-collision included).
-  std::vector<std::size_t> all_traj(traj.size()), free_set, coll_set;
-  for (std::size_t i = 0; i < traj.size(); ++i) all_traj[i] = i;
-  for (std::size_t i = 0; i < rnd.size(); ++i)
-    (runs[0].random.verdict[i] ? coll_set : free_set).push_back(i);
-
-  const MethodRun* lp_run = nullptr;
-  const MethodRun* bullet_run = nullptr;
-  for (const MethodRun& r : runs) {
-    if (r.key == "lp") lp_run = &r;
-    if (r.key == "bullet") bullet_run = &r;
+  void splitSets() {
+    all_traj_.resize(traj_.size());
+    for (std::size_t i = 0; i < traj_.size(); ++i) all_traj_[i] = i;
+    for (std::size_t i = 0; i < rnd_.size(); ++i)
+      (runs_[0].random.verdict[i] ? coll_set_ : free_set_).push_back(i);
+    for (const MethodRun& r : runs_) {
+      if (r.key == "lp") lp_run_ = &r;
+      if (r.key == "bullet") bullet_run_ = &r;
+    }
   }
 
-  nlohmann::json rows = nlohmann::json::array();
-  std::printf("%-7s %-10s %-30s %6s %10s %10s %10s %9s %9s  %s\n", "scene", "set", "method", "n",
-              "median us", "p99 us", "mean us", "x naive", "x Bullet", "verdict mismatches");
-  for (const char* set : {"trajectory", "free", "colliding"}) {
+  // The configurations of `set` that `m` has verdicts for.
+  std::vector<std::size_t> subsetFor(const std::string& set, const Measured& m) const {
+    std::vector<std::size_t> s;
+    for (std::size_t i : set == "trajectory" ? all_traj_ : (set == "free" ? free_set_ : coll_set_))
+      if (i < m.verdict.size()) s.push_back(i);
+    return s;
+  }
+
+  void tableForSet(const char* set, nlohmann::json& rows) {
     const bool is_traj = std::string(set) == "trajectory";
-    auto subsetFor = [&](const Measured& m) {
-      std::vector<std::size_t> s;
-      for (std::size_t i : is_traj ? all_traj : (std::string(set) == "free" ? free_set : coll_set))
-        if (i < m.verdict.size()) s.push_back(i);
-      return s;
-    };
-    const Measured& naive_m = is_traj ? runs[0].traj : runs[0].random;
-    const double naive_median = statsOf(naive_m, subsetFor(naive_m)).median;
+    const Measured& naive_m = is_traj ? runs_[0].traj : runs_[0].random;
+    const double naive_median = statsOf(naive_m, subsetFor(set, naive_m)).median;
     double bullet_median = std::numeric_limits<double>::quiet_NaN();
-    if (bullet_run) {
-      const Measured& bm = is_traj ? bullet_run->traj : bullet_run->random;
-      bullet_median = statsOf(bm, subsetFor(bm)).median;
+    if (bullet_run_) {
+      const Measured& bm = is_traj ? bullet_run_->traj : bullet_run_->random;
+      bullet_median = statsOf(bm, subsetFor(set, bm)).median;
     }
-    for (const MethodRun& r : runs) {
-      nlohmann::json row = {{"scene", scene.name},      {"set", set},
+    for (const MethodRun& r : runs_) {
+      nlohmann::json row = {{"scene", scene_.name},     {"set", set},
                             {"method", r.key},          {"name", r.name},
                             {"available", r.available}, {"note", r.note}};
       if (!r.available) {
-        std::printf("%-7s %-10s %-30s  %s\n", scene.name.c_str(), set, r.name.c_str(),
+        std::printf("%-7s %-10s %-30s  %s\n", scene_.name.c_str(), set, r.name.c_str(),
                     r.note.c_str());
         rows.push_back(row);
-        rep.csv += scene.name + "," + set + "," + r.key + ",,,,,,,," + r.reference + ",,\"" +
-                   r.note + "\"\n";
+        rep_.csv += scene_.name + "," + set + "," + r.key + ",,,,,,,," + r.reference + ",,\"" +
+                    r.note + "\"\n";
         continue;
       }
-      const Measured& m = is_traj ? r.traj : r.random;
-      const std::vector<std::size_t> sub = subsetFor(m);
-      const Stats s = statsOf(m, sub);
-      // Verdicts against the reference on this subset.
-      // (method 1 runs on the first --lp-configs random configurations: exact references
-      // exist for those only)
-      std::vector<std::uint8_t> v, ref;
-      const Measured& nm = is_traj ? runs[0].traj : runs[0].random;
-      const std::vector<std::uint8_t>* exact = nullptr;
-      if (r.reference == "naive")
-        exact = &nm.verdict;
-      else if (r.reference == "lp" && lp_run)
-        exact = &(is_traj ? lp_run->traj : lp_run->random).verdict;
-      else if (r.reference == "lp-obst")
-        exact = is_traj ? &exact_obst_traj : &exact_obst_rnd;
-      else
-        for (const MethodRun& other : runs)
-          if (other.key == r.reference && other.available)
-            exact = &(is_traj ? other.traj : other.random).verdict;
-      for (std::size_t i : sub)
-        if (exact && i < exact->size()) {
-          v.push_back(m.verdict[i]);
-          ref.push_back((*exact)[i]);
-        }
-      std::size_t fp = 0;
-      std::size_t bad = r.reference.empty() ? 0 : countMismatch(v, ref, r.misses_only, &fp);
-      std::size_t in_band = 0;
-      if (r.band_checked && bad > 0) {
-        Request grown = exact_obst;
-        grown.margin = kBaselineBand;
-        std::size_t k = 0;
-        for (std::size_t i : sub) {
-          if (!exact || i >= exact->size()) continue;
-          if (v[k] != ref[k]) {
-            const std::vector<double>& q = is_traj ? traj[i] : rnd[i];
-            in_band += checker.check(q, grown).colliding != checker.check(q, exact_obst).colliding;
-          }
-          ++k;
-        }
-        bad -= in_band;
-      }
-      if (r.strict && bad > 0)
-        rep.failures.push_back(scene.name + "/" + set + "/" + r.key + ": " + std::to_string(bad) +
-                               " verdicts differ from " + r.reference +
-                               (r.band_checked ? " outside the band" : ""));
-      if (in_band > 0)
-        std::printf("%s %s %s: %zu verdicts differ within %.0e m of contact (in the band)\n",
-                    scene.name.c_str(), set, r.key.c_str(), in_band, kBaselineBand);
-      const double t = std::isfinite(s.median) ? s.median : s.mean;
-      printRow(scene.name, set, r, s, naive_median, bullet_median, bad, fp);
-      row.update({{"n", s.n},
-                  {"verdicts_checked", v.size()},
-                  {"median_us", numOrNull(s.median)},
-                  {"p99_us", numOrNull(s.p99)},
-                  {"mean_us", numOrNull(s.mean)},
-                  {"reps", m.reps},
-                  {"speedup_vs_naive", numOrNull(naive_median / t)},
-                  {"speedup_vs_bullet", numOrNull(bullet_median / t)},
-                  {"reference", r.reference},
-                  {"strict", r.strict},
-                  {"mismatches", bad},
-                  {"mismatches_in_band", in_band},
-                  {"conservative_extra", fp},
-                  {"agree", !r.strict || bad == 0}});
+      tableRow(set, r, naive_median, bullet_median, row);
       rows.push_back(row);
-      rep.csv += scene.name + "," + set + "," + r.key + "," + std::to_string(s.n) + "," +
-                 fmt(s.median, 5) + "," + fmt(s.p99, 5) + "," + fmt(s.mean, 5) + "," +
-                 fmt(naive_median / t, 4) + "," + fmt(bullet_median / t, 4) + "," + r.reference +
-                 "," + std::to_string(bad) + "," + std::to_string(fp) + ",\"" + r.note + "\"\n";
     }
   }
 
+  // The verdicts r is checked against on the trajectory or the random set; null for none.
+  // (method 1 runs on the first --lp-configs random configurations: exact references exist for
+  // those only)
+  const std::vector<std::uint8_t>* referenceVerdicts(const MethodRun& r, bool is_traj) const {
+    const std::vector<std::uint8_t>* exact = nullptr;
+    if (r.reference == "naive")
+      exact = &(is_traj ? runs_[0].traj : runs_[0].random).verdict;
+    else if (r.reference == "lp" && lp_run_)
+      exact = &(is_traj ? lp_run_->traj : lp_run_->random).verdict;
+    else if (r.reference == "lp-obst")
+      exact = is_traj ? &exact_obst_traj_ : &exact_obst_rnd_;
+    else
+      for (const MethodRun& other : runs_)
+        if (other.key == r.reference && other.available)
+          exact = &(is_traj ? other.traj : other.random).verdict;
+    return exact;
+  }
+
+  // Mismatches of a baseline where the exact verdict changes with the link boxes grown by
+  // kBaselineBand: in the band, counted apart.
+  std::size_t countInBand(bool is_traj, const std::vector<std::size_t>& sub,
+                          const std::vector<std::uint8_t>* exact,
+                          const std::vector<std::uint8_t>& v,
+                          const std::vector<std::uint8_t>& ref) const {
+    Request grown = exact_obst_;
+    grown.margin = kBaselineBand;
+    std::size_t in_band = 0, k = 0;
+    for (std::size_t i : sub) {
+      if (!exact || i >= exact->size()) continue;
+      if (v[k] != ref[k]) {
+        const std::vector<double>& q = is_traj ? traj_[i] : rnd_[i];
+        in_band += checker_.check(q, grown).colliding != checker_.check(q, exact_obst_).colliding;
+      }
+      ++k;
+    }
+    return in_band;
+  }
+
+  void tableRow(const char* set, const MethodRun& r, double naive_median, double bullet_median,
+                nlohmann::json& row) {
+    const bool is_traj = std::string(set) == "trajectory";
+    const Measured& m = is_traj ? r.traj : r.random;
+    const std::vector<std::size_t> sub = subsetFor(set, m);
+    const Stats s = statsOf(m, sub);
+    // Verdicts against the reference on this subset.
+    const std::vector<std::uint8_t>* exact = referenceVerdicts(r, is_traj);
+    std::vector<std::uint8_t> v, ref;
+    for (std::size_t i : sub)
+      if (exact && i < exact->size()) {
+        v.push_back(m.verdict[i]);
+        ref.push_back((*exact)[i]);
+      }
+    std::size_t fp = 0;
+    std::size_t bad = r.reference.empty() ? 0 : countMismatch(v, ref, r.misses_only, &fp);
+    std::size_t in_band = 0;
+    if (r.band_checked && bad > 0) {
+      in_band = countInBand(is_traj, sub, exact, v, ref);
+      bad -= in_band;
+    }
+    if (r.strict && bad > 0)
+      rep_.failures.push_back(scene_.name + "/" + set + "/" + r.key + ": " + std::to_string(bad) +
+                              " verdicts differ from " + r.reference +
+                              (r.band_checked ? " outside the band" : ""));
+    if (in_band > 0)
+      std::printf("%s %s %s: %zu verdicts differ within %.0e m of contact (in the band)\n",
+                  scene_.name.c_str(), set, r.key.c_str(), in_band, kBaselineBand);
+    const double t = std::isfinite(s.median) ? s.median : s.mean;
+    printRow(scene_.name, set, r, s, naive_median, bullet_median, bad, fp);
+    row.update({{"n", s.n},
+                {"verdicts_checked", v.size()},
+                {"median_us", numOrNull(s.median)},
+                {"p99_us", numOrNull(s.p99)},
+                {"mean_us", numOrNull(s.mean)},
+                {"reps", m.reps},
+                {"speedup_vs_naive", numOrNull(naive_median / t)},
+                {"speedup_vs_bullet", numOrNull(bullet_median / t)},
+                {"reference", r.reference},
+                {"strict", r.strict},
+                {"mismatches", bad},
+                {"mismatches_in_band", in_band},
+                {"conservative_extra", fp},
+                {"agree", !r.strict || bad == 0}});
+    rep_.csv += scene_.name + "," + set + "," + r.key + "," + std::to_string(s.n) + "," +
+                fmt(s.median, 5) + "," + fmt(s.p99, 5) + "," + fmt(s.mean, 5) + "," +
+                fmt(naive_median / t, 4) + "," + fmt(bullet_median / t, 4) + "," + r.reference +
+                "," + std::to_string(bad) + "," + std::to_string(fp) + ",\"" + r.note + "\"\n";
+  }
+
   // The Fig.-4 style plot and the per-iteration series.
-  nlohmann::json series = nlohmann::json::object();
-  for (const MethodRun& r : runs)
-    if (r.available && !r.traj.us.empty()) series[r.key] = r.traj.us;
-  const std::vector<std::uint8_t>& coll_traj = runs[0].traj.verdict;
-  const std::filesystem::path png = std::filesystem::path(o.out) / ("fig4_" + scene.name + ".png");
-  writePlot(png, scene.name, runs, coll_traj);
-  rep.json = {
-      {"scene", scene.name},
-      {"obstacles", scene.obstacles.size()},
-      {"points", scene.numPoints()},
-      {"random_configs", rnd.size()},
-      {"random_colliding", coll_set.size()},
-      {"rows", rows},
-      {"trajectory", {{"iterations", traj.size()}, {"colliding", coll_traj}, {"time_us", series}}},
-      {"plot", png.filename().string()}};
-  return rep;
+  void finish(const nlohmann::json& rows) {
+    nlohmann::json series = nlohmann::json::object();
+    for (const MethodRun& r : runs_)
+      if (r.available && !r.traj.us.empty()) series[r.key] = r.traj.us;
+    const std::vector<std::uint8_t>& coll_traj = runs_[0].traj.verdict;
+    const std::filesystem::path png =
+        std::filesystem::path(o_.out) / ("fig4_" + scene_.name + ".png");
+    writePlot(png, scene_.name, runs_, coll_traj);
+    rep_.json = {
+        {"scene", scene_.name},
+        {"obstacles", scene_.obstacles.size()},
+        {"points", scene_.numPoints()},
+        {"random_configs", rnd_.size()},
+        {"random_colliding", coll_set_.size()},
+        {"rows", rows},
+        {"trajectory",
+         {{"iterations", traj_.size()}, {"colliding", coll_traj}, {"time_us", series}}},
+        {"plot", png.filename().string()}};
+  }
+
+  const BenchOptions& o_;
+  const Scenario world_;
+  const Checker checker_;
+  const RobotModel& robot_;
+  const Scene& scene_;
+  const std::size_t dof_;
+  const std::vector<std::vector<double>> traj_, rnd_;
+  std::vector<Obb> obb_L_;
+  std::vector<std::vector<Obb>> traj_boxes_, rnd_boxes_;
+  std::size_t lp_n_ = 0;
+  std::vector<MethodRun> runs_;
+  std::vector<Job> traj_jobs_, rnd_jobs_, slow_jobs_;
+  Request exact_obst_;
+  std::vector<std::uint8_t> exact_obst_traj_, exact_obst_rnd_;
+  std::vector<std::unique_ptr<Baseline>> baselines_;
+  std::vector<std::size_t> all_traj_, free_set_, coll_set_;
+  const MethodRun* lp_run_ = nullptr;
+  const MethodRun* bullet_run_ = nullptr;
+  SceneReport rep_;
+};
+
+SceneReport benchScene(const std::string& scene_arg, const BenchOptions& o) {
+  return SceneBench(scene_arg, o).run();
 }
 
 // Time per configuration against the number of scene points: scene 2's obstacles resampled.

@@ -76,39 +76,8 @@ void printMethod(const std::string& scope, const MethodStats& m) {
   }
 }
 
-void runValidate(const ValidateCliOptions& o) {
-  ValidationOptions opts;
-  opts.configs = o.configs;
-  opts.seed = o.seed;
-  opts.threads = o.threads;
-  opts.band = o.band;
-  opts.density_subdivisions = o.density;
-  opts.density_configs = o.density_configs;
-  // The scene first: an input that does not load leaves no output directory behind (issue 16).
-  // The directory is still made before the (long) validation run, so that an unwritable one fails
-  // at once.
-  const Scenario world = loadScenario(o.scene);
-  // The references are Bullet's GJK and method 1 on solids; a cloud has none (its exactness is
-  // tested against brute force in tests/collision/test_point_cloud.cpp).
-  for (const Obstacle& ob : world.scene.obstacles)
-    if (ob.cloud_radius)
-      fail(world.scene.source.string(), "obstacle '" + ob.name +
-                                            "' is a point cloud; validate compares solids "
-                                            "(check a cloud with manipcd check)");
-  std::filesystem::path out_dir;
-  if (!o.out.empty()) {
-    out_dir = o.out;
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir))
-      fail(o.out, "cannot create output directory: " + ec.message());
-  }
-  if (!o.quiet)
-    std::printf("validating %s: %zu configurations (seed %llu, %d thread%s)...\n",
-                world.scene.name.c_str(), o.configs, static_cast<unsigned long long>(o.seed),
-                o.threads, o.threads == 1 ? "" : "s");
-  const ValidationReport r = runValidation(world.robot, world.scene, opts);
-
+// The run's counts, the confusion tables and the density study on the terminal.
+void printReport(const ValidationReport& r) {
   std::printf("scene %s: %zu configurations, %zu links x %zu obstacles, %zu self pairs (set I); "
               "reference GJK+EPA (margins 0, both orders): %llu pairs queried, %llu order "
               "conflicts settled by certificates, %llu unsettled; band %.0e m; %.1f s\n",
@@ -150,93 +119,98 @@ void runValidate(const ValidateCliOptions& o) {
                   100 * fpRate(d.certified.configs),
                   static_cast<unsigned long long>(d.certified.pairs.fp));
   }
+}
 
-  if (!out_dir.empty()) {
-    nlohmann::json doc = {{"scene", r.scene},
-                          {"scene_file", world.scene.source.string()},
-                          {"configs", r.configs},
-                          {"seed", r.seed},
-                          {"links", r.links},
-                          {"obstacles", r.obstacles},
-                          {"self_pairs", r.self_pairs},
-                          {"band", r.band},
-                          {"reference",
-                           "btGjkPairDetector + btVoronoiSimplexSolver + btGjkEpaPenetrationDepthSolver,"
-                           " margins 0, m_maximumDistanceSquared = BT_LARGE_FLOAT, both argument "
-                           "orders; order conflicts settled by a checked common point or Farkas "
-                           "vector"},
-                          {"gjk_calls", r.gjk_calls},
-                          {"reference_conflicts", r.reference_conflicts},
-                          {"reference_failures", r.reference_failures},
-                          {"mesh_reference", r.mesh_reference},
-                          {"mesh_fcl_calls", r.mesh.fcl_calls},
-                          {"mesh_settled_by_referee", r.mesh.settled},
-                          {"mesh_settled_by_containment", r.mesh.containment},
-                          {"mesh_fcl_overruled", r.mesh.fcl_overruled},
-                          {"mesh_referee_calls", r.mesh.referee_calls},
-                          {"mesh_inconsistent", r.mesh.inconsistent},
-                          {"seconds", r.seconds}};
-    doc["obstacle_pairs"] = nlohmann::json::array();
-    for (const MethodStats& m : r.obstacle) doc["obstacle_pairs"].push_back(toJson(m));
-    doc["self_pairs_methods"] = nlohmann::json::array();
-    for (const MethodStats& m : r.self) doc["self_pairs_methods"].push_back(toJson(m));
-    doc["density"] = nlohmann::json::array();
-    for (const DensityRow& d : r.density)
-      doc["density"].push_back({{"subdivisions", d.subdivisions},
-                                {"points", d.points},
-                                {"covering_radius", d.covering_radius},
-                                {"points_method", toJson(d.points_method)},
-                                {"certified", toJson(d.certified)}});
-    const std::string stem = r.scene;
-    writeFileAtomic(out_dir / ("validation-" + stem + ".json"), doc.dump(1) + "\n");
+void writeValidationJson(const std::filesystem::path& out_dir, const Scenario& world,
+                         const ValidationReport& r) {
+  nlohmann::json doc = {{"scene", r.scene},
+                        {"scene_file", world.scene.source.string()},
+                        {"configs", r.configs},
+                        {"seed", r.seed},
+                        {"links", r.links},
+                        {"obstacles", r.obstacles},
+                        {"self_pairs", r.self_pairs},
+                        {"band", r.band},
+                        {"reference",
+                         "btGjkPairDetector + btVoronoiSimplexSolver + btGjkEpaPenetrationDepthSolver,"
+                         " margins 0, m_maximumDistanceSquared = BT_LARGE_FLOAT, both argument "
+                         "orders; order conflicts settled by a checked common point or Farkas "
+                         "vector"},
+                        {"gjk_calls", r.gjk_calls},
+                        {"reference_conflicts", r.reference_conflicts},
+                        {"reference_failures", r.reference_failures},
+                        {"mesh_reference", r.mesh_reference},
+                        {"mesh_fcl_calls", r.mesh.fcl_calls},
+                        {"mesh_settled_by_referee", r.mesh.settled},
+                        {"mesh_settled_by_containment", r.mesh.containment},
+                        {"mesh_fcl_overruled", r.mesh.fcl_overruled},
+                        {"mesh_referee_calls", r.mesh.referee_calls},
+                        {"mesh_inconsistent", r.mesh.inconsistent},
+                        {"seconds", r.seconds}};
+  doc["obstacle_pairs"] = nlohmann::json::array();
+  for (const MethodStats& m : r.obstacle) doc["obstacle_pairs"].push_back(toJson(m));
+  doc["self_pairs_methods"] = nlohmann::json::array();
+  for (const MethodStats& m : r.self) doc["self_pairs_methods"].push_back(toJson(m));
+  doc["density"] = nlohmann::json::array();
+  for (const DensityRow& d : r.density)
+    doc["density"].push_back({{"subdivisions", d.subdivisions},
+                              {"points", d.points},
+                              {"covering_radius", d.covering_radius},
+                              {"points_method", toJson(d.points_method)},
+                              {"certified", toJson(d.certified)}});
+  writeFileAtomic(out_dir / ("validation-" + r.scene + ".json"), doc.dump(1) + "\n");
+}
 
-    std::ostringstream csv;
-    csv.precision(9);
-    csv << "scope,method,level,tp,fp,fn,tn,in_band,max_disagreement_distance,max_fn_depth,"
-           "mean_fn_depth,max_fp_distance\n";
-    for (const MethodStats& m : r.obstacle) {
-      csvRow(csv, "obstacle", m, "pair", m.pairs);
-      csvRow(csv, "obstacle", m, "config", m.configs);
-    }
-    for (const MethodStats& m : r.self) {
-      csvRow(csv, "self", m, "pair", m.pairs);
-      csvRow(csv, "self", m, "config", m.configs);
-    }
-    writeFileAtomic(out_dir / ("confusion-" + stem + ".csv"), csv.str());
-
-    if (!r.density.empty()) {
-      std::ostringstream d;
-      d.precision(9);
-      d << "subdivisions,points,covering_radius,method,pair_tp,pair_fp,pair_fn,pair_tn,"
-           "config_tp,config_fp,config_fn,config_tn,config_fn_rate,config_fp_rate,max_fn_depth\n";
-      plot::LinePlot lp;
-      lp.title = r.scene + ": sampling density (" + std::to_string(r.configs) +
-                 " configurations)";
-      lp.x_label = "Covering radius rho of the samples (mm)";
-      lp.y_label = "% of configurations";
-      plot::Series fn{"points: false negatives (% of colliding)", {}, {}, {200, 30, 30}};
-      plot::Series fp{"certified: false positives (% of all)", {}, {}, {30, 80, 200}};
-      for (const DensityRow& row : r.density) {
-        for (const MethodStats* m : {&row.points_method, &row.certified})
-          d << row.subdivisions << ',' << row.points << ',' << row.covering_radius << ','
-            << m->name << ',' << m->pairs.tp << ',' << m->pairs.fp << ',' << m->pairs.fn << ','
-            << m->pairs.tn << ',' << m->configs.tp << ',' << m->configs.fp << ','
-            << m->configs.fn << ',' << m->configs.tn << ',' << fnRate(m->configs) << ','
-            << fpRate(m->configs) << ',' << m->max_fn_depth << '\n';
-        fn.x.push_back(1000 * row.covering_radius);
-        fn.y.push_back(100 * fnRate(row.points_method.configs));
-        fp.x.push_back(1000 * row.covering_radius);
-        fp.y.push_back(100 * fpRate(row.certified.configs));
-      }
-      lp.series = {fn, fp};
-      writeFileAtomic(out_dir / ("density-" + stem + ".csv"), d.str());
-      writeFileAtomic(out_dir / ("density-" + stem + ".png"),
-                      plot::encodePng(plot::rasterise(lp)));
-    }
-    if (!o.quiet) std::printf("wrote %s/{validation,confusion%s}-%s.*\n", out_dir.c_str(),
-                              r.density.empty() ? "" : ",density", stem.c_str());
+void writeConfusionCsv(const std::filesystem::path& out_dir, const ValidationReport& r) {
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "scope,method,level,tp,fp,fn,tn,in_band,max_disagreement_distance,max_fn_depth,"
+         "mean_fn_depth,max_fp_distance\n";
+  for (const MethodStats& m : r.obstacle) {
+    csvRow(csv, "obstacle", m, "pair", m.pairs);
+    csvRow(csv, "obstacle", m, "config", m.configs);
   }
+  for (const MethodStats& m : r.self) {
+    csvRow(csv, "self", m, "pair", m.pairs);
+    csvRow(csv, "self", m, "config", m.configs);
+  }
+  writeFileAtomic(out_dir / ("confusion-" + r.scene + ".csv"), csv.str());
+}
 
+// The density study as CSV and as a plot of both error rates against the covering radius.
+void writeDensityStudy(const std::filesystem::path& out_dir, const ValidationReport& r) {
+  if (r.density.empty()) return;
+  std::ostringstream d;
+  d.precision(9);
+  d << "subdivisions,points,covering_radius,method,pair_tp,pair_fp,pair_fn,pair_tn,"
+       "config_tp,config_fp,config_fn,config_tn,config_fn_rate,config_fp_rate,max_fn_depth\n";
+  plot::LinePlot lp;
+  lp.title = r.scene + ": sampling density (" + std::to_string(r.configs) +
+             " configurations)";
+  lp.x_label = "Covering radius rho of the samples (mm)";
+  lp.y_label = "% of configurations";
+  plot::Series fn{"points: false negatives (% of colliding)", {}, {}, {200, 30, 30}};
+  plot::Series fp{"certified: false positives (% of all)", {}, {}, {30, 80, 200}};
+  for (const DensityRow& row : r.density) {
+    for (const MethodStats* m : {&row.points_method, &row.certified})
+      d << row.subdivisions << ',' << row.points << ',' << row.covering_radius << ','
+        << m->name << ',' << m->pairs.tp << ',' << m->pairs.fp << ',' << m->pairs.fn << ','
+        << m->pairs.tn << ',' << m->configs.tp << ',' << m->configs.fp << ','
+        << m->configs.fn << ',' << m->configs.tn << ',' << fnRate(m->configs) << ','
+        << fpRate(m->configs) << ',' << m->max_fn_depth << '\n';
+    fn.x.push_back(1000 * row.covering_radius);
+    fn.y.push_back(100 * fnRate(row.points_method.configs));
+    fp.x.push_back(1000 * row.covering_radius);
+    fp.y.push_back(100 * fpRate(row.certified.configs));
+  }
+  lp.series = {fn, fp};
+  writeFileAtomic(out_dir / ("density-" + r.scene + ".csv"), d.str());
+  writeFileAtomic(out_dir / ("density-" + r.scene + ".png"),
+                  plot::encodePng(plot::rasterise(lp)));
+}
+
+// Exit 1 where a guarantee fails, after every output is written.
+void checkGuarantees(const ValidationReport& r) {
   // The guarantee of certified mode: any false negative is a bug, not a statistic.
   std::uint64_t missed = r.obstacleMethod("certified").pairs.fn;
   double deepest = r.obstacleMethod("certified").max_fn_depth;
@@ -269,6 +243,47 @@ void runValidate(const ValidateCliOptions& o) {
                  static_cast<unsigned long long>(m->pairs.fp));
     throw ExitStatus{1};
   }
+}
+
+void runValidate(const ValidateCliOptions& o) {
+  ValidationOptions opts;
+  opts.configs = o.configs;
+  opts.seed = o.seed;
+  opts.threads = o.threads;
+  opts.band = o.band;
+  opts.density_subdivisions = o.density;
+  opts.density_configs = o.density_configs;
+  // The scene first: an input that does not load leaves no output directory behind (issue 16).
+  // The directory is still made before the (long) validation run, so that an unwritable one fails
+  // at once.
+  const Scenario world = loadScenario(o.scene);
+  // The references are Bullet's GJK and method 1 on solids; a cloud has none (its exactness is
+  // tested against brute force in tests/collision/test_point_cloud.cpp).
+  requireSolidObstacles(world.scene, "validate compares solids (check a cloud with manipcd check)");
+  std::filesystem::path out_dir;
+  if (!o.out.empty()) {
+    out_dir = o.out;
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec || !std::filesystem::is_directory(out_dir))
+      fail(o.out, "cannot create output directory: " + ec.message());
+  }
+  if (!o.quiet)
+    std::printf("validating %s: %zu configurations (seed %llu, %d thread%s)...\n",
+                world.scene.name.c_str(), o.configs, static_cast<unsigned long long>(o.seed),
+                o.threads, o.threads == 1 ? "" : "s");
+  const ValidationReport r = runValidation(world.robot, world.scene, opts);
+
+  printReport(r);
+  if (!out_dir.empty()) {
+    writeValidationJson(out_dir, world, r);
+    writeConfusionCsv(out_dir, r);
+    writeDensityStudy(out_dir, r);
+    if (!o.quiet) std::printf("wrote %s/{validation,confusion%s}-%s.*\n", out_dir.c_str(),
+                              r.density.empty() ? "" : ",density", r.scene.c_str());
+  }
+
+  checkGuarantees(r);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "render/osmesa_renderer.h"
 #include "render/scene_view.h"
 #include "sim/output_file.h"
+#include "sim/result_json.h"
 
 namespace manipcd::sim {
 
@@ -188,34 +189,10 @@ class Progress {
   std::size_t last_decile_ = 0;
 };
 
-nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json stepJson(const Scenario& w, std::size_t s, double time_s, std::span<const double> q,
                         const StepOutcome& o) {
-  const RobotModel& robot = w.robot;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const PairHit& p : o.result.pairs) {
-    nlohmann::json jp = {{"link", robot.links()[p.link].name}};
-    if (p.obstacle >= 0)
-      jp["obstacle"] = w.scene.obstacles[p.obstacle].name;
-    else
-      jp["other_link"] = robot.links()[p.other_link].name;
-    pairs.push_back(jp);
-  }
-  nlohmann::json contacts = nlohmann::json::array();
-  for (const Contact& c : o.result.contacts) {
-    nlohmann::json jc = {{"link", robot.links()[c.link].name},
-                         {"point", vec(c.p_W)},
-                         {"depth", c.depth},
-                         {"normal", vec(c.normal_W)}};
-    if (c.obstacle >= 0) {
-      jc["obstacle"] = w.scene.obstacles[c.obstacle].name;
-      jc["sample"] = c.point;
-    } else {
-      jc["other_link"] = robot.links()[c.other_link].name;
-    }
-    contacts.push_back(jc);
-  }
+  const nlohmann::json pairs = pairsJson(w.robot, w.scene, o.result.pairs);
+  const nlohmann::json contacts = contactsJson(w.robot, w.scene, o.result.contacts);
   return {{"step", s},
           {"time", time_s},
           {"q", o.q_measured.empty() ? std::vector<double>(q.begin(), q.end()) : o.q_measured},
@@ -369,40 +346,23 @@ render::Camera frameReplay(const RobotModel& robot, const Scene& scene,
   return render::frameBox(lo, hi, aspect);
 }
 
-ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine& engine,
-                       const ReplayOptions& o) {
-  if (o.every < 1) fail("--every", "must be >= 1");
-  const auto wall0 = Clock::now();
-  // Bad camera files fail before anything is written.
-  std::optional<render::Camera> user_camera;
-  if (o.camera_file && o.render) user_camera = render::loadCameraYaml(*o.camera_file);
-  const fs::path out = o.out_dir;
-  std::error_code ec;
-  fs::create_directories(out / "frames", ec);
-  if (ec) fail(out.string(), "cannot create output directory: " + ec.message());
-  removeStaleOutputs(out);
+namespace {
 
-  ReplayReport rep;
-  rep.steps = traj.q.size();
-  nlohmann::json summary = {{"complete", false},
-                            {"status", "running"},
-                            {"scene", world.scene.name},
-                            {"scene_file", o.scene_label},
-                            {"trajectory", o.trajectory_label},
-                            {"rate_hz", o.rate_hz},
-                            {"engine", engine.describe()},
-                            {"steps", rep.steps}};
-  writeFileAtomic(out / "summary.json", summary.dump(1) + "\n");
+double stepTime(const Trajectory& traj, std::size_t s) {
+  return s < traj.time.size() ? traj.time[s] : double(s);
+}
 
-  // Checking: nothing else happens here, so without rendering the replay runs as fast as the
-  // engine does.
+// Checking: nothing else happens here, so without rendering the replay runs as fast as the
+// engine does. Fills the report's verdict fields and writes contacts.jsonl.
+std::vector<StepOutcome> checkSteps(const Scenario& world, const Trajectory& traj,
+                                    StepEngine& engine, const ReplayOptions& o, ReplayReport& rep,
+                                    std::vector<double>& check_us) {
   std::vector<StepOutcome> outcomes;
   outcomes.reserve(traj.q.size());
-  std::vector<double> check_us;
   std::string jsonl;
   Progress check_progress("checking", traj.q.size(), o.progress && traj.q.size() >= 10000);
   for (std::size_t s = 0; s < traj.q.size() && !stopRequested(o); ++s) {
-    const double t_s = s < traj.time.size() ? traj.time[s] : double(s);
+    const double t_s = stepTime(traj, s);
     // Kept by copy, after the timed step: the step's own buffers are freed here and reused by
     // the next step, so that no step's time includes first touches of fresh heap pages (with all
     // outcomes kept, every allocation would otherwise land on new memory: about 10 us of page
@@ -428,114 +388,157 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
   }
   check_progress.finish();
   rep.steps_done = outcomes.size();
-  writeFileAtomic(out / "contacts.jsonl", jsonl);
+  writeFileAtomic(o.out_dir / "contacts.jsonl", jsonl);
+  return outcomes;
+}
 
-  // Rendering: the view is built from the outcomes above; nothing here calls the checker.
+// What the rendering stage leaves for the summary.
+struct RenderedFiles {
   std::vector<double> render_ms;
   std::vector<std::string> frame_files;
   nlohmann::json camera_json;
   std::string sheet_file;
+};
+
+// Draws one step from the checked outcomes; nothing here calls the checker.
+class StepPainter {
+ public:
+  StepPainter(const Scenario& world, const Trajectory& traj,
+              const std::vector<StepOutcome>& outcomes, const render::Camera& camera,
+              const ReplayOptions& o)
+      : world_(world), traj_(traj), outcomes_(outcomes), camera_(camera), o_(o),
+        meshes_(render::RobotMeshes::load(world.robot)), renderer_(o.width, o.height) {}
+
+  render::Image operator()(std::size_t s) {
+    render::FrameContent fc;
+    fc.robot = &world_.robot;
+    fc.meshes = &meshes_;
+    std::optional<Scene> moved;
+    if (!outcomes_[s].obstacle_poses.empty())
+      moved = movedScene(world_.scene, outcomes_[s].obstacle_poses);
+    fc.scene = moved ? &*moved : &world_.scene;
+    fc.X_WL = outcomes_[s].X_WL;
+    fc.result = &outcomes_[s].result;
+    fc.step = static_cast<long>(s);
+    fc.num_steps = static_cast<long>(outcomes_.size());
+    fc.time_s = stepTime(traj_, s);
+    return renderer_.render(render::buildFrameView(fc, camera_, o_.width, o_.height));
+  }
+
+ private:
+  const Scenario& world_;
+  const Trajectory& traj_;
+  const std::vector<StepOutcome>& outcomes_;
+  const render::Camera& camera_;
+  const ReplayOptions& o_;
+  const render::RobotMeshes meshes_;
+  render::OsMesaRenderer renderer_;
+};
+
+using Thumbs = std::vector<std::pair<KeyFrame, render::Image>>;
+
+// Every --every-th frame into frames/, keeping the thumbnails of the key frames; false when
+// interrupted before the last.
+bool renderFrames(StepPainter& paint, std::size_t steps, const std::vector<KeyFrame>& keys,
+                  const ReplayOptions& o, RenderedFiles& files, Thumbs& thumbs,
+                  std::set<std::size_t>& rendered) {
+  const int tw = std::max(16, o.width / 2), th = std::max(16, o.height / 2);
+  const std::size_t n_frames = (steps + o.every - 1) / o.every;
+  Progress frame_progress("rendering", n_frames, o.progress);
+  for (std::size_t s = 0; s < steps; s += o.every) {
+    if (stopRequested(o)) break;
+    const auto t0 = Clock::now();
+    const render::Image img = paint(s);
+    render::writePngAtomic(o.out_dir / "frames" / frameName(s), img);
+    files.render_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    files.frame_files.push_back("frames/" + frameName(s));
+    rendered.insert(s);
+    for (const KeyFrame& k : keys)
+      if (k.step == s) thumbs.emplace_back(k, render::resized(img, tw, th));
+    frame_progress.update(files.frame_files.size());
+  }
+  frame_progress.finish();
+  return files.frame_files.size() == n_frames;
+}
+
+// The contact sheet: the key frames not rendered yet are drawn now.
+void writeContactSheet(StepPainter& paint, const Scenario& world, const ReplayReport& rep,
+                       const std::vector<KeyFrame>& keys, const std::set<std::size_t>& rendered,
+                       const ReplayOptions& o, Thumbs& thumbs) {
+  const int tw = std::max(16, o.width / 2), th = std::max(16, o.height / 2);
+  for (const KeyFrame& k : keys)
+    if (!rendered.count(k.step)) thumbs.emplace_back(k, render::resized(paint(k.step), tw, th));
+  std::sort(thumbs.begin(), thumbs.end(),
+            [](const auto& a, const auto& b) { return a.first.step < b.first.step; });
+  char title[160];
+  std::snprintf(
+      title, sizeof title, "%s: %zu STEPS, %zu COLLIDING, FIRST CONTACT %s",
+      world.scene.name.c_str(), rep.steps, rep.colliding_steps,
+      rep.first_contact_step < 0 ? "NONE" : std::to_string(rep.first_contact_step).c_str());
+  render::writePngAtomic(o.out_dir / "contact_sheet.png", contactSheet(thumbs, title));
+}
+
+// replay.mp4 from the frames through ffmpeg; returns the note for the summary ("" on success).
+std::string writeVideo(const fs::path& out, const Trajectory& traj, std::size_t frames) {
+  const std::optional<fs::path> ffmpeg = findOnPath("ffmpeg");
+  if (!ffmpeg) return "replay.mp4 not written: ffmpeg is not installed (Debian: apt install ffmpeg)";
+  double duration = traj.time.size() >= 2 ? traj.time.back() - traj.time.front() : 0.0;
+  const double fps =
+      duration > 0.0 ? std::clamp(double(frames) / duration, 1.0, 60.0) : 10.0;
+  const fs::path tmp = out / ("replay.tmp." + std::to_string(::getpid()) + ".mp4");
+  const std::string cmd =
+      shellQuote(ffmpeg->string()) + " -y -loglevel error -framerate " + std::to_string(fps) +
+      " -pattern_type glob -i " + shellQuote((out / "frames" / "frame_*.png").string()) +
+      " -c:v libx264 -pix_fmt yuv420p -vf " + shellQuote("pad=ceil(iw/2)*2:ceil(ih/2)*2") + " " +
+      shellQuote(tmp.string());
+  std::error_code ec;
+  if (std::system(cmd.c_str()) == 0 && fs::exists(tmp)) {
+    fs::rename(tmp, out / "replay.mp4", ec);
+    return ec ? "replay.mp4 not written: " + ec.message() : "";
+  }
+  fs::remove(tmp, ec);
+  return "replay.mp4 not written: ffmpeg failed";
+}
+
+// Rendering, the contact sheet and the video; sets rep's notes and frame count. Returns
+// whether it was interrupted.
+bool renderReplay(const Scenario& world, const Trajectory& traj,
+                  const std::vector<StepOutcome>& outcomes,
+                  const std::optional<render::Camera>& user_camera, const ReplayOptions& o,
+                  ReplayReport& rep, RenderedFiles& files) {
   bool interrupted = rep.steps_done < rep.steps;
   if (!o.render) rep.render_note = "rendering off (--no-render)";
   std::string why;
   if (o.render && !interrupted && !render::offscreenRenderingAvailable(&why))
     rep.render_note = "no frames rendered: " + why;
-  if (o.render && !interrupted && rep.render_note.empty() && !outcomes.empty()) {
-    const render::RobotMeshes meshes = render::RobotMeshes::load(world.robot);
-    const render::Camera camera =
-        user_camera ? *user_camera
-                    : frameReplay(world.robot, world.scene, outcomes, double(o.width) / double(o.height));
-    camera_json = {{"eye", vec(camera.eye_W)},
-                   {"target", vec(camera.target_W)},
-                   {"up", vec(camera.up_W)},
-                   {"fov", camera.fov_y_deg}};
-    render::OsMesaRenderer renderer(o.width, o.height);
-    auto renderStep = [&](std::size_t s) {
-      render::FrameContent fc;
-      fc.robot = &world.robot;
-      fc.meshes = &meshes;
-      std::optional<Scene> moved;
-      if (!outcomes[s].obstacle_poses.empty())
-        moved = movedScene(world.scene, outcomes[s].obstacle_poses);
-      fc.scene = moved ? &*moved : &world.scene;
-      fc.X_WL = outcomes[s].X_WL;
-      fc.result = &outcomes[s].result;
-      fc.step = static_cast<long>(s);
-      fc.num_steps = static_cast<long>(outcomes.size());
-      fc.time_s = s < traj.time.size() ? traj.time[s] : double(s);
-      return renderer.render(render::buildFrameView(fc, camera, o.width, o.height));
-    };
-
-    const std::vector<KeyFrame> keys =
-        pickKeyFrames(outcomes.size(), rep.first_contact_step, rep.deepest_contact_step);
-    const int tw = std::max(16, o.width / 2), th = std::max(16, o.height / 2);
-    std::vector<std::pair<KeyFrame, render::Image>> thumbs;
-    auto keepThumb = [&](std::size_t s, const render::Image& img) {
-      for (const KeyFrame& k : keys)
-        if (k.step == s) thumbs.emplace_back(k, render::resized(img, tw, th));
-    };
-
-    const std::size_t n_frames = (outcomes.size() + o.every - 1) / o.every;
-    Progress frame_progress("rendering", n_frames, o.progress);
-    std::set<std::size_t> rendered;
-    for (std::size_t s = 0; s < outcomes.size(); s += o.every) {
-      if (stopRequested(o)) break;
-      const auto t0 = Clock::now();
-      const render::Image img = renderStep(s);
-      render::writePngAtomic(out / "frames" / frameName(s), img);
-      render_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      frame_files.push_back("frames/" + frameName(s));
-      rendered.insert(s);
-      keepThumb(s, img);
-      frame_progress.update(frame_files.size());
-    }
-    frame_progress.finish();
-    rep.frames_written = frame_files.size();
-    interrupted = frame_files.size() < n_frames;
-
-    if (!interrupted) {
-      for (const KeyFrame& k : keys)
-        if (!rendered.count(k.step)) keepThumb(k.step, renderStep(k.step));
-      std::sort(thumbs.begin(), thumbs.end(),
-                [](const auto& a, const auto& b) { return a.first.step < b.first.step; });
-      char title[160];
-      std::snprintf(
-          title, sizeof title, "%s: %zu STEPS, %zu COLLIDING, FIRST CONTACT %s",
-          world.scene.name.c_str(), rep.steps, rep.colliding_steps,
-          rep.first_contact_step < 0 ? "NONE" : std::to_string(rep.first_contact_step).c_str());
-      render::writePngAtomic(out / "contact_sheet.png", contactSheet(thumbs, title));
-      sheet_file = "contact_sheet.png";
-    }
-
-    if (o.video && !interrupted) {
-      const std::optional<fs::path> ffmpeg = findOnPath("ffmpeg");
-      if (!ffmpeg) {
-        rep.video_note =
-            "replay.mp4 not written: ffmpeg is not installed (Debian: apt install ffmpeg)";
-      } else {
-        double duration = traj.time.size() >= 2 ? traj.time.back() - traj.time.front() : 0.0;
-        const double fps =
-            duration > 0.0 ? std::clamp(double(frame_files.size()) / duration, 1.0, 60.0) : 10.0;
-        const fs::path tmp = out / ("replay.tmp." + std::to_string(::getpid()) + ".mp4");
-        const std::string cmd =
-            shellQuote(ffmpeg->string()) + " -y -loglevel error -framerate " + std::to_string(fps) +
-            " -pattern_type glob -i " + shellQuote((out / "frames" / "frame_*.png").string()) +
-            " -c:v libx264 -pix_fmt yuv420p -vf " + shellQuote("pad=ceil(iw/2)*2:ceil(ih/2)*2") +
-            " " + shellQuote(tmp.string());
-        if (std::system(cmd.c_str()) == 0 && fs::exists(tmp)) {
-          fs::rename(tmp, out / "replay.mp4", ec);
-          rep.video_note = ec ? "replay.mp4 not written: " + ec.message() : "";
-        } else {
-          fs::remove(tmp, ec);
-          rep.video_note = "replay.mp4 not written: ffmpeg failed";
-        }
-      }
-    }
-  } else if (o.video) {
-    rep.video_note = "replay.mp4 not written: no frames were rendered";
+  if (!o.render || interrupted || !rep.render_note.empty() || outcomes.empty()) {
+    if (o.video) rep.video_note = "replay.mp4 not written: no frames were rendered";
+    return interrupted;
   }
+  const render::Camera camera =
+      user_camera ? *user_camera
+                  : frameReplay(world.robot, world.scene, outcomes, double(o.width) / double(o.height));
+  files.camera_json = {{"eye", vec3Json(camera.eye_W)},
+                       {"target", vec3Json(camera.target_W)},
+                       {"up", vec3Json(camera.up_W)},
+                       {"fov", camera.fov_y_deg}};
+  StepPainter paint(world, traj, outcomes, camera, o);
+  const std::vector<KeyFrame> keys =
+      pickKeyFrames(outcomes.size(), rep.first_contact_step, rep.deepest_contact_step);
+  Thumbs thumbs;
+  std::set<std::size_t> rendered;
+  interrupted = !renderFrames(paint, outcomes.size(), keys, o, files, thumbs, rendered);
+  rep.frames_written = files.frame_files.size();
+  if (interrupted) return true;
+  writeContactSheet(paint, world, rep, keys, rendered, o, thumbs);
+  files.sheet_file = "contact_sheet.png";
+  if (o.video) rep.video_note = writeVideo(o.out_dir, traj, files.frame_files.size());
+  return false;
+}
 
-  rep.complete = !interrupted;
+void finishSummary(nlohmann::json& summary, const ReplayReport& rep, const ReplayOptions& o,
+                   const RenderedFiles& files, const std::vector<double>& check_us,
+                   Clock::time_point wall0) {
   summary["complete"] = rep.complete;
   summary["status"] = rep.complete ? "complete" : "interrupted";
   summary["steps_done"] = rep.steps_done;
@@ -544,21 +547,57 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
   summary["deepest_contact"] = {{"step", rep.deepest_contact_step}, {"depth", rep.deepest_depth}};
   summary["verdicts"] = rep.verdicts;
   summary["contacts_file"] = "contacts.jsonl";
-  summary["frames"] = frame_files;
+  summary["frames"] = files.frame_files;
   summary["every"] = o.every;
   summary["size"] = {o.width, o.height};
-  summary["camera"] = camera_json;
-  summary["contact_sheet"] = sheet_file.empty() ? nlohmann::json() : nlohmann::json(sheet_file);
+  summary["camera"] = files.camera_json;
+  summary["contact_sheet"] =
+      files.sheet_file.empty() ? nlohmann::json() : nlohmann::json(files.sheet_file);
   summary["video"] =
-      fs::exists(out / "replay.mp4") ? nlohmann::json("replay.mp4") : nlohmann::json();
+      fs::exists(o.out_dir / "replay.mp4") ? nlohmann::json("replay.mp4") : nlohmann::json();
   summary["notes"] = nlohmann::json::array();
   if (!rep.render_note.empty()) summary["notes"].push_back(rep.render_note);
   if (!rep.video_note.empty()) summary["notes"].push_back(rep.video_note);
   summary["timing"] = {{"check_us", stats(check_us)},
                        {"check_us_per_step", check_us},
-                       {"render_ms", stats(render_ms)},
+                       {"render_ms", stats(files.render_ms)},
                        {"wall_s", std::chrono::duration<double>(Clock::now() - wall0).count()}};
+  writeFileAtomic(o.out_dir / "summary.json", summary.dump(1) + "\n");
+}
+
+}  // namespace
+
+ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine& engine,
+                       const ReplayOptions& o) {
+  if (o.every < 1) fail("--every", "must be >= 1");
+  const auto wall0 = Clock::now();
+  // Bad camera files fail before anything is written.
+  std::optional<render::Camera> user_camera;
+  if (o.camera_file && o.render) user_camera = render::loadCameraYaml(*o.camera_file);
+  const fs::path out = o.out_dir;
+  std::error_code ec;
+  fs::create_directories(out / "frames", ec);
+  if (ec) fail(out.string(), "cannot create output directory: " + ec.message());
+  removeStaleOutputs(out);
+
+  ReplayReport rep;
+  rep.steps = traj.q.size();
+  nlohmann::json summary = {{"complete", false},
+                            {"status", "running"},
+                            {"scene", world.scene.name},
+                            {"scene_file", o.scene_label},
+                            {"trajectory", o.trajectory_label},
+                            {"rate_hz", o.rate_hz},
+                            {"engine", engine.describe()},
+                            {"steps", rep.steps}};
   writeFileAtomic(out / "summary.json", summary.dump(1) + "\n");
+
+  std::vector<double> check_us;
+  const std::vector<StepOutcome> outcomes = checkSteps(world, traj, engine, o, rep, check_us);
+  RenderedFiles files;
+  const bool interrupted = renderReplay(world, traj, outcomes, user_camera, o, rep, files);
+  rep.complete = !interrupted;
+  finishSummary(summary, rep, o, files, check_us, wall0);
   return rep;
 }
 

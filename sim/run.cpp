@@ -7,22 +7,25 @@
 
 namespace manipcd::sim {
 
+Backend parseBackendName(const std::string& name) {
+  if (name == "cpu") return Backend::kCpu;
+  if (name == "gpu") return Backend::kGpu;
+  if (name == "auto") return Backend::kAuto;
+  fail("--backend", "'" + name + "' is not cpu, gpu or auto");
+}
+
 std::unique_ptr<PreparedRun> prepareRun(const RunSettings& o, std::string* warning) {
   // NaN and infinity fail too (a NaN rate passed `< 0` and replayed the waypoints as if 0).
   if (!(o.rate_hz >= 0.0 && std::isfinite(o.rate_hz)))
     fail("--rate", "must be a finite rate > 0 (or 0 for the waypoints as they are)");
   if (!(o.waypoint_dt_s > 0.0 && std::isfinite(o.waypoint_dt_s)))
     fail("--waypoint-dt", "must be a finite time > 0");
-  if (o.backend != "cpu" && o.backend != "gpu" && o.backend != "auto")
-    fail("--backend", "'" + o.backend + "' is not cpu, gpu or auto");
+  const Backend requested = parseBackendName(o.backend);
   if (o.engine != "checker" && o.engine != "bullet")
     fail("--engine", "'" + o.engine + "' is not checker or bullet");
   if (o.dynamics && o.engine != "bullet")
     fail("--dynamics", "the physics replay runs in Bullet; drop --engine checker");
   const Method method = parseMethod(o.method);
-  const Backend requested = o.backend == "cpu"   ? Backend::kCpu
-                            : o.backend == "gpu" ? Backend::kGpu
-                                                 : Backend::kAuto;
 
   auto run = std::unique_ptr<PreparedRun>(
       new PreparedRun{loadScenario(o.scene), o.trajectory, {}, {}, {}});

@@ -36,6 +36,10 @@ struct PreparedRun {
   std::unique_ptr<StepEngine> engine;
 };
 
+/// The --backend option of run and check: "cpu", "gpu" or "auto"; anything else fails with
+/// "--backend: 'x' is not cpu, gpu or auto".
+Backend parseBackendName(const std::string& name);
+
 /// Validates the settings (Error naming the CLI option, e.g. "--engine: 'x' is not checker or
 /// bullet"), loads the scenario and trajectory, resamples it and builds the engine. The one-line
 /// warning of a GPU backend that falls back to the CPU goes to *warning.

@@ -52,4 +52,10 @@ Scenario loadScenario(const std::string& scene_arg) {
   return manipcd::loadScenario(resolveScene(scene_arg), options);
 }
 
+void requireSolidObstacles(const Scene& scene, const std::string& why) {
+  for (const Obstacle& ob : scene.obstacles)
+    if (ob.cloud_radius)
+      fail(scene.source.string(), "obstacle '" + ob.name + "' is a point cloud; " + why);
+}
+
 }  // namespace manipcd::sim

@@ -25,4 +25,8 @@ using manipcd::Scenario;
 /// theirs with their own options).
 Scenario loadScenario(const std::string& scene_arg);
 
+/// For the commands that compare against references on solids (validate, bench): fails naming
+/// the scene file and the first point-cloud obstacle, "...is a point cloud; <why>".
+void requireSolidObstacles(const Scene& scene, const std::string& why);
+
 }  // namespace manipcd::sim

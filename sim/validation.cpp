@@ -194,225 +194,248 @@ void markPairs(const Result& r, const std::vector<int>& slot_of_link, std::size_
     if (p.obstacle >= 0) hit[slot_of_link[p.link] * nobs + p.obstacle] = 1;
 }
 
-}  // namespace
-
-ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
-                               const ValidationOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+void checkValidationOptions(const ValidationOptions& options) {
   if (options.configs == 0) fail("--configs", "must be >= 1");
   if (options.threads < 1) fail("--threads", "must be >= 1");
   if (!(options.band >= 0) || !std::isfinite(options.band)) fail("--band", "must be >= 0");
   for (int n : options.density_subdivisions)
     if (n < 1 || n > 200) fail("--density", "subdivision levels must be in 1..200");
+}
 
-  const std::vector<int>& links = robot.collisionLinks();
-  const std::size_t nl = links.size(), no = scene.obstacles.size();
-  std::vector<int> slot_of_link(robot.links().size(), -1);
-  for (std::size_t i = 0; i < nl; ++i) slot_of_link[links[i]] = static_cast<int>(i);
-
+// What every worker reads, built once before they start: the reference shapes, the checkers
+// (the scene's and one per density level) and the requests of the methods compared.
+struct ValidationContext {
+  const RobotModel& robot;
+  const Scene& scene;
+  const ValidationOptions& options;
+  const std::vector<int>& links;
+  std::size_t nl, no;
+  std::vector<int> slot_of_link;
   // Reference shapes: link boxes in their link frames, obstacles in W.
   std::vector<std::unique_ptr<btConvexHullShape>> link_hull, obstacle_hull;
-  for (int l : links) {
-    const std::array<Vec3, 8> c = robot.links()[l].obb_L->corners();
-    link_hull.push_back(makeReferenceHull(c));
-  }
-  double rho_max = 0.0;
   // Non-convex obstacles: FCL's BVH collision on their surface (when built with FCL), and the
   // referee's own closedness of the mesh (closed meshes are solids).
-  std::vector<std::unique_ptr<SurfaceCollider>> surface_ref(no);
-  std::vector<char> closed(no, 0);
+  std::vector<std::unique_ptr<SurfaceCollider>> surface_ref;
+  std::vector<char> closed;
   bool any_mesh = false;
-  for (std::size_t oi = 0; oi < no; ++oi) {
-    const Obstacle& o = scene.obstacles[oi];
-    obstacle_hull.push_back(makeReferenceHull(o.polyhedron_W.vertices));
-    rho_max = std::max(rho_max, o.samples.covering_radius);
-    if (o.convex) continue;
-    any_mesh = true;
-    if (options.use_fcl) surface_ref[oi] = makeFclSurfaceCollider(o.surface_W);
-    closed[oi] = meshIsClosed(o.surface_W);
-  }
-
-  const Checker checker(robot, scene);
-  // The density study: the same scene resampled at each level.
+  double rho_max = 0.0;
+  double prefilter = 0.0;  // AABB gap under which a pair gets a reference; set last
+  Checker checker;
   std::vector<std::unique_ptr<Checker>> density_checkers;
-  ValidationReport report;
-  for (int n : options.density_subdivisions) {
-    Scene resampled = scene;
-    SamplingOptions so;
-    so.subdivisions = n;
-    DensityRow row;
-    row.subdivisions = n;
-    for (Obstacle& o : resampled.obstacles) {
-      o.samples = sampleSurface(o.surface_W, so, o.name);
-      row.points += o.samples.points.size();
-      row.covering_radius = std::max(row.covering_radius, o.samples.covering_radius);
-      rho_max = std::max(rho_max, o.samples.covering_radius);
-    }
-    report.density.push_back(row);
-    density_checkers.push_back(std::make_unique<Checker>(robot, resampled));
-  }
-  const double prefilter = rho_max + 1e-6;
-  const std::size_t density_configs =
-      options.density_configs == 0 ? options.configs
-                                   : std::min(options.configs, options.density_configs);
-
+  std::size_t density_configs = 0;
   Request exact_req, lp_req, pts_req, cert_req;
-  exact_req.method = Method::kExact;
-  lp_req.method = Method::kLp;
-  pts_req.method = cert_req.method = Method::kPoints;
-  cert_req.certified = true;
-  for (Request* r : {&exact_req, &lp_req, &pts_req, &cert_req}) {
-    r->self_collision = false;
-    r->contacts = ContactMode::kPerPair;
-  }
-  // The exact row also reports the self pairs (every colliding pair, with contacts on).
-  exact_req.self_collision = true;
 
-  const std::vector<std::pair<int, int>>& self_pairs = robot.selfCollisionPairs();
-  auto worker = [&](int t, Accumulator& acc) {
+  ValidationContext(const RobotModel& r, const Scene& s, const ValidationOptions& o,
+                    std::vector<DensityRow>& density_rows)
+      : robot(r), scene(s), options(o), links(r.collisionLinks()), nl(links.size()),
+        no(s.obstacles.size()), slot_of_link(r.links().size(), -1), surface_ref(no), closed(no, 0),
+        checker(r, s) {
+    for (std::size_t i = 0; i < nl; ++i) slot_of_link[links[i]] = static_cast<int>(i);
+    buildReferenceShapes();
+    buildDensityCheckers(density_rows);
+    prefilter = rho_max + 1e-6;
+    density_configs = options.density_configs == 0
+                          ? options.configs
+                          : std::min(options.configs, options.density_configs);
+    setRequests();
+  }
+
+  void buildReferenceShapes() {
+    for (int l : links) link_hull.push_back(makeReferenceHull(robot.links()[l].obb_L->corners()));
+    for (std::size_t oi = 0; oi < no; ++oi) {
+      const Obstacle& o = scene.obstacles[oi];
+      obstacle_hull.push_back(makeReferenceHull(o.polyhedron_W.vertices));
+      rho_max = std::max(rho_max, o.samples.covering_radius);
+      if (o.convex) continue;
+      any_mesh = true;
+      if (options.use_fcl) surface_ref[oi] = makeFclSurfaceCollider(o.surface_W);
+      closed[oi] = meshIsClosed(o.surface_W);
+    }
+  }
+
+  // The density study: the same scene resampled at each level.
+  void buildDensityCheckers(std::vector<DensityRow>& rows) {
+    for (int n : options.density_subdivisions) {
+      Scene resampled = scene;
+      SamplingOptions so;
+      so.subdivisions = n;
+      DensityRow row;
+      row.subdivisions = n;
+      for (Obstacle& o : resampled.obstacles) {
+        o.samples = sampleSurface(o.surface_W, so, o.name);
+        row.points += o.samples.points.size();
+        row.covering_radius = std::max(row.covering_radius, o.samples.covering_radius);
+        rho_max = std::max(rho_max, o.samples.covering_radius);
+      }
+      rows.push_back(row);
+      density_checkers.push_back(std::make_unique<Checker>(robot, resampled));
+    }
+  }
+
+  void setRequests() {
+    exact_req.method = Method::kExact;
+    lp_req.method = Method::kLp;
+    pts_req.method = cert_req.method = Method::kPoints;
+    cert_req.certified = true;
+    for (Request* r : {&exact_req, &lp_req, &pts_req, &cert_req}) {
+      r->self_collision = false;
+      r->contacts = ContactMode::kPerPair;
+    }
+    // The exact row also reports the self pairs (every colliding pair, with contacts on).
+    exact_req.self_collision = true;
+  }
+};
+
+// One worker's configurations (every threads-th from its index), tallied into its Accumulator.
+// The buffers are per (link slot, obstacle) pair, k = slot * no + obstacle.
+class ConfigWorker {
+ public:
+  ConfigWorker(const ValidationContext& c, Accumulator& acc)
+      : c_(c), acc_(acc), d_ref_(c.nl * c.no), ref_hit_(c.nl * c.no), exact_hit_(c.nl * c.no),
+        lp_hit_(c.nl * c.no), pts_hit_(c.nl * c.no), cert_hit_(c.nl * c.no), box_W_(c.nl),
+        aabb_(c.nl) {
     acc.obstacle.assign(kObstacleRows, {});
     acc.self.assign(kSelfRows, {});
-    acc.density.assign(2 * density_checkers.size(), {});
-    std::vector<double> d_ref(nl * no);
-    std::vector<char> ref_hit(nl * no), exact_hit(nl * no), lp_hit(nl * no), pts_hit(nl * no),
-        cert_hit(nl * no);
-    std::vector<Obb> box_W(nl);
-    std::vector<AabbW> aabb(nl);
-    for (std::size_t i = static_cast<std::size_t>(t); i < options.configs;
-         i += static_cast<std::size_t>(options.threads)) {
-      const std::vector<double> q = configurationAt(robot, options.seed, i);
-      const std::vector<Iso3> X_WL = forwardKinematics(robot, q);
-      for (std::size_t li = 0; li < nl; ++li) {
-        box_W[li] = robot.links()[links[li]].obb_L->transformed(X_WL[links[li]]);
-        aabb[li] = aabbOf(box_W[li]);
-      }
-      const Result exact_result = checker.check(q, exact_req);
-      markPairs(exact_result, slot_of_link, no, exact_hit);
-      markPairs(checker.check(q, lp_req), slot_of_link, no, lp_hit);
-      markPairs(checker.check(q, pts_req), slot_of_link, no, pts_hit);
-      markPairs(checker.check(q, cert_req), slot_of_link, no, cert_hit);
-      // The reference. Mesh pairs leave their distance NaN until a method disagrees with them
-      // (distance() below): it is a bisection on the referee.
-      for (std::size_t li = 0; li < nl; ++li)
-        for (std::size_t oi = 0; oi < no; ++oi) {
-          const std::size_t k = li * no + oi;
-          const Obstacle& o = scene.obstacles[oi];
-          const double gap = aabbGap(aabb[li], o.aabb_min_W, o.aabb_max_W);
-          double d = gap;
-          if (gap <= prefilter && o.convex) {
-            ++acc.gjk_calls;
-            const Reference ref = referenceDistance(
-                *link_hull[li], X_WL[links[li]], Polyhedron::fromObb(box_W[li]),
-                *obstacle_hull[oi], Iso3::Identity(), o.polyhedron_W);
-            acc.reference_conflicts += ref.conflict;
-            acc.reference_failures += ref.failed;
-            d = ref.distance;
-          } else if (gap <= prefilter) {
-            // FCL where it agrees with the exact method; the referee settles every disagreement
-            // (and, without FCL, decides every pair).
-            bool truth;
-            if (surface_ref[oi]) {
-              ++acc.mesh.fcl_calls;
-              const bool fcl = surface_ref[oi]->collides(box_W[li]);
-              truth = fcl;
-              if (fcl != static_cast<bool>(exact_hit[k])) {
-                bool contained = false;
-                truth = boxMeetsSurface(box_W[li], o.surface_W, closed[oi], &contained);
-                ++acc.mesh.settled;
-                acc.mesh.containment += contained;
-                acc.mesh.fcl_overruled += truth != fcl;
-              }
-            } else {
-              ++acc.mesh.referee_calls;
-              truth = boxMeetsSurface(box_W[li], o.surface_W, closed[oi]);
-            }
-            ref_hit[k] = truth;
-            d_ref[k] = std::numeric_limits<double>::quiet_NaN();
-            continue;
-          }
-          d_ref[k] = d;
-          ref_hit[k] = d <= 0.0;
-        }
-      auto distance = [&](std::size_t k) {
-        if (std::isnan(d_ref[k])) {
-          const std::size_t li = k / no, oi = k % no;
-          d_ref[k] = boxGrowthDistance(box_W[li], scene.obstacles[oi].surface_W, closed[oi], prefilter);
-          acc.mesh.inconsistent += (d_ref[k] <= 0.0) != static_cast<bool>(ref_hit[k]) &&
-                                   std::fabs(d_ref[k]) >= options.band;
-        }
-        return d_ref[k];
-      };
-      const std::vector<char>* got[kObstacleRows] = {&exact_hit, &lp_hit, &pts_hit, &cert_hit};
-      for (int m = 0; m < kObstacleRows; ++m) {
-        ConfigFlags cfg;
-        for (std::size_t k = 0; k < nl * no; ++k) {
-          const bool g = (*got[m])[k];
-          tallyPair(acc.obstacle[m], cfg, ref_hit[k], g, g == ref_hit[k] ? 0.0 : distance(k),
-                    options.band);
-        }
-        tallyConfig(acc.obstacle[m], cfg);
-      }
-      // Self pairs in I: the exact SAT, method 1 and the paper's SAT against GJK on the same
-      // boxes.
-      ConfigFlags cfg_exact, cfg_lp, cfg_sat;
-      for (const auto& [a, b] : self_pairs) {
-        const int sa = slot_of_link[a], sb = slot_of_link[b];
-        const Polyhedron P_a = Polyhedron::fromObb(box_W[sa]), P_b = Polyhedron::fromObb(box_W[sb]);
-        const Reference ref =
-            referenceDistance(*link_hull[sa], X_WL[a], P_a, *link_hull[sb], X_WL[b], P_b);
-        ++acc.gjk_calls;
-        acc.reference_conflicts += ref.conflict;
-        acc.reference_failures += ref.failed;
-        const double d = ref.distance;
-        const bool lp = intersectPolyhedra(P_a, P_b).intersecting;
-        const bool sat = obbsOverlapSat(box_W[sa], box_W[sb]);
-        const int lo = std::min(a, b), hi = std::max(a, b);  // (clang 14 cannot capture a, b)
-        const bool exact =
-            std::any_of(exact_result.pairs.begin(), exact_result.pairs.end(), [&](const PairHit& p) {
-              return p.obstacle < 0 && std::min(p.link, p.other_link) == lo &&
-                     std::max(p.link, p.other_link) == hi;
-            });
-        tallyPair(acc.self[0], cfg_exact, d <= 0.0, exact, d, options.band);
-        tallyPair(acc.self[1], cfg_lp, d <= 0.0, lp, d, options.band);
-        tallyPair(acc.self[2], cfg_sat, d <= 0.0, sat, d, options.band);
-      }
-      tallyConfig(acc.self[0], cfg_exact);
-      tallyConfig(acc.self[1], cfg_lp);
-      tallyConfig(acc.self[2], cfg_sat);
-      // Density study.
-      if (i < density_configs)
-        for (std::size_t k = 0; k < density_checkers.size(); ++k) {
-          markPairs(density_checkers[k]->check(q, pts_req), slot_of_link, no, pts_hit);
-          markPairs(density_checkers[k]->check(q, cert_req), slot_of_link, no, cert_hit);
-          ConfigFlags cp, cc;
-          for (std::size_t p = 0; p < nl * no; ++p) {
-            const bool gp = pts_hit[p], gc = cert_hit[p];
-            tallyPair(acc.density[2 * k], cp, ref_hit[p], gp, gp == ref_hit[p] ? 0.0 : distance(p),
-                      options.band);
-            tallyPair(acc.density[2 * k + 1], cc, ref_hit[p], gc, gc == ref_hit[p] ? 0.0 : distance(p),
-                      options.band);
-          }
-          tallyConfig(acc.density[2 * k], cp);
-          tallyConfig(acc.density[2 * k + 1], cc);
-        }
+    acc.density.assign(2 * c.density_checkers.size(), {});
+  }
+
+  void run(std::size_t i) {
+    const std::vector<double> q = configurationAt(c_.robot, c_.options.seed, i);
+    X_WL_ = forwardKinematics(c_.robot, q);
+    for (std::size_t li = 0; li < c_.nl; ++li) {
+      box_W_[li] = c_.robot.links()[c_.links[li]].obb_L->transformed(X_WL_[c_.links[li]]);
+      aabb_[li] = aabbOf(box_W_[li]);
     }
-  };
+    const Result exact_result = c_.checker.check(q, c_.exact_req);
+    markPairs(exact_result, c_.slot_of_link, c_.no, exact_hit_);
+    markPairs(c_.checker.check(q, c_.lp_req), c_.slot_of_link, c_.no, lp_hit_);
+    markPairs(c_.checker.check(q, c_.pts_req), c_.slot_of_link, c_.no, pts_hit_);
+    markPairs(c_.checker.check(q, c_.cert_req), c_.slot_of_link, c_.no, cert_hit_);
+    obstacleReferences();
+    const std::vector<char>* got[kObstacleRows] = {&exact_hit_, &lp_hit_, &pts_hit_, &cert_hit_};
+    for (int m = 0; m < kObstacleRows; ++m) tallyObstaclePairs(acc_.obstacle[m], *got[m]);
+    tallySelfPairs(exact_result);
+    if (i < c_.density_configs) tallyDensity(q);
+  }
 
-  std::vector<Accumulator> accs(static_cast<std::size_t>(options.threads));
-  parallelChunks(accs.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
-    for (std::size_t t = lo; t < hi; ++t) worker(static_cast<int>(t), accs[t]);
-  });
+ private:
+  // The reference of every link-obstacle pair. Mesh pairs leave their distance NaN until a
+  // method disagrees with them (distance() below): it is a bisection on the referee.
+  void obstacleReferences() {
+    for (std::size_t li = 0; li < c_.nl; ++li)
+      for (std::size_t oi = 0; oi < c_.no; ++oi) {
+        const std::size_t k = li * c_.no + oi;
+        const Obstacle& o = c_.scene.obstacles[oi];
+        const double gap = aabbGap(aabb_[li], o.aabb_min_W, o.aabb_max_W);
+        double d = gap;
+        if (gap <= c_.prefilter && o.convex) {
+          ++acc_.gjk_calls;
+          const Reference ref = referenceDistance(
+              *c_.link_hull[li], X_WL_[c_.links[li]], Polyhedron::fromObb(box_W_[li]),
+              *c_.obstacle_hull[oi], Iso3::Identity(), o.polyhedron_W);
+          acc_.reference_conflicts += ref.conflict;
+          acc_.reference_failures += ref.failed;
+          d = ref.distance;
+        } else if (gap <= c_.prefilter) {
+          ref_hit_[k] = meshReference(li, oi, k);
+          d_ref_[k] = std::numeric_limits<double>::quiet_NaN();
+          continue;
+        }
+        d_ref_[k] = d;
+        ref_hit_[k] = d <= 0.0;
+      }
+  }
 
-  report.scene = scene.name;
-  report.configs = options.configs;
-  report.seed = options.seed;
-  report.links = nl;
-  report.obstacles = no;
-  report.self_pairs = self_pairs.size();
-  report.band = options.band;
-  report.mesh_reference = !any_mesh                      ? ""
-                          : fclBuilt() && options.use_fcl ? "fcl-bvh+referee"
-                                                          : "referee";
+  // FCL where it agrees with the exact method; the referee settles every disagreement (and,
+  // without FCL, decides every pair).
+  bool meshReference(std::size_t li, std::size_t oi, std::size_t k) {
+    const Obstacle& o = c_.scene.obstacles[oi];
+    if (!c_.surface_ref[oi]) {
+      ++acc_.mesh.referee_calls;
+      return boxMeetsSurface(box_W_[li], o.surface_W, c_.closed[oi]);
+    }
+    ++acc_.mesh.fcl_calls;
+    const bool fcl = c_.surface_ref[oi]->collides(box_W_[li]);
+    if (fcl == static_cast<bool>(exact_hit_[k])) return fcl;
+    bool contained = false;
+    const bool truth = boxMeetsSurface(box_W_[li], o.surface_W, c_.closed[oi], &contained);
+    ++acc_.mesh.settled;
+    acc_.mesh.containment += contained;
+    acc_.mesh.fcl_overruled += truth != fcl;
+    return truth;
+  }
+
+  double distance(std::size_t k) {
+    if (std::isnan(d_ref_[k])) {
+      const std::size_t li = k / c_.no, oi = k % c_.no;
+      d_ref_[k] = boxGrowthDistance(box_W_[li], c_.scene.obstacles[oi].surface_W, c_.closed[oi],
+                                    c_.prefilter);
+      acc_.mesh.inconsistent += (d_ref_[k] <= 0.0) != static_cast<bool>(ref_hit_[k]) &&
+                                std::fabs(d_ref_[k]) >= c_.options.band;
+    }
+    return d_ref_[k];
+  }
+
+  void tallyObstaclePairs(MethodStats& m, const std::vector<char>& got) {
+    ConfigFlags cfg;
+    for (std::size_t k = 0; k < c_.nl * c_.no; ++k) {
+      const bool g = got[k];
+      tallyPair(m, cfg, ref_hit_[k], g, g == ref_hit_[k] ? 0.0 : distance(k), c_.options.band);
+    }
+    tallyConfig(m, cfg);
+  }
+
+  // Self pairs in I: the exact SAT, method 1 and the paper's SAT against GJK on the same boxes.
+  void tallySelfPairs(const Result& exact_result) {
+    ConfigFlags cfg_exact, cfg_lp, cfg_sat;
+    for (const auto& [a, b] : c_.robot.selfCollisionPairs()) {
+      const int sa = c_.slot_of_link[a], sb = c_.slot_of_link[b];
+      const Polyhedron P_a = Polyhedron::fromObb(box_W_[sa]), P_b = Polyhedron::fromObb(box_W_[sb]);
+      const Reference ref =
+          referenceDistance(*c_.link_hull[sa], X_WL_[a], P_a, *c_.link_hull[sb], X_WL_[b], P_b);
+      ++acc_.gjk_calls;
+      acc_.reference_conflicts += ref.conflict;
+      acc_.reference_failures += ref.failed;
+      const double d = ref.distance;
+      const bool lp = intersectPolyhedra(P_a, P_b).intersecting;
+      const bool sat = obbsOverlapSat(box_W_[sa], box_W_[sb]);
+      const int lo = std::min(a, b), hi = std::max(a, b);  // (clang 14 cannot capture a, b)
+      const bool exact =
+          std::any_of(exact_result.pairs.begin(), exact_result.pairs.end(), [&](const PairHit& p) {
+            return p.obstacle < 0 && std::min(p.link, p.other_link) == lo &&
+                   std::max(p.link, p.other_link) == hi;
+          });
+      tallyPair(acc_.self[0], cfg_exact, d <= 0.0, exact, d, c_.options.band);
+      tallyPair(acc_.self[1], cfg_lp, d <= 0.0, lp, d, c_.options.band);
+      tallyPair(acc_.self[2], cfg_sat, d <= 0.0, sat, d, c_.options.band);
+    }
+    tallyConfig(acc_.self[0], cfg_exact);
+    tallyConfig(acc_.self[1], cfg_lp);
+    tallyConfig(acc_.self[2], cfg_sat);
+  }
+
+  // The density study: points and certified mode on each resampled scene, against the same
+  // reference (the solids do not change with the sampling).
+  void tallyDensity(const std::vector<double>& q) {
+    for (std::size_t k = 0; k < c_.density_checkers.size(); ++k) {
+      markPairs(c_.density_checkers[k]->check(q, c_.pts_req), c_.slot_of_link, c_.no, pts_hit_);
+      markPairs(c_.density_checkers[k]->check(q, c_.cert_req), c_.slot_of_link, c_.no, cert_hit_);
+      tallyObstaclePairs(acc_.density[2 * k], pts_hit_);
+      tallyObstaclePairs(acc_.density[2 * k + 1], cert_hit_);
+    }
+  }
+
+  const ValidationContext& c_;
+  Accumulator& acc_;
+  std::vector<double> d_ref_;
+  std::vector<char> ref_hit_, exact_hit_, lp_hit_, pts_hit_, cert_hit_;
+  std::vector<Obb> box_W_;
+  std::vector<AabbW> aabb_;
+  std::vector<Iso3> X_WL_;
+};
+
+// The workers' tallies merged into the report, with the rows' names.
+void mergeInto(ValidationReport& report, const std::vector<Accumulator>& accs) {
   report.obstacle.assign(kObstacleRows, {});
   report.self.assign(kSelfRows, {});
   const char* obstacle_names[kObstacleRows] = {"exact", "lp", "points", "certified"};
@@ -435,6 +458,37 @@ ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
     row.points_method.name = "points";
     row.certified.name = "certified";
   }
+}
+
+}  // namespace
+
+ValidationReport runValidation(const RobotModel& robot, const Scene& scene,
+                               const ValidationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  checkValidationOptions(options);
+  ValidationReport report;
+  const ValidationContext ctx(robot, scene, options, report.density);
+
+  std::vector<Accumulator> accs(static_cast<std::size_t>(options.threads));
+  parallelChunks(accs.size(), options.threads, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t t = lo; t < hi; ++t) {
+      ConfigWorker worker(ctx, accs[t]);
+      for (std::size_t i = t; i < options.configs; i += static_cast<std::size_t>(options.threads))
+        worker.run(i);
+    }
+  });
+
+  report.scene = scene.name;
+  report.configs = options.configs;
+  report.seed = options.seed;
+  report.links = ctx.nl;
+  report.obstacles = ctx.no;
+  report.self_pairs = robot.selfCollisionPairs().size();
+  report.band = options.band;
+  report.mesh_reference = !ctx.any_mesh                  ? ""
+                          : fclBuilt() && options.use_fcl ? "fcl-bvh+referee"
+                                                          : "referee";
+  mergeInto(report, accs);
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;

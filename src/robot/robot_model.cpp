@@ -22,6 +22,8 @@
 
 #include "manipcd/core/error.h"
 #include "manipcd/geometry/mesh.h"
+#include "robot/srdf.h"
+#include "robot/xml_input.h"
 
 namespace manipcd {
 namespace fs = std::filesystem;
@@ -35,93 +37,6 @@ std::string num(double v) {
   s.precision(6);
   s << v;
   return s.str();
-}
-
-std::string readText(const fs::path& file, const char* what) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(file.string(), std::string(what) + " file not found");
-  if (!fs::is_regular_file(file, ec)) fail(file.string(), std::string(what) + " is not a file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file.string(), std::string("cannot open ") + what + " file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-/// TinyXML (and urdfdom after it) parses and frees elements recursively, one stack frame per level
-/// of nesting: a file of nothing but nested elements (200,000 levels in 1.4 MB) overflowed the
-/// stack and crashed the process. Real URDF and SRDF files nest a handful of levels, so deeper
-/// files are refused before TinyXML sees them. The scan skips what cannot nest (comments, CDATA,
-/// processing instructions, declarations, quoted attribute values); where it is unsure it counts a
-/// level too many, never one too few.
-void checkXmlDepth(const std::string& text, const fs::path& file) {
-  constexpr int kMaxDepth = 256;
-  const auto skipPast = [&](std::size_t from, const char* end) {
-    const std::size_t at = text.find(end, from);
-    return at == std::string::npos ? text.size() : at + std::strlen(end);
-  };
-  int depth = 0;
-  for (std::size_t i = text.find('<'); i < text.size(); i = text.find('<', i)) {
-    if (text.compare(i, 4, "<!--") == 0) {
-      i = skipPast(i + 4, "-->");
-    } else if (text.compare(i, 9, "<![CDATA[") == 0) {
-      i = skipPast(i + 9, "]]>");
-    } else if (text.compare(i, 2, "<?") == 0) {
-      i = skipPast(i + 2, "?>");
-    } else if (text.compare(i, 2, "<!") == 0) {
-      i = skipPast(i + 2, ">");
-    } else if (text.compare(i, 2, "</") == 0) {
-      depth = std::max(0, depth - 1);
-      i = skipPast(i + 2, ">");
-    } else {
-      const std::size_t start = i;
-      char quote = 0;
-      for (++i; i < text.size() && (quote != 0 || text[i] != '>'); ++i) {
-        if (quote == 0 && (text[i] == '"' || text[i] == '\'')) {
-          quote = text[i];
-        } else if (text[i] == quote) {
-          quote = 0;
-        }
-      }
-      const bool self_closing = i < text.size() && text[i - 1] == '/';
-      if (!self_closing && ++depth > kMaxDepth) {
-        const int row = 1 + static_cast<int>(std::count(text.begin(), text.begin() + start, '\n'));
-        fail(file.string(), row,
-             "malformed XML: elements nested deeper than " + std::to_string(kMaxDepth) + " levels");
-      }
-    }
-  }
-}
-
-/// TinyXML (UTF-8 mode) skips the continuation bytes a lead byte announces without looking at
-/// them, so a multi-byte sequence cut short at the end of the text made it read past the buffer
-/// (found by fuzz/fuzz_srdf, ASan). Text that is not well-formed UTF-8 is refused first.
-void checkUtf8(const std::string& text, const fs::path& file) {
-  for (std::size_t i = 0; i < text.size();) {
-    const auto b = static_cast<unsigned char>(text[i]);
-    const std::size_t n = b < 0x80 ? 1 : b >= 0xC2 && b <= 0xDF ? 2 : b >= 0xE0 && b <= 0xEF ? 3
-                          : b >= 0xF0 && b <= 0xF4                ? 4
-                                                                  : 0;
-    bool ok = n > 0 && i + n <= text.size();
-    for (std::size_t k = 1; ok && k < n; ++k)
-      ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
-    if (!ok) {
-      const int row = 1 + static_cast<int>(std::count(text.begin(), text.begin() + i, '\n'));
-      fail(file.string(), row, "malformed XML: not valid UTF-8");
-    }
-    i += n;
-  }
-}
-
-/// Parses XML with line numbers; syntax errors are reported as "file:row: malformed XML: ...".
-void parseXml(TiXmlDocument& doc, const std::string& text, const fs::path& file) {
-  checkUtf8(text, file);
-  checkXmlDepth(text, file);
-  doc.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
-  if (doc.Error()) {
-    fail(file.string(), doc.ErrorRow(), std::string("malformed XML: ") + doc.ErrorDesc());
-  }
-  if (doc.RootElement() == nullptr) fail(file.string(), "malformed XML: no root element");
 }
 
 /// Collects urdfdom's console messages while parsing, so that the reason for a rejected URDF
@@ -271,25 +186,35 @@ void fitLinkObb(Link& link, const LinkGeometry& geometry, const fs::path& urdf) 
   link.obb_fit_volume_ratio = fit.volume_ratio;
 }
 
-}  // namespace
-
-RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs::path>& srdf,
-                                const std::optional<fs::path>& package_root) {
-  std::error_code ec;
-  const fs::path urdf = fs::absolute(urdf_in, ec).lexically_normal();
-  const std::string source = urdf.string();
-  const std::string text = readText(urdf, "URDF");
-
-  // TinyXML first: it reports the row of a syntax error, and gives the joints' file order.
-  TiXmlDocument doc;
-  parseXml(doc, text, urdf);
+// What the loader needs from the file before urdfdom parses it: the joints' file order and
+// whether any link has <collision>, after the checks that urdfdom does not make.
+struct UrdfPrescan {
   std::map<std::string, int> joint_file_order;
   bool has_collision = false;
-  // The joint graph must be a tree. urdfdom 3 accepts a joint whose parent is its own child (or
-  // a longer cycle): the links past it silently vanish from the tree (a 6-joint arm loaded as a
-  // 1-joint one), and the cycle of shared pointers it builds is leaked (found by
-  // fuzz/fuzz_urdf). So cycles, and links with two parents, are refused here, before urdfdom
-  // sees the file.
+};
+
+// The joint graph must be a tree. urdfdom 3 accepts a joint whose parent is its own child (or
+// a longer cycle): the links past it silently vanish from the tree (a 6-joint arm loaded as a
+// 1-joint one), and the cycle of shared pointers it builds is leaked (found by
+// fuzz/fuzz_urdf). So cycles, and links with two parents, are refused here, before urdfdom
+// sees the file. parent_of: child -> (parent, row).
+void checkJointCycles(const std::map<std::string, std::pair<std::string, int>>& parent_of,
+                      const std::string& source) {
+  for (const auto& [start, first] : parent_of) {
+    std::string link = first.first;
+    for (std::size_t steps = 0; steps <= parent_of.size(); ++steps) {
+      if (link == start) {
+        fail(source, first.second, "joints form a cycle through link '" + start + "'");
+      }
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.first;
+    }
+  }
+}
+
+UrdfPrescan prescanUrdf(const TiXmlDocument& doc, const std::string& source) {
+  UrdfPrescan scan;
   std::map<std::string, std::pair<std::string, int>> parent_of;  // child -> (parent, row)
   // A manipulator has tens of links. The checks below, urdfdom and the self-collision set grow
   // faster than linearly with the chain: a 100,000-link chain (10 MB) did not load in minutes.
@@ -304,7 +229,7 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
     }
     const char* name = e->Attribute("name");
     if (e->ValueStr() == "joint" && name != nullptr) {
-      joint_file_order.emplace(name, static_cast<int>(joint_file_order.size()));
+      scan.joint_file_order.emplace(name, static_cast<int>(scan.joint_file_order.size()));
       const TiXmlElement* parent = e->FirstChildElement("parent");
       const TiXmlElement* child = e->FirstChildElement("child");
       const char* p = parent != nullptr ? parent->Attribute("link") : nullptr;
@@ -322,34 +247,143 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
       }
     }
     if (e->ValueStr() == "link" && e->FirstChildElement("collision") != nullptr) {
-      has_collision = true;
+      scan.has_collision = true;
     }
   }
+  checkJointCycles(parent_of, source);
+  return scan;
+}
 
-  for (const auto& [start, first] : parent_of) {
-    std::string link = first.first;
-    for (std::size_t steps = 0; steps <= parent_of.size(); ++steps) {
-      if (link == start) {
-        fail(source, first.second, "joints form a cycle through link '" + start + "'");
+urdf::ModelInterfaceSharedPtr parseUrdfModel(const std::string& text, const std::string& source) {
+  static std::mutex parse_mutex;
+  const std::lock_guard<std::mutex> lock(parse_mutex);
+  CapturedLog log;
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
+  // urdfdom drops an element it cannot parse (e.g. <box size="nan 0.1 0.1"/>) with an error
+  // message and still returns a model: the link would silently lose its collision geometry.
+  if (!model || !log.firstError().empty()) {
+    fail(source, "invalid URDF" + (log.firstError().empty() ? "" : ": " + log.firstError()));
+  }
+  return model;
+}
+
+// A link with its visual meshes and its OBB (parent_joint set, child links not yet known).
+Link makeLink(const urdf::Link& ulink, int parent_joint, bool has_collision, const fs::path& urdf,
+              const std::optional<fs::path>& package_root) {
+  Link link;
+  link.name = ulink.name;
+  link.parent_joint = parent_joint;
+  // OBB from the <collision> elements; a URDF with no <collision> anywhere is visual-only and
+  // gets its OBBs fitted to the visuals. (A link without <collision> in a URDF that has some
+  // is deliberately geometry-free, like the RV-2F-Q's base: ROS's convention.)
+  LinkGeometry geometry;
+  if (has_collision) {
+    for (const auto& c : ulink.collision_array) {
+      if (c && c->geometry) {
+        addGeometry(*c->geometry, toIso3(c->origin), link.name, urdf, package_root, geometry);
       }
-      const auto up = parent_of.find(link);
-      if (up == parent_of.end()) break;
-      link = up->second.first;
     }
   }
+  for (const auto& v : ulink.visual_array) {
+    if (!v || !v->geometry) continue;
+    if (v->geometry->type == urdf::Geometry::MESH) {
+      const auto& m = static_cast<const urdf::Mesh&>(*v->geometry);
+      LinkMesh mesh;
+      mesh.file = resolveMeshPath(m.filename, urdf, package_root, link.name);
+      mesh.X_LM = toIso3(v->origin);
+      mesh.scale = Vec3(m.scale.x, m.scale.y, m.scale.z);
+      link.visuals.push_back(mesh);
+    }
+    if (!has_collision) {
+      addGeometry(*v->geometry, toIso3(v->origin), link.name, urdf, package_root, geometry);
+    }
+  }
+  fitLinkObb(link, geometry, urdf);
+  return link;
+}
 
-  urdf::ModelInterfaceSharedPtr model;
-  {
-    static std::mutex parse_mutex;
-    const std::lock_guard<std::mutex> lock(parse_mutex);
-    CapturedLog log;
-    model = urdf::parseURDF(text);
-    // urdfdom drops an element it cannot parse (e.g. <box size="nan 0.1 0.1"/>) with an error
-    // message and still returns a model: the link would silently lose its collision geometry.
-    if (!model || !log.firstError().empty()) {
-      fail(source, "invalid URDF" + (log.firstError().empty() ? "" : ": " + log.firstError()));
+JointType jointType(const urdf::Joint& ujoint, const std::string& source,
+                    const std::string& where) {
+  switch (ujoint.type) {
+    case urdf::Joint::FIXED:
+      return JointType::kFixed;
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS:
+      return JointType::kRevolute;
+    case urdf::Joint::PRISMATIC:
+      return JointType::kPrismatic;
+    default: {
+      const char* type = ujoint.type == urdf::Joint::FLOATING ? "floating"
+                         : ujoint.type == urdf::Joint::PLANAR ? "planar"
+                                                               : "unknown";
+      fail(source, where + ": type '" + type +
+                       "' is not supported (use fixed, revolute, continuous or prismatic)");
     }
   }
+}
+
+// A joint from its parent link: type, axis and limits checked (dof and child_link set by the
+// caller).
+Joint makeJoint(const urdf::Joint& ujoint, int parent_link, const std::string& source) {
+  Joint joint;
+  joint.name = ujoint.name;
+  joint.parent_link = parent_link;
+  joint.X_PJ = toIso3(ujoint.parent_to_joint_origin_transform);
+  const std::string where = "joint '" + joint.name + "'";
+  joint.type = jointType(ujoint, source, where);
+  if (joint.type == JointType::kFixed) return joint;
+  const Vec3 axis(ujoint.axis.x, ujoint.axis.y, ujoint.axis.z);
+  if (!axis.allFinite() || axis.norm() < 1e-12) fail(source, where + ": zero axis");
+  joint.axis_J = axis.normalized();
+  if (ujoint.type == urdf::Joint::CONTINUOUS) {
+    joint.lower = -std::numeric_limits<double>::infinity();
+    joint.upper = std::numeric_limits<double>::infinity();
+    return joint;
+  }
+  if (!ujoint.limits) fail(source, where + ": <limit> is required");
+  joint.lower = ujoint.limits->lower;
+  joint.upper = ujoint.limits->upper;
+  if (!std::isfinite(joint.lower) || !std::isfinite(joint.upper) || joint.lower > joint.upper) {
+    fail(source, where + ": limits [" + num(joint.lower) + ", " + num(joint.upper) +
+                     "] are not an interval");
+  }
+  return joint;
+}
+
+// Movable joints on the tree path between two links; fixed joints weld links together.
+int movableJointsBetween(const std::vector<Link>& links, const std::vector<Joint>& joints, int a,
+                         int b) {
+  std::map<int, int> up_from_a;  // ancestor link -> movable joints from a
+  for (int l = a, n = 0;;) {
+    up_from_a[l] = n;
+    const int j = links[l].parent_joint;
+    if (j < 0) break;
+    n += joints[j].type == JointType::kFixed ? 0 : 1;
+    l = joints[j].parent_link;
+  }
+  int n = 0;
+  for (int l = b;;) {
+    if (auto it = up_from_a.find(l); it != up_from_a.end()) return n + it->second;
+    const int j = links[l].parent_joint;
+    n += joints[j].type == JointType::kFixed ? 0 : 1;
+    l = joints[j].parent_link;
+  }
+}
+
+}  // namespace
+
+RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs::path>& srdf,
+                                const std::optional<fs::path>& package_root) {
+  std::error_code ec;
+  const fs::path urdf = fs::absolute(urdf_in, ec).lexically_normal();
+  const std::string source = urdf.string();
+  const std::string text = robot::readText(urdf, "URDF");
+
+  // TinyXML first: it reports the row of a syntax error, and gives the joints' file order.
+  TiXmlDocument doc;
+  robot::parseXml(doc, text, urdf);
+  UrdfPrescan scan = prescanUrdf(doc, source);
+  const urdf::ModelInterfaceSharedPtr model = parseUrdfModel(text, source);
   const urdf::LinkConstSharedPtr root = model->getRoot();
   if (!root) fail(source, "invalid URDF: no root link");
 
@@ -361,91 +395,24 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
   std::function<void(const urdf::LinkConstSharedPtr&, int)> visit;
   visit = [&](const urdf::LinkConstSharedPtr& ulink, int parent_joint) {
     const int index = static_cast<int>(robot.links_.size());
-    Link link;
-    link.name = ulink->name;
-    link.parent_joint = parent_joint;
     if (parent_joint >= 0) robot.joints_[parent_joint].child_link = index;
-
-    // OBB from the <collision> elements; a URDF with no <collision> anywhere is visual-only and
-    // gets its OBBs fitted to the visuals. (A link without <collision> in a URDF that has some
-    // is deliberately geometry-free, like the RV-2F-Q's base: ROS's convention.)
-    LinkGeometry geometry;
-    if (has_collision) {
-      for (const auto& c : ulink->collision_array) {
-        if (c && c->geometry) {
-          addGeometry(*c->geometry, toIso3(c->origin), link.name, urdf, package_root, geometry);
-        }
-      }
-    }
-    for (const auto& v : ulink->visual_array) {
-      if (!v || !v->geometry) continue;
-      if (v->geometry->type == urdf::Geometry::MESH) {
-        const auto& m = static_cast<const urdf::Mesh&>(*v->geometry);
-        LinkMesh mesh;
-        mesh.file = resolveMeshPath(m.filename, urdf, package_root, link.name);
-        mesh.X_LM = toIso3(v->origin);
-        mesh.scale = Vec3(m.scale.x, m.scale.y, m.scale.z);
-        link.visuals.push_back(mesh);
-      }
-      if (!has_collision) {
-        addGeometry(*v->geometry, toIso3(v->origin), link.name, urdf, package_root, geometry);
-      }
-    }
-    fitLinkObb(link, geometry, urdf);
-    robot.links_.push_back(std::move(link));
+    robot.links_.push_back(makeLink(*ulink, parent_joint, scan.has_collision, urdf, package_root));
 
     std::vector<urdf::JointSharedPtr> children = ulink->child_joints;
     std::stable_sort(children.begin(), children.end(), [&](const auto& a, const auto& b) {
-      return joint_file_order[a->name] < joint_file_order[b->name];
+      return scan.joint_file_order[a->name] < scan.joint_file_order[b->name];
     });
     for (const auto& ujoint : children) {
-      Joint joint;
-      joint.name = ujoint->name;
-      joint.parent_link = index;
-      joint.X_PJ = toIso3(ujoint->parent_to_joint_origin_transform);
-      const std::string where = "joint '" + joint.name + "'";
-      switch (ujoint->type) {
-        case urdf::Joint::FIXED:
-          joint.type = JointType::kFixed;
-          break;
-        case urdf::Joint::REVOLUTE:
-        case urdf::Joint::CONTINUOUS:
-          joint.type = JointType::kRevolute;
-          break;
-        case urdf::Joint::PRISMATIC:
-          joint.type = JointType::kPrismatic;
-          break;
-        default: {
-          const char* type = ujoint->type == urdf::Joint::FLOATING ? "floating"
-                             : ujoint->type == urdf::Joint::PLANAR ? "planar"
-                                                                    : "unknown";
-          fail(source, where + ": type '" + type +
-                           "' is not supported (use fixed, revolute, continuous or prismatic)");
-        }
-      }
+      Joint joint = makeJoint(*ujoint, index, source);
       if (joint.type != JointType::kFixed) {
-        const Vec3 axis(ujoint->axis.x, ujoint->axis.y, ujoint->axis.z);
-        if (!axis.allFinite() || axis.norm() < 1e-12) fail(source, where + ": zero axis");
-        joint.axis_J = axis.normalized();
-        if (ujoint->type == urdf::Joint::CONTINUOUS) {
-          joint.lower = -std::numeric_limits<double>::infinity();
-          joint.upper = std::numeric_limits<double>::infinity();
-        } else {
-          if (!ujoint->limits) fail(source, where + ": <limit> is required");
-          joint.lower = ujoint->limits->lower;
-          joint.upper = ujoint->limits->upper;
-          if (!std::isfinite(joint.lower) || !std::isfinite(joint.upper) ||
-              joint.lower > joint.upper) {
-            fail(source, where + ": limits [" + num(joint.lower) + ", " + num(joint.upper) +
-                             "] are not an interval");
-          }
-        }
         joint.dof = static_cast<int>(robot.dof_joints_.size());
         robot.dof_joints_.push_back(static_cast<int>(robot.joints_.size()));
       }
       robot.joints_.push_back(joint);
       const urdf::LinkConstSharedPtr child = model->getLink(ujoint->child_link_name);
-      if (!child) fail(source, where + ": unknown child link '" + ujoint->child_link_name + "'");
+      if (!child)
+        fail(source, "joint '" + joint.name + "': unknown child link '" +
+                         ujoint->child_link_name + "'");
       visit(child, static_cast<int>(robot.joints_.size()) - 1);
     }
   };
@@ -454,60 +421,17 @@ RobotModel RobotModel::loadUrdf(const fs::path& urdf_in, const std::optional<fs:
   for (int i = 0; i < static_cast<int>(robot.links_.size()); ++i) {
     if (robot.links_[i].obb_L) robot.collision_links_.push_back(i);
   }
-
-  // Movable joints on the tree path between two links; fixed joints weld links together.
-  auto movableJointsBetween = [&](int a, int b) {
-    std::map<int, int> up_from_a;  // ancestor link -> movable joints from a
-    for (int l = a, n = 0;;) {
-      up_from_a[l] = n;
-      const int j = robot.links_[l].parent_joint;
-      if (j < 0) break;
-      n += robot.joints_[j].type == JointType::kFixed ? 0 : 1;
-      l = robot.joints_[j].parent_link;
-    }
-    int n = 0;
-    for (int l = b;;) {
-      if (auto it = up_from_a.find(l); it != up_from_a.end()) return n + it->second;
-      const int j = robot.links_[l].parent_joint;
-      n += robot.joints_[j].type == JointType::kFixed ? 0 : 1;
-      l = robot.joints_[j].parent_link;
-    }
-  };
-
+  // The pair set I: the collision-link pairs the SRDF does not disable, or without an SRDF
+  // those more than one movable joint apart.
   std::set<std::pair<int, int>> disabled;
-  if (srdf) {
-    const fs::path srdf_path = fs::absolute(*srdf, ec).lexically_normal();
-    const std::string srdf_source = srdf_path.string();
-    TiXmlDocument srdf_doc;
-    parseXml(srdf_doc, readText(srdf_path, "SRDF"), srdf_path);
-    const TiXmlElement* srdf_root = srdf_doc.RootElement();
-    if (srdf_root->ValueStr() != "robot") {
-      fail(srdf_source, srdf_root->Row(), "root element must be <robot>");
-    }
-    for (const TiXmlElement* e = srdf_root->FirstChildElement("disable_collisions"); e != nullptr;
-         e = e->NextSiblingElement("disable_collisions")) {
-      const char* name1 = e->Attribute("link1");
-      const char* name2 = e->Attribute("link2");
-      if (name1 == nullptr || name2 == nullptr) {
-        fail(srdf_source, e->Row(), "<disable_collisions> needs link1 and link2");
-      }
-      const int l1 = robot.linkIndex(name1), l2 = robot.linkIndex(name2);
-      for (const auto& [index, name] : {std::pair{l1, name1}, std::pair{l2, name2}}) {
-        if (index < 0) {
-          fail(srdf_source, e->Row(),
-               std::string("unknown link '") + name + "' (robot '" + robot.name_ + "' in " +
-                   urdf.filename().string() + ")");
-        }
-      }
-      disabled.emplace(std::min(l1, l2), std::max(l1, l2));
-    }
-  }
+  if (srdf) disabled = robot::readSrdfDisabledPairs(*srdf, robot, urdf);
   const auto& cl = robot.collision_links_;
   for (std::size_t i = 0; i < cl.size(); ++i) {
     for (std::size_t k = i + 1; k < cl.size(); ++k) {
       const std::pair<int, int> pair{cl[i], cl[k]};
-      const bool excluded = srdf ? disabled.count(pair) > 0
-                                 : movableJointsBetween(pair.first, pair.second) <= 1;
+      const bool excluded =
+          srdf ? disabled.count(pair) > 0
+               : movableJointsBetween(robot.links_, robot.joints_, pair.first, pair.second) <= 1;
       if (!excluded) robot.self_pairs_.push_back(pair);
     }
   }
