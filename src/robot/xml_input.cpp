@@ -1,6 +1,7 @@
 #include "robot/xml_input.h"
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <system_error>
