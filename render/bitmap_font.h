@@ -11,7 +11,7 @@ namespace manipcd::render {
 /// Pixel width of `text` at `scale` (each glyph 5 x 7 cells plus one cell of spacing).
 int textWidth(std::string_view text, int scale);
 /// Pixel height of one line at `scale`.
-inline int textHeight(int scale) { return 7 * scale; }
+constexpr int textHeight(int scale) { return 7 * scale; }
 
 /// Draws `text` with its top-left corner at (x, y), each font cell a scale x scale square.
 void drawText(Image& image, int x, int y, std::string_view text, Rgb8 color, int scale);

@@ -1,16 +1,14 @@
 #include "render/image.h"
 
 #include <png.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 
 namespace manipcd::render {
@@ -55,20 +53,25 @@ struct FileCloser {
 
 }  // namespace
 
-void writePngAtomic(const std::filesystem::path& path, const Image& image) {
-  const std::string target = path.string();
-  if (image.empty()) fail(target, "refusing to write an empty image");
-  const std::string tmp = target + ".tmp." + std::to_string(::getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) fail(target, std::string("cannot write: ") + std::strerror(errno));
+namespace {
 
+// Called by libpng for every chunk of encoded bytes: they go to the std::string behind io_ptr.
+void appendBytes(png_structp png, png_bytep data, png_size_t n) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+}
+void flushNothing(png_structp) {}
+
+// Encodes into `out`; false when libpng fails. Apart from encodePng because libpng reports
+// errors by longjmp: nothing with a destructor may live between the setjmp and the calls that
+// jump back to it, so `out` is owned by the caller.
+bool encodeInto(const Image& image, std::string& out) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, pngError, pngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   volatile bool ok = png && info;
-  // libpng reports errors by longjmp: nothing with a destructor may live between here and there.
   if (ok && setjmp(png_jmpbuf(png)) == 0) {
-    png_init_io(png, f);
-    png_set_IHDR(png, info, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+    png_set_write_fn(png, &out, appendBytes, flushNothing);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+                 static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, 6);
     png_write_info(png, info);
@@ -79,16 +82,25 @@ void writePngAtomic(const std::filesystem::path& path, const Image& image) {
     ok = false;
   }
   png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
-  const bool written = ok && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  if (std::fclose(f) != 0 || !written) {
-    std::remove(tmp.c_str());
-    fail(target, "PNG write failed");
-  }
-  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    fail(target, std::string("cannot rename into place: ") + std::strerror(err));
-  }
+  return ok;
+}
+
+}  // namespace
+
+std::string encodePng(const Image& image) {
+  if (image.empty() || image.width <= 0 || image.height <= 0)
+    fail("encodePng", "refusing to encode an empty image");
+  if (image.rgb.size() != std::size_t(image.width) * image.height * 3)
+    fail("encodePng", "image size does not match its pixel buffer");
+  std::string out;
+  if (!encodeInto(image, out)) fail("encodePng", "libpng failed");
+  return out;
+}
+
+void writePngAtomic(const std::filesystem::path& path, const Image& image) {
+  // Checked here too so that the error names the file, as every output error does.
+  if (image.empty()) fail(path.string(), "refusing to write an empty image");
+  writeFileAtomic(path, encodePng(image));
 }
 
 Image readPng(const std::filesystem::path& path) {

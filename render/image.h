@@ -1,8 +1,10 @@
-// 8-bit RGB images: PNG files (written atomically), down-scaling and grids of thumbnails.
+// 8-bit RGB images: the one image type of render/ (frames, contact sheets, plots), the one PNG
+// encoder and decoder, down-scaling and blitting (grids of thumbnails).
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace manipcd::render {
@@ -25,8 +27,13 @@ struct Image {
   bool empty() const { return rgb.empty(); }
 };
 
-/// Writes `image` as PNG to a temporary name beside `path`, then renames it into place, so no
-/// reader (and no interrupted run) ever sees a truncated PNG. Throws Error naming the path.
+/// PNG bytes of `image` (libpng, 8-bit RGB, zlib level 6, no time or text chunk: the same image
+/// always gives the same bytes). Throws Error for an empty image or one whose buffer does not
+/// match its size.
+std::string encodePng(const Image& image);
+
+/// encodePng, then writeFileAtomic (manipcd/core/atomic_file.h): no reader, rerun or interrupted
+/// run ever sees a truncated PNG. Throws Error naming the path.
 void writePngAtomic(const std::filesystem::path& path, const Image& image);
 
 /// Reads an 8-bit RGB or RGBA PNG (alpha dropped). Throws Error naming the path when the file is

@@ -1,8 +1,7 @@
 # The command-line tool and the replay/scenario code around it: the top stage, over all others.
 # Its headers are included as "sim/..." (build/layers/src/sim, cmake/ManipcdStages.cmake).
 manipcd_stage_private_headers(sim sim)
-add_library(manipcd_sim STATIC scenario.cpp output_file.cpp replay.cpp dynamics.cpp run.cpp
-            result_json.cpp)
+add_library(manipcd_sim STATIC scenario.cpp replay.cpp dynamics.cpp run.cpp result_json.cpp)
 target_include_directories(manipcd_sim PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render manipcd_bullet_ext
                       PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)
@@ -35,7 +34,7 @@ target_include_directories(manipcd_validation PUBLIC ${MANIPCD_LAYER_DIR}/src/si
 target_link_libraries(manipcd_validation PUBLIC manipcd_bullet_ext manipcd_referee
                       PRIVATE manipcd_fcl_baseline manipcd_warnings Threads::Threads)
 target_sources(manipcd_cli PRIVATE cmd_validate.cpp)
-target_link_libraries(manipcd_cli PRIVATE manipcd_validation manipcd_plot)
+target_link_libraries(manipcd_cli PRIVATE manipcd_validation)
 # manipcd bench: our methods beside Bullet's pipeline and (optional) FCL 0.7.
 target_sources(manipcd_cli PRIVATE cmd_bench.cpp bench_bullet.cpp)
 if(TARGET manipcd_gpu_bench_lib)  # manipcd bench --gpu

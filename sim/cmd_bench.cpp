@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "manipcd/collision/checker.h"
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
@@ -26,10 +27,9 @@
 #if defined(MANIPCD_HAVE_GPU_BENCH)
 #include "gpu_bench.h"
 #endif
-#include "render/plot/line_plot.h"
+#include "render/line_plot.h"
 #include "sim/bench_baselines.h"
 #include "sim/commands.h"
-#include "sim/output_file.h"
 #include "sim/scenario.h"
 #include "sim/trajectory.h"
 
@@ -285,20 +285,20 @@ std::size_t countMismatch(const std::vector<std::uint8_t>& v, const std::vector<
 
 void writePlot(const std::filesystem::path& file, const std::string& scene,
                const std::vector<MethodRun>& runs, const std::vector<std::uint8_t>& colliding) {
-  plot::LinePlot p;
+  render::LinePlot p;
   p.title = scene + ": time per iteration (log10 us), red = colliding iterations";
   p.x_label = "iteration";
   p.y_label = "log10 us";
   p.width = 1000;
   p.height = 600;
-  const plot::Rgb palette[] = {{31, 119, 180},  {44, 160, 44},  {148, 103, 189},
-                               {255, 127, 14},  {140, 86, 75},  {23, 190, 207},
-                               {127, 127, 127}, {188, 189, 34}, {227, 119, 194}};
+  const render::Rgb8 palette[] = {{31, 119, 180},  {44, 160, 44},  {148, 103, 189},
+                                  {255, 127, 14},  {140, 86, 75},  {23, 190, 207},
+                                  {127, 127, 127}, {188, 189, 34}, {227, 119, 194}};
   double lowest = std::numeric_limits<double>::infinity();
   std::size_t c = 0;
   for (const MethodRun& r : runs) {
     if (!r.available || r.traj.us.empty() || r.key == "fk_eigen") continue;
-    plot::Series s;
+    render::Series s;
     s.label = r.key;
     s.color = palette[c++ % std::size(palette)];
     for (std::size_t i = 0; i < r.traj.us.size(); ++i) {
@@ -317,7 +317,7 @@ void writePlot(const std::filesystem::path& file, const std::string& scene,
       ++i;
       continue;
     }
-    plot::Series s;
+    render::Series s;
     s.label = first ? "colliding" : "";
     s.color = {214, 39, 40};
     for (; i < colliding.size() && colliding[i]; ++i) {
@@ -327,7 +327,7 @@ void writePlot(const std::filesystem::path& file, const std::string& scene,
     first = false;
     p.series.push_back(std::move(s));
   }
-  writeFileAtomic(file, plot::encodePng(plot::rasterise(p)));
+  render::writePngAtomic(file, render::rasterise(p));
 }
 
 struct SceneReport {

@@ -14,11 +14,11 @@
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/collision/distance.h"
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "sim/commands.h"
-#include "sim/output_file.h"
 #include "sim/replay.h"
 #include "sim/result_json.h"
 #include "sim/run.h"

@@ -13,10 +13,10 @@
 #include <ompl/util/Console.h>
 
 #include "manipcd/collision/checker.h"
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 #include "manipcd/ompl/plan.h"
 #include "sim/commands.h"
-#include "sim/output_file.h"
 #include "sim/scenario.h"
 
 namespace manipcd::sim {

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
-#include "render/plot/line_plot.h"
+#include "render/line_plot.h"
 #include "sim/commands.h"
-#include "sim/output_file.h"
 #include "sim/scenario.h"
 #include "sim/validation.h"
 
@@ -184,13 +184,13 @@ void writeDensityStudy(const std::filesystem::path& out_dir, const ValidationRep
   d.precision(9);
   d << "subdivisions,points,covering_radius,method,pair_tp,pair_fp,pair_fn,pair_tn,"
        "config_tp,config_fp,config_fn,config_tn,config_fn_rate,config_fp_rate,max_fn_depth\n";
-  plot::LinePlot lp;
+  render::LinePlot lp;
   lp.title = r.scene + ": sampling density (" + std::to_string(r.configs) +
              " configurations)";
   lp.x_label = "Covering radius rho of the samples (mm)";
   lp.y_label = "% of configurations";
-  plot::Series fn{"points: false negatives (% of colliding)", {}, {}, {200, 30, 30}};
-  plot::Series fp{"certified: false positives (% of all)", {}, {}, {30, 80, 200}};
+  render::Series fn{"points: false negatives (% of colliding)", {}, {}, {200, 30, 30}};
+  render::Series fp{"certified: false positives (% of all)", {}, {}, {30, 80, 200}};
   for (const DensityRow& row : r.density) {
     for (const MethodStats* m : {&row.points_method, &row.certified})
       d << row.subdivisions << ',' << row.points << ',' << row.covering_radius << ','
@@ -205,8 +205,7 @@ void writeDensityStudy(const std::filesystem::path& out_dir, const ValidationRep
   }
   lp.series = {fn, fp};
   writeFileAtomic(out_dir / ("density-" + r.scene + ".csv"), d.str());
-  writeFileAtomic(out_dir / ("density-" + r.scene + ".png"),
-                  plot::encodePng(plot::rasterise(lp)));
+  render::writePngAtomic(out_dir / ("density-" + r.scene + ".png"), render::rasterise(lp));
 }
 
 // Exit 1 where a guarantee fails, after every output is written.

@@ -14,6 +14,7 @@
 
 #include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
@@ -22,7 +23,6 @@
 #include "render/image.h"
 #include "render/osmesa_renderer.h"
 #include "render/scene_view.h"
-#include "sim/output_file.h"
 #include "sim/result_json.h"
 
 namespace manipcd::sim {

@@ -1,6 +1,6 @@
 # The library's stages, bottom up (cmake/ManipcdStages.cmake); each folder defines its target.
 manipcd_add_stage(core HEADERS core)
-target_sources(manipcd_core PRIVATE core/error.cpp core/parallel.cpp)
+target_sources(manipcd_core PRIVATE core/error.cpp core/parallel.cpp core/atomic_file.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(manipcd_core PUBLIC Threads::Threads)
 target_link_libraries(manipcd_core PUBLIC Eigen3::Eigen)

@@ -13,7 +13,6 @@
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
-#include "render/plot/line_plot.h"
 #include "sim/bench_baselines.h"
 #include "sim/referee.h"
 #include "sim/validation.h"
@@ -287,29 +286,6 @@ TEST(Validation, CliWritesJsonCsvAndPngAndRejectsBadInput) {
   EXPECT_EQ(status, 2);
   run("validate --scene 1 --configs 10 --density 0", &status);
   EXPECT_EQ(status, 2);
-}
-
-TEST(LinePlot, DeterministicPixelsAndPng) {
-  plot::LinePlot p;
-  p.title = "Test plot";
-  p.x_label = "x (mm)";
-  p.y_label = "%";
-  p.series = {{"a", {1, 2, 3}, {0.5, 0.2, 0.1}, {200, 0, 0}},
-              {"b", {1, 2, 3}, {1.0, 0.8, 0.3}, {0, 0, 200}}};
-  const plot::Image a = plot::rasterise(p), b = plot::rasterise(p);
-  EXPECT_EQ(a.width, 800);
-  EXPECT_EQ(a.rgb, b.rgb);
-  EXPECT_EQ(plot::encodePng(a), plot::encodePng(b));
-  // Both series' colours are drawn.
-  int red = 0, blue = 0;
-  for (std::size_t i = 0; i < a.rgb.size(); i += 3) {
-    red += a.rgb[i] == 200 && a.rgb[i + 1] == 0 && a.rgb[i + 2] == 0;
-    blue += a.rgb[i] == 0 && a.rgb[i + 1] == 0 && a.rgb[i + 2] == 200;
-  }
-  EXPECT_GT(red, 100);
-  EXPECT_GT(blue, 100);
-  p.series[0].y.pop_back();
-  EXPECT_THROW(plot::rasterise(p), Error);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "sim/output_file.h"
+#include "manipcd/core/atomic_file.h"
 
 #include <unistd.h>
 
@@ -10,7 +10,7 @@
 
 #include "manipcd/core/error.h"
 
-namespace manipcd::sim {
+namespace manipcd {
 
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
   const std::string target = path.string();
@@ -36,4 +36,4 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view content
   }
 }
 
-}  // namespace manipcd::sim
+}  // namespace manipcd
