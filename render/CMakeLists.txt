@@ -15,5 +15,5 @@ if(MANIPCD_HAVE_OSMESA)
 else()
   target_sources(manipcd_render PRIVATE osmesa_renderer_stub.cpp)
 endif()
-target_link_libraries(manipcd_render PUBLIC manipcd_collision PRIVATE PNG::PNG yaml-cpp)
+target_link_libraries(manipcd_render PUBLIC manipcd_collision PRIVATE PNG::PNG)
 

@@ -31,7 +31,8 @@ struct Rgba {
 inline constexpr Rgb8 kContactRgb{255, 0, 0};
 
 /// A pinhole camera looking from `eye_W` at `target_W`, `up_W` up, vertical field of view in
-/// degrees. near/far are distances from the eye along the view direction (metres).
+/// degrees. near/far are distances from the eye along the view direction (metres). Camera files
+/// are read in sim/ (sim/camera_file.h): render draws what it is handed and parses no files.
 struct Camera {
   Vec3 eye_W{2.0, -1.6, 1.3};
   Vec3 target_W{0.2, 0.0, 0.35};
@@ -55,11 +56,6 @@ std::optional<Eigen::Vector2d> projectToPixel(const Camera& camera, int width, i
 /// A sensible three-quarter view from the front right and above, framing the axis-aligned box
 /// [lo_W, hi_W] (robot reach and obstacles) in an image of the given aspect ratio.
 Camera frameBox(const Vec3& lo_W, const Vec3& hi_W, double aspect);
-
-/// Reads a camera YAML: `eye: [x, y, z]`, `target: [x, y, z]`, optional `fov` (degrees,
-/// vertical), `up`, `near`, `far`. Throws Error naming the file (and line) on unknown keys or
-/// bad values.
-Camera loadCameraYaml(const std::filesystem::path& yaml);
 
 /// Flat-shaded triangles: three positions per triangle and one normal per triangle (world frame).
 struct TriangleSet {

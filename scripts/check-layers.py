@@ -47,8 +47,8 @@ THIRD_PARTY = [
 NO_FILE_PARSING = {"gpu"}  # cuda/ parses no files
 PARSING_HEADERS = re.compile(r"^(fstream|yaml-cpp/|urdf|tinyxml|assimp/)")
 
-# Known exceptions still to be removed (issue 14): the renderer reads camera YAML files itself.
-EXCEPTIONS = {("render/scene_view.cpp", "yaml-cpp/yaml.h")}
+# Known exceptions still to be removed (issue 14): none left (camera files moved to sim/).
+EXCEPTIONS = set()
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 

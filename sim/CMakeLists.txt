@@ -1,10 +1,11 @@
 # The command-line tool and the replay/scenario code around it: the top stage, over all others.
 # Its headers are included as "sim/..." (build/layers/src/sim, cmake/ManipcdStages.cmake).
 manipcd_stage_private_headers(sim sim)
-add_library(manipcd_sim STATIC scenario.cpp replay.cpp dynamics.cpp run.cpp result_json.cpp)
+add_library(manipcd_sim STATIC scenario.cpp camera_file.cpp replay.cpp dynamics.cpp run.cpp
+            result_json.cpp)
 target_include_directories(manipcd_sim PUBLIC ${MANIPCD_LAYER_DIR}/src/sim)
 target_link_libraries(manipcd_sim PUBLIC manipcd manipcd_render manipcd_bullet_ext
-                      PRIVATE manipcd_warnings nlohmann_json::nlohmann_json)
+                      PRIVATE manipcd_warnings nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(manipcd_sim PRIVATE
   MANIPCD_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MANIPCD_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/share/manipcd/assets")

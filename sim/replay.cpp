@@ -23,6 +23,7 @@
 #include "render/image.h"
 #include "render/osmesa_renderer.h"
 #include "render/scene_view.h"
+#include "sim/camera_file.h"
 #include "sim/result_json.h"
 
 namespace manipcd::sim {
@@ -573,7 +574,7 @@ ReplayReport runReplay(const Scenario& world, const Trajectory& traj, StepEngine
   const auto wall0 = Clock::now();
   // Bad camera files fail before anything is written.
   std::optional<render::Camera> user_camera;
-  if (o.camera_file && o.render) user_camera = render::loadCameraYaml(*o.camera_file);
+  if (o.camera_file && o.render) user_camera = loadCameraYaml(*o.camera_file);
   const fs::path out = o.out_dir;
   std::error_code ec;
   fs::create_directories(out / "frames", ec);

@@ -1,4 +1,4 @@
-manipcd_add_test(test_sim test_trajectory.cpp test_cli.cpp test_run.cpp)
+manipcd_add_test(test_sim test_trajectory.cpp test_cli.cpp test_run.cpp test_camera_file.cpp)
 target_compile_definitions(test_sim PRIVATE MANIPCD_CLI="$<TARGET_FILE:manipcd_cli>")
 add_dependencies(test_sim manipcd_cli)
 # The catalogue of bad inputs, run through the built tool (issue 7).
