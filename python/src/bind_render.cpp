@@ -11,6 +11,7 @@
 #include "manipcd/robot/kinematics.h"
 #include "render/osmesa_renderer.h"
 #include "render/scene_view.h"
+#include "sim/camera_file.h"
 #include "sim/replay.h"
 #include "sim/run.h"
 
@@ -40,13 +41,13 @@ double numberFrom(const py::handle& v, const std::string& what) {
   }
 }
 
-// camera: a camera YAML path (render::loadCameraYaml) or a dict with the YAML's keys.
+// camera: a camera YAML path (sim::loadCameraYaml) or a dict with the YAML's keys.
 render::Camera cameraFrom(const py::handle& obj) {
   if (!py::isinstance<py::dict>(obj)) {
     if (!py::isinstance<py::str>(obj) && !py::hasattr(obj, "__fspath__"))
       fail("camera",
            "expected None, a camera YAML path or a dict (eye, target, up, fov, near, far)");
-    return render::loadCameraYaml(obj.cast<std::filesystem::path>());
+    return sim::loadCameraYaml(obj.cast<std::filesystem::path>());
   }
   render::Camera c;
   for (const auto& [key_obj, value] : obj.cast<py::dict>()) {
