@@ -20,31 +20,12 @@ namespace manipcd::lanes {
 using D2 = double __attribute__((vector_size(16)));
 using D4 = double __attribute__((vector_size(32)));
 using D8 = double __attribute__((vector_size(64)));
-using M2 = std::int64_t __attribute__((vector_size(16)));
-using M4 = std::int64_t __attribute__((vector_size(32)));
-using M8 = std::int64_t __attribute__((vector_size(64)));
 
+/// Mask type and width of a lane type: a comparison's result and the number of doubles.
 template <typename T>
-struct LaneTraits;
-template <>
-struct LaneTraits<double> {
-  using Mask = bool;
-  static constexpr int kWidth = 1;
-};
-template <>
-struct LaneTraits<D2> {
-  using Mask = M2;
-  static constexpr int kWidth = 2;
-};
-template <>
-struct LaneTraits<D4> {
-  using Mask = M4;
-  static constexpr int kWidth = 4;
-};
-template <>
-struct LaneTraits<D8> {
-  using Mask = M8;
-  static constexpr int kWidth = 8;
+struct LaneTraits {
+  using Mask = decltype(T{} < T{});
+  static constexpr int kWidth = sizeof(T) / sizeof(double);
 };
 
 template <typename T>
