@@ -8,7 +8,7 @@
 static_assert(sizeof(btScalar) == sizeof(double),
               "manipcd's Bullet extension needs the float64 Bullet (BT_USE_DOUBLE_PRECISION)");
 
-namespace manipcd::bt_convert {
+namespace manipcd::detail {
 
 inline btVector3 toBt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 inline Vec3 toEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
@@ -37,4 +37,4 @@ inline bool isIdentity(const btTransform& X) {
   return X.getOrigin().x() == 0 && X.getOrigin().y() == 0 && X.getOrigin().z() == 0;
 }
 
-}  // namespace manipcd::bt_convert
+}  // namespace manipcd::detail

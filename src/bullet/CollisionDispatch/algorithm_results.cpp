@@ -8,7 +8,7 @@
 #include "manipcd/bullet/CollisionDispatch/btLinkObstacleCollisionAlgorithm.h"
 #include "manipcd/bullet/CollisionDispatch/btLinkPairCollisionAlgorithm.h"
 
-namespace manipcd::bt_detail {
+namespace manipcd::detail {
 
 namespace {
 template <typename F>
@@ -49,4 +49,4 @@ std::vector<Contact> contacts(btCollisionWorld& world) {
   return out;
 }
 
-}  // namespace manipcd::bt_detail
+}  // namespace manipcd::detail

@@ -8,7 +8,7 @@
 
 #include "manipcd/collision/checker.h"
 
-namespace manipcd::bt_detail {
+namespace manipcd::detail {
 
 /// Colliding pairs: link–obstacle (obstacle >= 0) and self pairs (other_link >= 0, link <
 /// other_link) of btLinkObstacleCollisionAlgorithm / btLinkPairCollisionAlgorithm, sorted by
@@ -19,4 +19,4 @@ std::vector<PairHit> collidingPairs(btCollisionWorld& world);
 /// sorts outside its timed step).
 std::vector<Contact> contacts(btCollisionWorld& world);
 
-}  // namespace manipcd::bt_detail
+}  // namespace manipcd::detail

@@ -49,7 +49,7 @@ void btGpuCollisionDispatcher::dispatchAllCollisionPairs(btOverlappingPairCache*
       auto set = m_sets.find(obstacle);
       if (set == m_sets.end()) set = m_sets.emplace(obstacle, m_query->addPointSet(obstacle->points_O())).first;
       const raw::BoxW<double> box =
-          toRawBox(link->obb_L()->transformed(bt_detail::linkInObstacle(a->getWorldTransform(), b->getWorldTransform())));
+          toRawBox(link->obb_L()->transformed(detail::linkInObstacle(a->getWorldTransform(), b->getWorldTransform())));
       gpu::BoxQuery q;
       for (int k = 0; k < 3; ++k) {
         q.c[k] = box.c[k];

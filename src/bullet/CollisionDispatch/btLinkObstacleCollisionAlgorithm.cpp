@@ -61,10 +61,10 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
   m_manifoldPtr->clearManifold();
 
   const btTransform& X_WO_bt = obstacleWrap->getWorldTransform();
-  const bool obstacle_at_origin = bt_convert::isIdentity(X_WO_bt);
-  const Iso3 X_WO = bt_convert::toEigen(X_WO_bt);
+  const bool obstacle_at_origin = detail::isIdentity(X_WO_bt);
+  const Iso3 X_WO = detail::toEigen(X_WO_bt);
   // With O = W (scene obstacles) this is X_WL itself, so the box equals Checker's.
-  const Iso3 X_OL = bt_detail::linkInObstacle(linkWrap->getWorldTransform(), X_WO_bt);
+  const Iso3 X_OL = detail::linkInObstacle(linkWrap->getWorldTransform(), X_WO_bt);
   const int link_index = link->linkIndex(), obstacle_index = obstacle->obstacleIndex();
 
   if (const std::optional<Obb>& obb_L = link->obb_L()) {
@@ -133,7 +133,7 @@ void btLinkObstacleCollisionAlgorithm::processCollision(const btCollisionObjectW
     // Identifiers follow the wrapper order (body0Wrap = A); the obstacle side carries the sample.
     if (m_swapped) resultOut->setShapeIdentifiersA(-1, sample);
     else resultOut->setShapeIdentifiersB(-1, sample);
-    resultOut->addContactPoint(bt_convert::toBt(c.normal_W), bt_convert::toBt(c.p_W), c.depth);
+    resultOut->addContactPoint(detail::toBt(c.normal_W), detail::toBt(c.p_W), c.depth);
   }
   if (m_ownManifold) resultOut->refreshContactPoints();
 }
@@ -152,7 +152,7 @@ btCollisionAlgorithm* btLinkObstacleCollisionAlgorithm::CreateFunc::CreateCollis
 
 void btLinkObstacleCollisionAlgorithm::registerAlgorithm(btCollisionDispatcher* dispatcher,
                                                          LinkObstacleTest test) {
-  bt_detail::requirePoolSlot(dispatcher, sizeof(btLinkObstacleCollisionAlgorithm),
+  detail::requirePoolSlot(dispatcher, sizeof(btLinkObstacleCollisionAlgorithm),
                              "btLinkObstacleCollisionAlgorithm");
   // Live as long as any dispatcher that holds them: the program. One pair per test.
   static CreateFunc funcs[3][2];

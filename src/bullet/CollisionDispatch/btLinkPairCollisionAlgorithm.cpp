@@ -45,8 +45,8 @@ void btLinkPairCollisionAlgorithm::processCollision(const btCollisionObjectWrapp
   resultOut->setPersistentManifold(m_manifoldPtr);
   m_manifoldPtr->clearManifold();
 
-  const Iso3 X_WA = bt_convert::toEigen(body0Wrap->getWorldTransform());
-  const Iso3 X_WB = bt_convert::toEigen(body1Wrap->getWorldTransform());
+  const Iso3 X_WA = detail::toEigen(body0Wrap->getWorldTransform());
+  const Iso3 X_WB = detail::toEigen(body1Wrap->getWorldTransform());
   // Boxes are moved as Obbs first, exactly as Checker does, so the LP sees the same planes.
   const bool boxes = a->obb_L() && b->obb_L();
   std::optional<Obb> box_A, box_B;
@@ -63,7 +63,7 @@ void btLinkPairCollisionAlgorithm::processCollision(const btCollisionObjectWrapp
       return;
     m_contact = r.contacts.front();
     const Contact& c = *m_contact;
-    resultOut->addContactPoint(bt_convert::toBt(c.normal_W), bt_convert::toBt(c.p_W), c.depth);
+    resultOut->addContactPoint(detail::toBt(c.normal_W), detail::toBt(c.p_W), c.depth);
     if (m_ownManifold) resultOut->refreshContactPoints();
     return;
   }
@@ -86,7 +86,7 @@ void btLinkPairCollisionAlgorithm::processCollision(const btCollisionObjectWrapp
   c.normal_W = normal;
   c.depth = std::min(r.depth, 0.0);
   m_contact = c;
-  resultOut->addContactPoint(bt_convert::toBt(c.normal_W), bt_convert::toBt(c.p_W), c.depth);
+  resultOut->addContactPoint(detail::toBt(c.normal_W), detail::toBt(c.p_W), c.depth);
   if (m_ownManifold) resultOut->refreshContactPoints();
 }
 
@@ -103,7 +103,7 @@ btCollisionAlgorithm* btLinkPairCollisionAlgorithm::CreateFunc::CreateCollisionA
 
 void btLinkPairCollisionAlgorithm::registerAlgorithm(btCollisionDispatcher* dispatcher,
                                                      SelfPairTest test) {
-  bt_detail::requirePoolSlot(dispatcher, sizeof(btLinkPairCollisionAlgorithm),
+  detail::requirePoolSlot(dispatcher, sizeof(btLinkPairCollisionAlgorithm),
                              "btLinkPairCollisionAlgorithm");
   static CreateFunc funcs[3];
   static const bool filled = [] {

@@ -98,7 +98,7 @@ void btManipulatorWorld::setConfiguration(std::span<const double> q, bool telepo
              std::to_string(m_robot.numDof()) + " joints");
   m_X_WL = forwardKinematics(m_robot, q);
   for (std::size_t l = 0; l < m_linkObjects.size(); ++l)
-    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(bt_convert::toBt(m_X_WL[l]));
+    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(detail::toBt(m_X_WL[l]));
   if (teleport)
     for (int i = 0; i < m_dispatcher->getNumManifolds(); ++i)
       m_dispatcher->getManifoldByIndexInternal(i)->clearManifold();
@@ -115,10 +115,10 @@ void btManipulatorWorld::step() {
 }
 
 std::vector<PairHit> btManipulatorWorld::collidingPairs() const {
-  return bt_detail::collidingPairs(*m_world);
+  return detail::collidingPairs(*m_world);
 }
 
-std::vector<Contact> btManipulatorWorld::contacts() const { return bt_detail::contacts(*m_world); }
+std::vector<Contact> btManipulatorWorld::contacts() const { return detail::contacts(*m_world); }
 
 btCollisionObject* btManipulatorWorld::linkObject(int link) const {
   if (link < 0 || link >= static_cast<int>(m_linkObjects.size())) return nullptr;

@@ -10,14 +10,14 @@
 #include "collision/point_box_kernel.h"
 #include "manipcd/geometry/obb.h"
 
-namespace manipcd::bt_detail {
+namespace manipcd::detail {
 
 /// X_OL: the link frame in the obstacle frame. With O = W (scene obstacles) it is X_WL itself,
 /// so the box equals Checker's.
 inline Iso3 linkInObstacle(const btTransform& X_WL, const btTransform& X_WO) {
-  const Iso3 L = bt_convert::toEigen(X_WL);
-  if (bt_convert::isIdentity(X_WO)) return L;
-  return Iso3(bt_convert::toEigen(X_WO).inverse() * L);
+  const Iso3 L = detail::toEigen(X_WL);
+  if (detail::isIdentity(X_WO)) return L;
+  return Iso3(detail::toEigen(X_WO).inverse() * L);
 }
 
-}  // namespace manipcd::bt_detail
+}  // namespace manipcd::detail

@@ -10,7 +10,7 @@
 
 #include "manipcd/core/error.h"
 
-namespace manipcd::bt_detail {
+namespace manipcd::detail {
 
 inline void requirePoolSlot(btCollisionDispatcher* dispatcher, std::size_t size,
                             const char* algorithm) {
@@ -24,4 +24,4 @@ inline void requirePoolSlot(btCollisionDispatcher* dispatcher, std::size_t size,
                         "btDefaultCollisionConstructionInfo::m_customCollisionAlgorithmMaxElementSize)");
 }
 
-}  // namespace manipcd::bt_detail
+}  // namespace manipcd::detail

@@ -26,7 +26,7 @@ void btLinkPolyhedronShape::build() {
   }
   m_shapeType = kLinkPolyhedronShapeType;
   // The original vertices, unmodified; margin 0 so GJK sees exactly this solid.
-  for (const Vec3& v : m_polyhedron_L.vertices) addPoint(bt_convert::toBt(v), false);
+  for (const Vec3& v : m_polyhedron_L.vertices) addPoint(detail::toBt(v), false);
   setMargin(0);
   recalcLocalAabb();
 }

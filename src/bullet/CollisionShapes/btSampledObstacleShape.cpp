@@ -28,7 +28,7 @@ btSampledObstacleShape::btSampledObstacleShape(PointsSoA points_O, double coveri
   m_shapeType = kSampledObstacleShapeType;
   // The reference hull: original vertices, margin 0, never optimised.
   m_exactHull = new btConvexHullShape();
-  for (const Vec3& v : m_exact_O.vertices) m_exactHull->addPoint(bt_convert::toBt(v), false);
+  for (const Vec3& v : m_exact_O.vertices) m_exactHull->addPoint(detail::toBt(v), false);
   m_exactHull->setMargin(0);
   m_exactHull->recalcLocalAabb();
 
@@ -41,8 +41,8 @@ btSampledObstacleShape::btSampledObstacleShape(PointsSoA points_O, double coveri
     lo = lo.cwiseMin(m_points_O[i]);
     hi = hi.cwiseMax(m_points_O[i]);
   }
-  m_localAabbMin = bt_convert::toBt(lo);
-  m_localAabbMax = bt_convert::toBt(hi);
+  m_localAabbMin = detail::toBt(lo);
+  m_localAabbMax = detail::toBt(hi);
 
   m_narrow = std::make_unique<NarrowData>();
   Obstacle o;
@@ -74,11 +74,11 @@ btSampledObstacleShape::btSampledObstacleShape(CloudTag, const Obstacle& cloud, 
   m_shapeType = kSampledObstacleShapeType;
   m_exactHull = new btConvexHullShape();
   for (std::size_t i = 0; i < m_points_O.size(); ++i)
-    m_exactHull->addPoint(bt_convert::toBt(m_points_O[i]), false);
+    m_exactHull->addPoint(detail::toBt(m_points_O[i]), false);
   m_exactHull->setMargin(0);
   m_exactHull->recalcLocalAabb();
-  m_localAabbMin = bt_convert::toBt(cloud.aabb_min_W);  // the balls' AABB
-  m_localAabbMax = bt_convert::toBt(cloud.aabb_max_W);
+  m_localAabbMin = detail::toBt(cloud.aabb_min_W);  // the balls' AABB
+  m_localAabbMax = detail::toBt(cloud.aabb_max_W);
   m_narrow = std::make_unique<NarrowData>();
   m_narrow->scene.obstacles.push_back(cloud);
   m_narrow->index = PointIndex(m_narrow->scene);
@@ -100,7 +100,7 @@ std::unique_ptr<btSampledObstacleShape> btSampledObstacleShape::box(const btVect
                                                                     int subdivisions,
                                                                     int obstacle_index) {
   Obb box;
-  box.half_extents = bt_convert::toEigen(half_extents);
+  box.half_extents = detail::toEigen(half_extents);
   PolygonMesh mesh;
   mesh.vertices.resize(8);
   // Corner i takes the sign given by bit k of i along axis k; faces are CCW seen from outside.

@@ -81,7 +81,7 @@ class ObstaclePlaneAlgorithm : public ManifoldAlgorithm {
     const btTransform& X_WO = obstacleWrap->getWorldTransform();
     const btScalar threshold = m_manifold->getContactBreakingThreshold();
     for (const Vec3& v_O : obstacle->exact_O().vertices) {
-      const btVector3 v_W = X_WO * bt_convert::toBt(v_O);
+      const btVector3 v_W = X_WO * detail::toBt(v_O);
       const btScalar d = n_W.dot(v_W - p0_W);
       if (d < threshold) resultOut->addContactPoint(n_W, v_W - n_W * d, d);
     }
@@ -237,7 +237,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     fail(where, "time step and link density must be positive, the joint torque not negative");
   m_configuration = std::make_unique<Configuration>();
   m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
-  bt_detail::requirePoolSlot(m_dispatcher.get(),
+  detail::requirePoolSlot(m_dispatcher.get(),
                              std::max(sizeof(ObstaclePlaneAlgorithm), sizeof(ObstacleObstacleAlgorithm)), where);
   m_broadphase = std::make_unique<btDbvtBroadphase>();
   m_solver = std::make_unique<btMultiBodyConstraintSolver>();
@@ -285,15 +285,15 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     const int parent_mb = p == root ? -1 : p - 1;
     // As Bullet's URDF importer does: the joint frame seen from the parent's and the child's
     // centre-of-mass frames (the child link frame is the joint frame at q = 0).
-    const btTransform offset_A = bt_convert::toBt(Iso3(X_LI[p].inverse() * j.X_PJ));
-    const btTransform offset_B = bt_convert::toBt(Iso3(X_LI[l].inverse()));
+    const btTransform offset_A = detail::toBt(Iso3(X_LI[p].inverse() * j.X_PJ));
+    const btTransform offset_B = detail::toBt(Iso3(X_LI[l].inverse()));
     const btQuaternion rot_parent_to_this =
         offset_B.getRotation() * offset_A.inverse().getRotation();
     const btVector3 I(inertia[l].x(), inertia[l].y(), inertia[l].z());
     switch (j.type) {
       case JointType::kRevolute:
         m_multiBody->setupRevolute(m, mass[l], I, parent_mb, rot_parent_to_this,
-                                   quatRotate(offset_B.getRotation(), bt_convert::toBt(j.axis_J)),
+                                   quatRotate(offset_B.getRotation(), detail::toBt(j.axis_J)),
                                    offset_A.getOrigin(), -offset_B.getOrigin(), true);
         m_mbOfDof[j.dof] = m;
         break;
@@ -365,7 +365,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
           std::move(points_O), ob.samples.covering_radius, ob.samples.covering_radius_is_bound,
           ob.polyhedron_W.transformed(X_OW), index, ob.name, ob.surface_W.transformed(X_OW),
           ob.convex));
-      X_WO = bt_convert::toBt(X_WO_e);
+      X_WO = detail::toBt(X_WO_e);
       body_mass = *ob.mass;
       const Vec3 I = eig.eigenvalues() * (*ob.mass / mp.volume);
       body_inertia = btVector3(I.x(), I.y(), I.z());
@@ -377,7 +377,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     {
       auto hull = std::make_unique<btConvexHullShape>();
       for (const Vec3& v : m_obstacleShapes.back()->exact_O().vertices)
-        hull->addPoint(bt_convert::toBt(v), false);
+        hull->addPoint(detail::toBt(v), false);
       hull->recalcLocalAabb();
       hull->setMargin(kObstacleHullMargin);
       hull->initializePolyhedralFeatures();
@@ -465,15 +465,15 @@ Iso3 btManipulatorDynamicsWorld::obstacleMotion(int obstacle) const {
   if (!body) fail("btManipulatorDynamicsWorld::obstacleMotion", "no obstacle " +
                                                                     std::to_string(obstacle));
   if (body->getInvMass() == 0.0) return Iso3::Identity();
-  return bt_convert::toEigen(body->getWorldTransform() * m_obstacleStart[obstacle].inverse());
+  return detail::toEigen(body->getWorldTransform() * m_obstacleStart[obstacle].inverse());
 }
 
 std::vector<PairHit> btManipulatorDynamicsWorld::collidingPairs() const {
-  return bt_detail::collidingPairs(*m_world);
+  return detail::collidingPairs(*m_world);
 }
 
 std::vector<Contact> btManipulatorDynamicsWorld::contacts() const {
-  std::vector<Contact> out = bt_detail::contacts(*m_world);
+  std::vector<Contact> out = detail::contacts(*m_world);
   std::sort(out.begin(), out.end(), [](const Contact& a, const Contact& b) {
     return std::tie(a.link, a.obstacle, a.point) < std::tie(b.link, b.obstacle, b.point);
   });

@@ -22,23 +22,23 @@ GjkDistance gjkSignedDistance(const btConvexShape& a, const Iso3& X_WA, const bt
   btGjkPairDetector gjk(const_cast<btConvexShape*>(&a), const_cast<btConvexShape*>(&b), &simplex,
                         &epa);
   btGjkPairDetector::ClosestPointInput input;
-  input.m_transformA = bt_convert::toBt(X_WA);
-  input.m_transformB = bt_convert::toBt(X_WB);
+  input.m_transformA = detail::toBt(X_WA);
+  input.m_transformB = detail::toBt(X_WB);
   input.m_maximumDistanceSquared = BT_LARGE_FLOAT;
   btPointCollector out;
   gjk.getClosestPoints(input, out, nullptr);
   GjkDistance r;
   r.valid = out.m_hasResult;
   r.distance = out.m_distance;
-  r.p_on_b_W = bt_convert::toEigen(out.m_pointInWorld);
-  r.normal_on_b_W = bt_convert::toEigen(out.m_normalOnBInWorld);
+  r.p_on_b_W = detail::toEigen(out.m_pointInWorld);
+  r.normal_on_b_W = detail::toEigen(out.m_normalOnBInWorld);
   return r;
 }
 
 std::unique_ptr<btConvexHullShape> makeReferenceHull(std::span<const Vec3> vertices) {
   if (vertices.size() < 4) fail("makeReferenceHull", "needs at least 4 vertices");
   auto hull = std::make_unique<btConvexHullShape>();
-  for (const Vec3& v : vertices) hull->addPoint(bt_convert::toBt(v), false);
+  for (const Vec3& v : vertices) hull->addPoint(detail::toBt(v), false);
   hull->setMargin(0);
   hull->recalcLocalAabb();
   return hull;
