@@ -179,24 +179,20 @@ LinkPairDistance boxBox(const raw::BoxW<double>& A, const raw::BoxW<double>& B) 
   }
   double best = kInf;
   Vec3 pa = Vec3::Zero(), pb = Vec3::Zero();
-  for (const Vec3& v : vA) {
-    Vec3 c;
-    const double d = signedDistanceWitness(B, v, &c, nullptr);
-    if (d < best) {
-      best = d;
-      pa = v;
-      pb = c;
+  // Each box's corners against the other box; pa stays on A, pb on B.
+  auto corners = [&](const auto& verts, const raw::BoxW<double>& other, bool on_a) {
+    for (const Vec3& v : verts) {
+      Vec3 c;
+      const double d = signedDistanceWitness(other, v, &c, nullptr);
+      if (d < best) {
+        best = d;
+        pa = on_a ? v : c;
+        pb = on_a ? c : v;
+      }
     }
-  }
-  for (const Vec3& v : vB) {
-    Vec3 c;
-    const double d = signedDistanceWitness(A, v, &c, nullptr);
-    if (d < best) {
-      best = d;
-      pa = c;
-      pb = v;
-    }
-  }
+  };
+  corners(vA, B, true);
+  corners(vB, A, false);
   double best2 = best * best;
   for (const auto& ea : kEdges)
     for (const auto& eb : kEdges) {
