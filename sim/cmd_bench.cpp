@@ -15,12 +15,12 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
@@ -237,6 +237,11 @@ std::vector<double> rowMajor(const std::vector<std::vector<double>>& qs) {
   return r;
 }
 
+// Threads of the batched rows: --threads, or every hardware thread.
+int benchThreads(const BenchOptions& o) {
+  return o.threads > 0 ? o.threads : static_cast<int>(hardwareThreads());
+}
+
 std::string machineDescription() {
   std::string model = "unknown CPU";
   std::ifstream cpu("/proc/cpuinfo");
@@ -245,7 +250,7 @@ std::string machineDescription() {
       model = line.substr(line.find(':') + 2);
       break;
     }
-  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+  return model + ", " + std::to_string(hardwareThreads()) + " hardware threads";
 }
 
 std::string utcNow() {
@@ -497,8 +502,7 @@ class SceneBench {
   }
 
   MethodRun threadsRow(const Request& exact_req) const {
-    const int hw =
-        o_.threads > 0 ? o_.threads : static_cast<int>(std::thread::hardware_concurrency());
+    const int hw = benchThreads(o_);
     MethodRun mt;
     mt.name = "exact, " + std::to_string(hw) + " threads";
     mt.key = "fast_mt";
@@ -928,19 +932,15 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
   if (bad)
     failures.push_back("cloud update: " + std::to_string(bad) +
                        " verdicts differ from a fresh checker");
-  auto pct = [](std::vector<double> v, double q) {
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-  };
   std::printf("\npoint-cloud update (scene 2 + a %zu-point cloud, 1 core, %d frames; goal <= 2 ms)\n",
               n, reps);
   std::printf("%-36s %10s %10s\n", "updatePointCloud", "median ms", "p90 ms");
   nlohmann::json out = {{"points", n}, {"frames", reps}, {"goal_ms", 2.0}};
   for (const Row& row : rows) {
-    std::printf("%-36s %10s %10s\n", row.name, fmt(pct(row.ms, 0.5), 3).c_str(),
-                fmt(pct(row.ms, 0.9), 3).c_str());
-    out[std::string(row.key) + "_median_ms"] = pct(row.ms, 0.5);
-    out[std::string(row.key) + "_p90_ms"] = pct(row.ms, 0.9);
+    std::printf("%-36s %10s %10s\n", row.name, fmt(percentile(row.ms, 0.5), 3).c_str(),
+                fmt(percentile(row.ms, 0.9), 3).c_str());
+    out[std::string(row.key) + "_median_ms"] = percentile(row.ms, 0.5);
+    out[std::string(row.key) + "_p90_ms"] = percentile(row.ms, 0.9);
   }
   std::printf("%-36s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
   std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
@@ -955,10 +955,10 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
       gc.updatePointCloud(cloud, raster[r % 2]);
       if (r >= 2) ms.push_back(usSince(g0, Clock::now()) / 1000.0);
     }
-    std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(pct(ms, 0.5), 3).c_str(),
-                fmt(pct(ms, 0.9), 3).c_str(), gc.status().c_str());
-    out["gpu_raster_copy_median_ms"] = pct(ms, 0.5);
-    out["gpu_raster_copy_p90_ms"] = pct(ms, 0.9);
+    std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(percentile(ms, 0.5), 3).c_str(),
+                fmt(percentile(ms, 0.9), 3).c_str(), gc.status().c_str());
+    out["gpu_raster_copy_median_ms"] = percentile(ms, 0.5);
+    out["gpu_raster_copy_p90_ms"] = percentile(ms, 0.9);
   } else {
     std::printf("%-36s  no GPU: %s\n", "GpuChecker", why.c_str());
   }
@@ -977,7 +977,7 @@ nlohmann::json batchStudy(const BenchOptions& o, std::vector<std::string>& failu
   const std::size_t n = o.short_mode ? 4000 : 100000;
   const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, n, o.seed + 17));
   const BatchLanes lanes = batchLanes();
-  const int hw = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int hw = benchThreads(o);
   constexpr int kRounds = 3;
   struct Row {
     int lanes, threads;
@@ -1037,7 +1037,7 @@ nlohmann::json scaleStudy(const BenchOptions& o, std::vector<std::string>& failu
   const std::size_t singles = o.short_mode ? 200 : 2000;
   const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, batch, o.seed + 18));
   const auto qs = randomConfigurations(world.robot, singles, o.seed + 19);
-  const int hw = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int hw = benchThreads(o);
   std::mt19937_64 rng(o.seed + 20);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::printf("\nscale (scene 2's robot, one point cloud; %zu single checks, batches of %zu; "
@@ -1073,9 +1073,7 @@ nlohmann::json scaleStudy(const BenchOptions& o, std::vector<std::string>& failu
     if (gpu::gpuAvailable(&why)) {
       gpu::GpuChecker gc(world.robot, scene);
       const Measured g = measure(qs.size(), [&](std::size_t i) { return gc.check(qs[i], gpu_req).colliding; });
-      std::vector<std::size_t> all(qs.size());
-      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-      g_one = statsOf(g, all).median;
+      g_one = percentile(g.us, 0.5);
       for (std::size_t i = 0; i < qs.size(); ++i) bad += g.verdict[i] != one.verdict[i];
       std::vector<std::uint8_t> vg(batch);
       g_batch = timeBatch(batch, 2, [&] {
@@ -1084,9 +1082,7 @@ nlohmann::json scaleStudy(const BenchOptions& o, std::vector<std::string>& failu
       }, &vg);
       for (std::size_t i = 0; i < batch; ++i) bad += vg[i] != v1[i];
     }
-    std::vector<std::size_t> all(qs.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    const double c_one = statsOf(one, all).median;
+    const double c_one = percentile(one.us, 0.5);
     if (bad)
       failures.push_back("scale/" + std::to_string(n) + ": " + std::to_string(bad) +
                          " verdicts differ between backends");

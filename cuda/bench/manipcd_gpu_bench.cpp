@@ -22,7 +22,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "ceiling_kernels.h"
@@ -672,7 +671,7 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
     const std::vector<std::uint8_t> ref1 = cpu.checkBatch(qc, req, 1);
     const double cpu1_cps = n_cpu / (usSince(t0) * 1e-6);
     if (ref1 != ref) rc = 1;
-    const unsigned threads = std::thread::hardware_concurrency();
+    const std::size_t threads = hardwareThreads();
     row(name + " CPU Checker::checkBatch, exact, random", fmt(cpu_cps / 1e6, 4) + " M configs/s on " +
             std::to_string(threads) + " host threads",
         fmt(cpu1_cps / 1e6, 4) + " M configs/s on one thread (" + fmt(1e6 / cpu1_cps, 4) + " us/config); " +

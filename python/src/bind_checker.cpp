@@ -3,7 +3,6 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
-#include <exception>
 
 #include "arrays.h"
 #include "bindings.h"

@@ -97,14 +97,14 @@ struct Checker::Impl {
   /// Self pair p's bounding-sphere reach squared at `margin` (the spheres' test of
   /// checkSelfIndexed, for the given half extents).
   double selfReach2(std::size_t p, const double* ha, const double* hb, double margin) const;
-  /// The batch kernel's plan for `req` (self_reach2 is filled for req.margin), or false when the
-  /// lanes cannot serve it (method, mode, sizes).
   /// Splits the obstacles into groups of neighbours for the batch path's cull (lane_group_*).
   void groupObstacles();
   /// Per-call storage of a plan: the self pairs' reach and the groups' AABBs.
   struct LaneScratch {
     std::vector<double> reach2, group_aabb;
   };
+  /// The batch kernel's plan for `req` (scratch filled for req.margin and the index's current
+  /// bounds), or false when the lanes cannot serve it (method, mode, sizes).
   bool lanePlan(const Request& req, lanes::Plan& plan, LaneScratch& scratch) const;
   /// checkBatch with `kernel` (width 1: check() per row).
   std::vector<std::uint8_t> batch(const Checker& self, std::span<const double> q_rowmajor,

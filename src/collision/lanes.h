@@ -102,15 +102,13 @@ template <Packed M>
 /// All-false mask of the lane type T.
 template <typename T>
 [[gnu::always_inline]] inline MaskOf<T> noLanes() {
-  if constexpr (LaneTraits<T>::kWidth == 1) return false;
-  else return MaskOf<T>{};
+  return MaskOf<T>{};
 }
 
-/// `m ? a : b` lane by lane.
+/// `m ? a : b` lane by lane (the vector extensions' ?: selects per lane).
 template <typename T>
 [[gnu::always_inline]] inline T select(MaskOf<T> m, T a, T b) {
-  if constexpr (LaneTraits<T>::kWidth == 1) return m ? a : b;
-  else return m ? a : b;
+  return m ? a : b;
 }
 
 /// |x| as the scalar SAT computes it (x < 0 ? -x : x), so both give the same bits.
