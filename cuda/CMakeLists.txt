@@ -5,7 +5,7 @@
 # manipcd_collision_internal; cuda/ parses no files.
 manipcd_add_stage(gpu HEADERS gpu)
 target_link_libraries(manipcd_gpu PUBLIC manipcd_collision PRIVATE $<BUILD_INTERFACE:manipcd_collision_internal>)
-target_sources(manipcd_gpu PRIVATE gpu_swept.cpp point_set_query.cpp)
+target_sources(manipcd_gpu PRIVATE batch_args.cpp gpu_swept.cpp point_set_query.cpp)
 if(MANIPCD_HAVE_CUDA)
   target_sources(manipcd_gpu PRIVATE
     gpu_checker.cpp

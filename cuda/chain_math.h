@@ -99,9 +99,12 @@ MANIPCD_HD inline void forwardChain(const ChainModel& model, const double* q, Po
 
 /// The two halves of forwardChain, for a warp: each lane computes one step's own transform
 /// X_PJ M(q) (the sincos, in parallel), then one lane chains them in place, parents first.
-MANIPCD_HD inline Pose localStepPose(const ChainModel& model, int i, const double* q) {
+/// Joint values may arrive as float (half the bytes over PCIe): QT is double or float, widened
+/// exactly to double here, so a float batch is decided as the doubles of its values.
+template <typename QT>
+MANIPCD_HD inline Pose localStepPose(const ChainModel& model, int i, const QT* q) {
   const ChainStep& s = model.steps[i];
-  return compose(s.X_PJ, jointMotion(s.type, s.axis_J, s.dof >= 0 ? q[s.dof] : 0.0));
+  return compose(s.X_PJ, jointMotion(s.type, s.axis_J, s.dof >= 0 ? static_cast<double>(q[s.dof]) : 0.0));
 }
 
 MANIPCD_HD inline void chainLocalPoses(const ChainModel& model, Pose* X) {

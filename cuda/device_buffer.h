@@ -106,7 +106,8 @@ class Stream {
 
 class Event {
  public:
-  Event() { MANIPCD_CUDA_CHECK(cudaEventCreate(&e_)); }
+  /// cudaEventDisableTiming for events that only order work (cheaper to record and wait on).
+  explicit Event(unsigned flags = cudaEventDefault) { MANIPCD_CUDA_CHECK(cudaEventCreateWithFlags(&e_, flags)); }
   ~Event() {
     if (e_) cudaEventDestroy(e_);
   }

@@ -55,8 +55,12 @@ __global__ void __launch_bounds__(kExactWarps * 32, kMinBlocks)
   Pose* X_WL = reinterpret_cast<Pose*>(mine);
   ExactLinkBox* boxes = reinterpret_cast<ExactLinkBox*>(X_WL + a.num_steps);
 
-  const double* q = a.q + static_cast<long long>(cfg) * a.num_dof;
-  for (int i = lane; i < a.num_steps; i += 32) X_WL[i] = localStepPose(m, i, q);
+  const long long row = static_cast<long long>(cfg) * a.num_dof;
+  if (a.q_f32) {
+    for (int i = lane; i < a.num_steps; i += 32) X_WL[i] = localStepPose(m, i, a.q_f32 + row);
+  } else {
+    for (int i = lane; i < a.num_steps; i += 32) X_WL[i] = localStepPose(m, i, a.q + row);
+  }
   __syncwarp();
   if constexpr (kWarpChain) {
     chainLocalPosesWarp(m, X_WL, lane);
@@ -89,14 +93,19 @@ __global__ void __launch_bounds__(kExactWarps * 32, kMinBlocks)
       break;
     }
   }
-  if (lane == 0) a.keys[cfg] = key;
+  if (lane == 0) {
+    if (a.keys) a.keys[cfg] = key;
+    if (a.verdicts) a.verdicts[cfg] = key != kNoHit ? 1 : 0;
+  }
 }
 
 }  // namespace
 
 void launchExactBatch(const ExactLaunch& a, const DeviceExactScene& s, cudaStream_t stream) {
   auto bad = [](const std::string& why) { throw GpuError(cudaErrorInvalidValue, "launchExactBatch: " + why); };
-  if (!a.model || !a.keys || !a.q || !a.double_passes) bad("model, q, keys and double_passes must be device pointers");
+  if (!a.model || !a.double_passes) bad("model and double_passes must be device pointers");
+  if ((a.q == nullptr) == (a.q_f32 == nullptr)) bad("exactly one of q and q_f32 must be set");
+  if (!a.keys && !a.verdicts) bad("keys, verdicts or both must be set");
   if (a.num_configs <= 0) bad("num_configs must be > 0");
   if (a.num_dof < 0 || a.num_dof > kMaxDof) bad("num_dof out of range");
   if (a.num_boxes <= 0 || a.num_boxes > kMaxBoxes) bad("num_boxes out of range");

@@ -38,13 +38,18 @@ inline constexpr bool kExactDefaultWarpChain = true;
 struct ExactLaunch {
   const ChainModel* model = nullptr;  ///< device copy
   int num_dof = 0, num_boxes = 0, num_steps = 0, num_pairs = 0;  ///< host copies of its sizes
-  const double* q = nullptr;  ///< device, row-major num_configs x num_dof
+  /// Device, row-major num_configs x num_dof: exactly one of q (double) and q_f32 (float) is set.
+  const double* q = nullptr;
+  const float* q_f32 = nullptr;
   int num_configs = 0;
   double margin = 0.0;
   bool self_collision = true;
   /// Device, num_configs entries, each written once: the first colliding pair in the CPU
   /// checker's order as (pair code << 32) | 0xffffffff (codes as envKey/selfKey), or kNoHit.
   std::uint64_t* keys = nullptr;
+  /// Device, num_configs bytes: 1 where the configuration collides, else 0 (an eighth of the
+  /// keys' bytes back over PCIe when no first pair is asked). keys, verdicts or both.
+  std::uint8_t* verdicts = nullptr;
   /// Device counter, incremented by the pairs re-decided in double (the caller zeroes it).
   unsigned long long* double_passes = nullptr;
   /// One of kExactMinBlocksVariants.

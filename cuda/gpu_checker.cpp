@@ -5,6 +5,7 @@
 
 #include <cuda_runtime_api.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <mutex>
 #include <optional>
 
+#include "batch_args.h"
 #include "check_launch.h"
 #include "collision/candidate_check.h"
 #include "cuda_check.h"
@@ -22,6 +24,7 @@
 #include "device_model.h"
 #include "exact_launch.h"
 #include "manipcd/core/error.h"
+#include "manipcd/core/parallel.h"
 #include "manipcd/gpu/point_set_query.h"
 
 namespace manipcd::gpu {
@@ -76,6 +79,55 @@ void waitForFlag(const volatile unsigned int* flag, cudaStream_t stream) {
       if (e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
     }
   }
+}
+
+/// Configurations per chunk of the exact batch pipeline: 3 MB of double rows (6 joints), 8192
+/// blocks of the exact kernel (several waves on an H100), small enough that the first chunk's
+/// copy and the last one's kernel, which nothing overlaps, cost tens of microseconds.
+constexpr std::size_t kExactChunk = 65536;
+
+/// Whether [p, p + bytes) is page-locked host memory (cudaHostAlloc, cudaHostRegister), which
+/// cudaMemcpyAsync moves by DMA without a staging copy. Both ends are asked: a range that runs
+/// past a registration is staged (a wrong "no" costs only the copy; a wrong "yes" would not be
+/// wrong either, cudaMemcpyAsync copies pageable memory correctly, only synchronously).
+bool pageLocked(const void* p, std::size_t bytes) {
+  if (!p || bytes == 0) return false;
+  auto host = [](const void* x) {
+    cudaPointerAttributes at{};
+    if (cudaPointerGetAttributes(&at, x) != cudaSuccess) {
+      (void)cudaGetLastError();
+      return false;
+    }
+    return at.type == cudaMemoryTypeHost;
+  };
+  return host(p) && host(static_cast<const std::uint8_t*>(p) + bytes - 1);
+}
+
+/// memcpy into pinned staging, over several host threads for large chunks: one thread copies
+/// about 10 GB/s, less than PCIe takes, so one would set the pipeline's pace.
+void stageCopy(void* dst, const void* src, std::size_t bytes) {
+  constexpr std::size_t kPart = 512 * 1024;
+  const int parts = static_cast<int>(std::min<std::size_t>({bytes / kPart, hardwareThreads(), 8}));
+  if (parts <= 1) {
+    std::memcpy(dst, src, bytes);
+    return;
+  }
+  parallelChunks(bytes, parts, [&](std::size_t lo, std::size_t hi) {
+    std::memcpy(static_cast<std::uint8_t*>(dst) + lo, static_cast<const std::uint8_t*>(src) + lo, hi - lo);
+  });
+}
+
+/// True when every byte of v is a verdict (0 or 1): the poison 2 marks one the kernel left.
+bool allVerdicts(const std::uint8_t* v, std::size_t n) {
+  std::uint64_t bad = 0;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, v + i, 8);
+    bad |= w & 0xfefefefefefefefeull;
+  }
+  for (; i < n; ++i) bad |= v[i] & 0xfeu;
+  return bad == 0;
 }
 
 /// Benchmark knob: MANIPCD_GPU_SINGLE_CHECK=launch makes check() launch the kernel with the
@@ -166,6 +218,21 @@ struct DeviceState {
   detail::PinnedBuffer<std::uint64_t> exact_keys_host;
   detail::DeviceBuffer<unsigned long long> exact_count{1};
   detail::PinnedBuffer<unsigned long long> exact_count_host{1};
+  detail::DeviceBuffer<std::uint8_t> exact_verdicts;
+  detail::PinnedBuffer<std::uint8_t> exact_verdicts_host;
+  // The exact batch's pipeline (runExact): chunks alternate between two lanes, each a stream
+  // with its own pinned staging and device copy of a chunk's joint values, so that the host's
+  // staging copy of one chunk, the DMA of the previous one and the kernel of the one before
+  // overlap. Lane 0 runs on `stream`, which every other path uses, so the batch ends there.
+  struct ExactLane {
+    cudaStream_t stream = nullptr;
+    detail::Event staged{cudaEventDisableTiming};  // the last copy out of this lane's staging
+    detail::PinnedBuffer<std::uint8_t> q_host;
+    detail::DeviceBuffer<std::uint8_t> q_dev;
+  };
+  detail::Stream stream2;
+  ExactLane exact_lanes[2];
+  detail::Event exact_begin{cudaEventDisableTiming}, exact_end{cudaEventDisableTiming};
   std::uint64_t* keys_host_dev = nullptr;
   double* q_host_dev = nullptr;
   // Resident mode (setResident): the kernel on its own stream, so the other paths' syncs never
@@ -316,8 +383,13 @@ struct GpuChecker::Impl {
     return dev && exact_shapes.unsupported.empty() && r.method == Method::kExact && !r.certified &&
            (batch || r.contacts == ContactMode::kNone);
   }
-  /// Runs the exact kernel on n configurations; returns the host copy of the keys.
-  const std::uint64_t* runExact(std::span<const double> q, std::size_t n, const Request& r) const;
+  /// Runs the exact kernel on the n configurations of q. With `verdicts` (host, n bytes) it
+  /// fills them and returns null; without, it returns the host copy of the n keys.
+  const std::uint64_t* runExact(const detail::QRows& q, std::size_t n, const Request& r,
+                                std::uint8_t* verdicts) const;
+  /// GpuChecker::checkBatch for double or float rows.
+  void batch(const detail::QRows& q, std::size_t values, std::span<std::uint8_t> verdicts,
+             const Request& request, std::span<BatchHit> first_hits) const;
   /// Contacts or certified mode for one configuration: candidates on the device.
   bool candidatePath(const Request& r) const {
     return dev && sets && sets->usesGpu() && r.method == Method::kPoints;
@@ -531,51 +603,104 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
     if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "kernel left a verdict unwritten");
 }
 
-const std::uint64_t* GpuChecker::Impl::runExact(std::span<const double> q, std::size_t n,
-                                               const Request& r) const {
+const std::uint64_t* GpuChecker::Impl::runExact(const detail::QRows& q, std::size_t n, const Request& r,
+                                               std::uint8_t* verdicts) const {
   DeviceState& d = *dev;
   d.stopResident();
   if (fault == Fault::kBatch)
     throw GpuError(cudaErrorMemoryAllocation, "batch buffers: out of memory (injected by MANIPCD_GPU_FAULT)");
-  d.reserve(n, chain.num_dof);
-  if (d.exact_keys.size() < n) {
-    const std::size_t cap = std::max<std::size_t>(n, 1024);
-    d.exact_keys.resize(cap);
-    d.exact_keys_host.resize(cap);
+  const std::size_t row_bytes = q.rowBytes(static_cast<std::size_t>(chain.num_dof));
+  const std::size_t chunk = std::min(n, kExactChunk);
+  for (DeviceState::ExactLane& lane : d.exact_lanes) {
+    if (lane.q_dev.size() < chunk * row_bytes) lane.q_dev.resize(chunk * row_bytes);
   }
-  const std::size_t q_bytes = n * static_cast<std::size_t>(chain.num_dof) * sizeof(double);
-  std::memcpy(d.q_host.get(), q.data(), q_bytes);
-  std::uint64_t* out = d.exact_keys_host.get();
-  std::fill(out, out + n, kPoison);
+  d.exact_lanes[0].stream = d.stream.get();
+  d.exact_lanes[1].stream = d.stream2.get();
+  // Page-locked input goes to the device by DMA straight from the caller's rows; verdicts into
+  // page-locked caller memory likewise. Anything else is staged through our pinned buffers.
+  const bool q_pinned = pageLocked(q.data, n * row_bytes);
+  const bool out_pinned = verdicts && pageLocked(verdicts, n);
+  std::uint64_t* keys_out = nullptr;
+  std::uint8_t* verdicts_out = nullptr;
+  if (verdicts) {
+    if (d.exact_verdicts.size() < n) d.exact_verdicts.resize(std::max<std::size_t>(n, 1024));
+    if (!out_pinned && d.exact_verdicts_host.size() < n) d.exact_verdicts_host.resize(std::max<std::size_t>(n, 1024));
+    verdicts_out = out_pinned ? verdicts : d.exact_verdicts_host.get();
+    std::memset(verdicts_out, 2, n);  // no kernel answer is 2
+  } else {
+    if (d.exact_keys.size() < n) {
+      const std::size_t cap = std::max<std::size_t>(n, 1024);
+      d.exact_keys.resize(cap);
+      d.exact_keys_host.resize(cap);
+    }
+    keys_out = d.exact_keys_host.get();
+    std::fill(keys_out, keys_out + n, kPoison);
+  }
+  if (!q_pinned)
+    for (DeviceState::ExactLane& lane : d.exact_lanes)
+      if (lane.q_host.size() < chunk * row_bytes) lane.q_host.resize(chunk * row_bytes);
   *d.exact_count_host.get() = ~0ull;
+
   detail::ExactLaunch a;
   a.model = d.model.get();
   a.num_dof = chain.num_dof;
   a.num_boxes = chain.num_boxes;
   a.num_steps = chain.num_steps;
   a.num_pairs = chain.num_pairs;
-  a.q = d.q.get();
-  a.num_configs = static_cast<int>(n);
   a.margin = r.margin;
   a.self_collision = r.self_collision;
-  a.keys = d.exact_keys.get();
   a.double_passes = d.exact_count.get();
   a.min_blocks = exact_min_blocks;
   a.warp_chain = exact_warp_chain;
-  cudaStream_t s = d.stream.get();
-  if (q_bytes > 0) MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.q.get(), d.q_host.get(), q_bytes, cudaMemcpyHostToDevice, s));
-  MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.exact_count.get(), 0, sizeof(unsigned long long), s));
+  cudaStream_t s0 = d.stream.get();
+  MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.exact_count.get(), 0, sizeof(unsigned long long), s0));
+  const std::size_t chunks = (n + chunk - 1) / chunk;
+  if (chunks > 1) {
+    MANIPCD_CUDA_CHECK(cudaEventRecord(d.exact_begin.get(), s0));
+    MANIPCD_CUDA_CHECK(cudaStreamWaitEvent(d.stream2.get(), d.exact_begin.get(), 0));
+  }
   if (fault == Fault::kLaunch)
     throw GpuError(cudaErrorLaunchFailure, "check kernel failed: unspecified launch failure (injected by MANIPCD_GPU_FAULT)");
-  detail::launchExactBatch(a, d.exact_scene, s);
-  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(out, d.exact_keys.get(), n * sizeof(std::uint64_t), cudaMemcpyDeviceToHost, s));
+  for (std::size_t k = 0; k < chunks; ++k) {
+    DeviceState::ExactLane& lane = d.exact_lanes[k % 2];
+    const std::size_t lo = k * chunk, m = std::min(chunk, n - lo), bytes = m * row_bytes;
+    const void* src = q.bytes(lo, row_bytes);
+    if (!q_pinned) {
+      // This lane's staging was last read by the DMA of chunk k - 2.
+      MANIPCD_CUDA_CHECK(cudaEventSynchronize(lane.staged.get()));
+      stageCopy(lane.q_host.get(), src, bytes);
+      src = lane.q_host.get();
+    }
+    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(lane.q_dev.get(), src, bytes, cudaMemcpyHostToDevice, lane.stream));
+    if (!q_pinned) MANIPCD_CUDA_CHECK(cudaEventRecord(lane.staged.get(), lane.stream));
+    a.q = q.f32 ? nullptr : reinterpret_cast<const double*>(lane.q_dev.get());
+    a.q_f32 = q.f32 ? reinterpret_cast<const float*>(lane.q_dev.get()) : nullptr;
+    a.num_configs = static_cast<int>(m);
+    a.keys = keys_out ? d.exact_keys.get() + lo : nullptr;
+    a.verdicts = verdicts_out ? d.exact_verdicts.get() + lo : nullptr;
+    detail::launchExactBatch(a, d.exact_scene, lane.stream);
+    if (keys_out)
+      MANIPCD_CUDA_CHECK(cudaMemcpyAsync(keys_out + lo, a.keys, m * sizeof(std::uint64_t), cudaMemcpyDeviceToHost,
+                                         lane.stream));
+    else
+      MANIPCD_CUDA_CHECK(cudaMemcpyAsync(verdicts_out + lo, a.verdicts, m, cudaMemcpyDeviceToHost, lane.stream));
+  }
+  if (chunks > 1) {
+    MANIPCD_CUDA_CHECK(cudaEventRecord(d.exact_end.get(), d.stream2.get()));
+    MANIPCD_CUDA_CHECK(cudaStreamWaitEvent(s0, d.exact_end.get(), 0));
+  }
   MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.exact_count_host.get(), d.exact_count.get(), sizeof(unsigned long long),
-                                     cudaMemcpyDeviceToHost, s));
+                                     cudaMemcpyDeviceToHost, s0));
   d.stream.sync();
-  for (std::size_t i = 0; i < n; ++i)
-    if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
   last_double_passes = *d.exact_count_host.get();
-  return out;
+  if (keys_out) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (keys_out[i] == kPoison) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
+    return keys_out;
+  }
+  if (!allVerdicts(verdicts_out, n)) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
+  if (!out_pinned) std::memcpy(verdicts, verdicts_out, n);
+  return nullptr;
 }
 
 GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
@@ -745,7 +870,7 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
     Impl::checkMargin(request, "GpuChecker::check");
     std::uint64_t key = detail::kNoHit;
     try {
-      key = *m.runExact(q, 1, request);
+      key = *m.runExact(detail::QRows{q.data(), false}, 1, request, nullptr);
     } catch (const GpuError& e) {
       m.disable(e.what());
       lock.unlock();
@@ -807,54 +932,45 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
 
 void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
                             const Request& request, std::span<BatchHit> first_hits) const {
-  const Impl& m = *impl_;
-  const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
+  impl_->batch(detail::QRows{q_rowmajor.data(), false}, q_rowmajor.size(), verdicts, request, first_hits);
+}
+
+void GpuChecker::checkBatch(std::span<const float> q_rowmajor, std::span<std::uint8_t> verdicts,
+                            const Request& request, std::span<BatchHit> first_hits) const {
+  impl_->batch(detail::QRows{q_rowmajor.data(), true}, q_rowmajor.size(), verdicts, request, first_hits);
+}
+
+void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::span<std::uint8_t> verdicts,
+                             const Request& request, std::span<BatchHit> first_hits) const {
+  const std::size_t dof = static_cast<std::size_t>(robot.numDof());
   const std::size_t n = verdicts.size();
-  if (q_rowmajor.size() != n * dof)
-    fail("GpuChecker::checkBatch", std::to_string(q_rowmajor.size()) + " joint values for " +
-                                       std::to_string(n) + " configurations of " + std::to_string(dof) + " joints");
-  if (!first_hits.empty() && first_hits.size() != n)
-    fail("GpuChecker::checkBatch", "first_hits must be empty or hold one entry per configuration");
-  Impl::checkMargin(request, "GpuChecker::checkBatch");
-  if (n == 0) {
-    std::lock_guard<std::mutex> lock(m.mu);
-    if (request.method == Method::kExact) m.last_double_passes = 0;
-    return;
-  }
+  detail::checkBatchArgs(values, n, dof, first_hits.size(), request);
   if (n > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
     fail("GpuChecker::checkBatch", "batch too large");
-
-  auto cpuBatch = [&] {
-    Request r = request;
-    r.contacts = ContactMode::kNone;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Result res = m.cpu.check(q_rowmajor.subspan(i * dof, dof), r);
-      verdicts[i] = res.colliding ? 1 : 0;
-      if (!first_hits.empty()) {
-        first_hits[i] = BatchHit{};
-        if (!res.pairs.empty()) first_hits[i].pair = res.pairs.front();
-      }
-    }
-  };
-  std::unique_lock<std::mutex> lock(m.mu);
-  if (request.method == Method::kExact) m.last_double_passes = 0;
-  if (m.exactPath(request, true)) {
-    const std::uint64_t* keys = nullptr;
+  std::unique_lock<std::mutex> lock(mu);
+  if (request.method == Method::kExact) last_double_passes = 0;
+  if (n == 0) return;
+  if (exactPath(request, true)) {
     try {
-      keys = m.runExact(q_rowmajor, n, request);
-    } catch (const GpuError& e) {
-      m.disable(e.what());
-      lock.unlock();
-      cpuBatch();
+      const std::uint64_t* keys = runExact(q, n, request, first_hits.empty() ? verdicts.data() : nullptr);
+      if (keys) {
+        for (std::size_t i = 0; i < n; ++i) {
+          verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
+          first_hits[i] = decodeExact(keys[i]);
+        }
+      }
       return;
+    } catch (const GpuError& e) {
+      disable(e.what());
     }
-    for (std::size_t i = 0; i < n; ++i) verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
-    if (!first_hits.empty())
-      for (std::size_t i = 0; i < n; ++i) first_hits[i] = m.decodeExact(keys[i]);
-    return;
   }
-  if ((request.certified || m.max_radius > 0.0) && request.method == Method::kPoints && m.dev) {
-    manipcd::detail::CandidateAccess::validate(m.cpu, q_rowmajor.subspan(0, dof), request);
+  // The other paths read doubles.
+  std::vector<double> widened;
+  if (q.f32) widened = detail::widenRows({static_cast<const float*>(q.data), values});
+  const std::span<const double> qd =
+      q.f32 ? std::span<const double>(widened) : std::span<const double>(static_cast<const double*>(q.data), values);
+  if ((request.certified || max_radius > 0.0) && request.method == Method::kPoints && dev) {
+    manipcd::detail::CandidateAccess::validate(cpu, qd.subspan(0, dof), request);
     // The fused kernel as a conservative filter: every sample within reach of a link (a cloud's
     // ball radius included) lies in the box grown by the largest reach plus the pad, so an
     // unflagged configuration meets (a) nowhere; (b) is the CPU's containment test (certified
@@ -862,50 +978,65 @@ void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::u
     Request g = request;
     g.certified = false;
     g.contacts = ContactMode::kNone;
-    g.margin = request.margin + std::max(request.certified ? m.max_reach : 0.0, m.max_radius) +
-               PointSetQuery::kPad;
+    g.margin = request.margin + std::max(request.certified ? max_reach : 0.0, max_radius) + PointSetQuery::kPad;
+    std::vector<std::uint64_t> keys;
     try {
-      m.runBatch(q_rowmajor, n, g, false);
+      runBatch(qd, n, g, false);
+      keys.assign(dev->keys_host.get(), dev->keys_host.get() + n);
     } catch (const GpuError& e) {
-      m.disable(e.what());
-      lock.unlock();
-      cpuBatch();
-      return;
+      disable(e.what());
     }
-    const std::vector<std::uint64_t> keys(m.dev->keys_host.get(), m.dev->keys_host.get() + n);
     lock.unlock();
+    if (keys.empty()) return detail::cpuBatch(cpu, qd, verdicts, request, first_hits);
     Request r = request;
     r.contacts = ContactMode::kNone;
     for (std::size_t i = 0; i < n; ++i) {
-      const std::span<const double> qi = q_rowmajor.subspan(i * dof, dof);
+      const std::span<const double> qi = qd.subspan(i * dof, dof);
       verdicts[i] = 0;
       if (!first_hits.empty()) first_hits[i] = BatchHit{};
       if (keys[i] == detail::kNoHit &&
-          !(request.certified && manipcd::detail::CandidateAccess::anyCentreContained(m.cpu, qi)))
+          !(request.certified && manipcd::detail::CandidateAccess::anyCentreContained(cpu, qi)))
         continue;
-      const Result res = m.cpu.check(qi, r);
+      const Result res = cpu.check(qi, r);
       verdicts[i] = res.colliding ? 1 : 0;
       if (!first_hits.empty() && !res.pairs.empty()) first_hits[i].pair = res.pairs.front();
     }
     return;
   }
-  if (!m.gpuPath(request, true)) {
-    lock.unlock();
-    cpuBatch();
+  if (gpuPath(request, true)) {
+    try {
+      runBatch(qd, n, request, !first_hits.empty());
+      const std::uint64_t* keys = dev->keys_host.get();
+      for (std::size_t i = 0; i < n; ++i) verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
+      if (!first_hits.empty())
+        for (std::size_t i = 0; i < n; ++i) first_hits[i] = decode(keys[i]);
+      return;
+    } catch (const GpuError& e) {
+      disable(e.what());
+    }
+  }
+  lock.unlock();
+  detail::cpuBatch(cpu, qd, verdicts, request, first_hits);
+}
+
+HostPin::HostPin(const void* data, std::size_t bytes) {
+  if (!data || bytes == 0) {
+    why_ = "nothing to pin (empty range)";
     return;
   }
-  try {
-    m.runBatch(q_rowmajor, n, request, !first_hits.empty());
-  } catch (const GpuError& e) {
-    m.disable(e.what());
-    lock.unlock();
-    cpuBatch();
+  if (!gpuAvailable(&why_)) return;
+  const cudaError_t e = cudaHostRegister(const_cast<void*>(data), bytes, cudaHostRegisterDefault);
+  if (e != cudaSuccess) {
+    (void)cudaGetLastError();
+    why_ = std::string("cudaHostRegister: ") + cudaGetErrorString(e);
     return;
   }
-  const std::uint64_t* keys = m.dev->keys_host.get();
-  for (std::size_t i = 0; i < n; ++i) verdicts[i] = keys[i] != detail::kNoHit ? 1 : 0;
-  if (!first_hits.empty())
-    for (std::size_t i = 0; i < n; ++i) first_hits[i] = m.decode(keys[i]);
+  data_ = const_cast<void*>(data);
+  pinned_ = true;
+}
+
+HostPin::~HostPin() {
+  if (pinned_) cudaHostUnregister(data_);
 }
 
 }  // namespace manipcd::gpu

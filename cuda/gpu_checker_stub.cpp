@@ -2,6 +2,8 @@
 // GPU as unavailable, and answers every call with the CPU checker.
 #include <iostream>
 
+#include "batch_args.h"
+
 #include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
 
@@ -54,20 +56,18 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
 
 void GpuChecker::checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
                             const Request& request, std::span<BatchHit> first_hits) const {
-  const std::size_t dof = static_cast<std::size_t>(impl_->num_dof), n = verdicts.size();
-  if (q_rowmajor.size() != n * dof)
-    fail("GpuChecker::checkBatch", std::to_string(q_rowmajor.size()) + " joint values for " +
-                                       std::to_string(n) + " configurations of " + std::to_string(dof) + " joints");
-  if (!first_hits.empty() && first_hits.size() != n)
-    fail("GpuChecker::checkBatch", "first_hits must be empty or hold one entry per configuration");
-  for (std::size_t i = 0; i < n; ++i) {
-    const Result r = impl_->cpu.check(q_rowmajor.subspan(i * dof, dof), request);
-    verdicts[i] = r.colliding ? 1 : 0;
-    if (!first_hits.empty()) {
-      first_hits[i] = BatchHit{};
-      if (!r.pairs.empty()) first_hits[i].pair = r.pairs.front();
-    }
-  }
+  detail::checkBatchArgs(q_rowmajor.size(), verdicts.size(), static_cast<std::size_t>(impl_->num_dof),
+                         first_hits.size(), request);
+  if (!verdicts.empty()) detail::cpuBatch(impl_->cpu, q_rowmajor, verdicts, request, first_hits);
 }
+
+void GpuChecker::checkBatch(std::span<const float> q_rowmajor, std::span<std::uint8_t> verdicts,
+                            const Request& request, std::span<BatchHit> first_hits) const {
+  const std::vector<double> q = detail::widenRows(q_rowmajor);
+  checkBatch(std::span<const double>(q), verdicts, request, first_hits);
+}
+
+HostPin::HostPin(const void*, std::size_t) : why_(kNoCuda) {}
+HostPin::~HostPin() = default;
 
 }  // namespace manipcd::gpu

@@ -692,12 +692,63 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
           "p99 " + fmt(percentile(us, 0.99), 4) + " us; CPU Checker::check exact " + fmt(median(us_cpu), 4) +
               " us median (one thread)");
     }
+    // PCIe's floor for the joint values: a pinned host-to-device copy of the largest batch's
+    // double rows, as fast as the bus takes it (what no end-to-end path can beat).
+    double h2d_gbs = 0.0;
+    {
+      const std::size_t bytes = static_cast<std::size_t>(std::min(big, 1000000)) * dof * sizeof(double);
+      detail::PinnedBuffer<std::uint8_t> host(bytes);
+      DeviceBuffer<std::uint8_t> devbuf(bytes);
+      std::memset(host.get(), 0, bytes);
+      const std::vector<double> us = timeCalls(10, [&] {
+        MANIPCD_CUDA_CHECK(cudaMemcpy(devbuf.get(), host.get(), bytes, cudaMemcpyHostToDevice));
+      });
+      h2d_gbs = bytes / (median(us) * 1e-6) / 1e9;
+      row(name + " PCIe host-to-device, pinned, " + fmt(bytes / 1e6, 4) + " MB", fmt(h2d_gbs, 4) + " GB/s",
+          "median of 10 cudaMemcpy; the floor of a batch's upload: 1e6 configurations take " +
+              fmt(1e6 * dof * sizeof(double) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as double, " +
+              fmt(1e6 * dof * sizeof(float) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as float");
+    }
     for (int n : {1000, 10000, 100000, 1000000}) {
       if (n > big) break;
       const std::vector<double> qb(q.begin(), q.begin() + static_cast<long>(n) * dof);
       std::vector<std::uint8_t> v(n), vp(n);
       const int reps = n >= 100000 ? 10 : 50;
       const std::vector<double> us = timeCalls(reps, [&] { gpu.checkBatch(qb, v, req); });
+      // The same rows as float, and both in page-locked memory (HostPin): what the caller's
+      // choice of input buys. The float rows are decided as their widened doubles, so their
+      // verdicts are compared with the CPU's on those.
+      {
+        const std::vector<float> qf(qb.begin(), qb.end());
+        std::vector<double> qpin = qb;
+        std::vector<float> qfpin = qf;
+        std::vector<std::uint8_t> vf(n), vpin(n, 2), vfpin(n, 2);
+        const HostPin pin_q(qpin.data(), qpin.size() * sizeof(double)), pin_qf(qfpin.data(), qfpin.size() * sizeof(float)),
+            pin_v(vpin.data(), vpin.size()), pin_vf(vfpin.data(), vfpin.size());
+        const std::vector<double> us_f = timeCalls(reps, [&] { gpu.checkBatch(std::span<const float>(qf), vf, req); });
+        const std::vector<double> us_pin = timeCalls(reps, [&] { gpu.checkBatch(qpin, vpin, req); });
+        const std::vector<double> us_fpin =
+            timeCalls(reps, [&] { gpu.checkBatch(std::span<const float>(qfpin), vfpin, req); });
+        const int compared = std::min(n, n_cpu);
+        const std::vector<double> widened(qf.begin(), qf.begin() + static_cast<long>(compared) * dof);
+        const std::vector<std::uint8_t> ref_f = cpu.checkBatch(widened, req, 0);
+        int same_f = 0, same_pin = 0;
+        for (int i = 0; i < compared; ++i) {
+          same_f += vf[i] == ref_f[i] && vfpin[i] == ref_f[i];
+          same_pin += vpin[i] == ref[i];
+        }
+        if (same_f != compared || same_pin != compared || !pin_q.pinned() || !pin_qf.pinned()) rc = 1;
+        auto rate = [&](const std::vector<double>& t) { return fmt(n / (median(t) * 1e-6) / 1e6, 4); };
+        row(name + " checkBatch(" + std::to_string(n) + "), random, exact, end to end: double / float / pinned double / pinned float",
+            fmt(median(us), 4) + " / " + fmt(median(us_f), 4) + " / " + fmt(median(us_pin), 4) + " / " +
+                fmt(median(us_fpin), 4) + " us median",
+            rate(us) + " / " + rate(us_f) + " / " + rate(us_pin) + " / " + rate(us_fpin) + " M configs/s; PCIe floor " +
+                fmt(n * dof * sizeof(double) / (h2d_gbs * 1e3), 4) + " / " +
+                fmt(n * dof * sizeof(float) / (h2d_gbs * 1e3), 4) + " us (double / float); verdicts equal to the CPU's " +
+                std::to_string(same_pin) + "/" + std::to_string(compared) + " pinned, float (on the widened rows) " +
+                std::to_string(same_f) + "/" + std::to_string(compared) + (pin_q.pinned() ? "" : "; NOT PINNED: " + pin_q.why()) +
+                "; goal at 1e6: >= 300 M configs/s");
+      }
       const std::uint64_t doubles = gpu.lastDoublePasses();
       const std::vector<double> us_pts = timeCalls(reps, [&] { gpu.checkBatch(qb, vp, pts_req); });
       int same = 0, same_pts = 0;

@@ -15,6 +15,7 @@
 
 #include "gpu_skip.h"
 #include "manipcd/collision/checker.h"
+#include "manipcd/core/error.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
 #include "util/random_geometry.h"
@@ -30,6 +31,7 @@ namespace manipcd {
 namespace {
 
 using gpu::BatchHit;
+using gpu::HostPin;
 using gpu::GpuChecker;
 
 const char* const kScenes[] = {"scene1", "scene2", "scene3"};
@@ -67,19 +69,15 @@ std::vector<double> randomRows(const RobotModel& robot, test::Random& rng, std::
 
 /// The CPU's first pair of every configuration (Checker::check, kNone), on all cores.
 std::vector<PairHit> cpuFirstPairs(const Checker& cpu, const std::vector<double>& q, int dof, const Request& req) {
-  const std::size_t n = q.size() / static_cast<std::size_t>(dof);
-  std::vector<PairHit> out(n);
-  const unsigned threads = std::max(1u, std::min(16u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (std::size_t i = t; i < n; i += threads) {
-        const Result r = cpu.check(std::span<const double>(&q[i * dof], dof), req);
-        if (!r.pairs.empty()) out[i] = r.pairs.front();
-      }
-    });
-  for (auto& th : pool) th.join();
+  std::vector<PairHit> out(q.size() / static_cast<std::size_t>(dof));
+  (void)cpu.checkBatch(q, out, req, 0);
   return out;
+}
+
+/// Index of the first entry where a and b differ (a.size() when none), so that a failure names
+/// one configuration instead of printing two vectors of 200,000 entries.
+std::size_t firstDifference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  return static_cast<std::size_t>(std::mismatch(a.begin(), a.end(), b.begin(), b.end()).first - a.begin());
 }
 
 bool samePair(const PairHit& a, const PairHit& b) {
@@ -451,6 +449,72 @@ TEST(GpuExact, SingleCheckEqualsCpu) {
   }
 }
 
+/// Batches of several pipeline chunks (65,536 configurations each, a partial last one), float
+/// rows, and rows and verdicts in page-locked caller memory (DMA without staging): every row's
+/// verdict and first pair equal the CPU's (for float rows, the CPU's on the widened doubles).
+TEST(GpuExact, ChunkedFloatAndPinnedBatchesEqualCpu) {
+  SKIP_WITHOUT_GPU();
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const GpuChecker g(w.robot, w.scene);
+  ASSERT_TRUE(g.exactOnGpu()) << g.status();
+  const Checker& cpu = g.cpu();
+  test::Random rng(test::testSeed());
+  const int dof = w.robot.numDof();
+  const std::size_t n = 2 * 65536 + 4097;
+  const Request req = exactRequest(kVariants[0]);
+  const std::vector<double> q = randomRows(w.robot, rng, n);
+  const std::vector<float> qf(q.begin(), q.end());
+  const std::vector<double> widened(qf.begin(), qf.end());
+  const std::vector<std::uint8_t> ref = cpu.checkBatch(q, req, 0);
+  const std::vector<std::uint8_t> ref_f = cpu.checkBatch(widened, req, 0);
+  const std::vector<PairHit> first = cpuFirstPairs(cpu, q, dof, req);
+  const std::vector<PairHit> first_f = cpuFirstPairs(cpu, widened, dof, req);
+  auto expectEqual = [&](const std::vector<std::uint8_t>& v, const std::vector<std::uint8_t>& r, const char* what) {
+    const std::size_t i = firstDifference(v, r);
+    EXPECT_EQ(i, n) << what << ": configuration " << i << " GPU " << int(v[std::min(i, n - 1)]) << " CPU "
+                    << int(r[std::min(i, n - 1)]);
+  };
+  auto expectPairs = [&](const std::vector<BatchHit>& h, const std::vector<PairHit>& f, const char* what) {
+    for (std::size_t i = 0; i < n; ++i)
+      ASSERT_TRUE(samePair(h[i].pair, f[i])) << what << ": configuration " << i << " GPU " << pairText(h[i].pair)
+                                             << ", CPU " << pairText(f[i]);
+  };
+  std::vector<std::uint8_t> v(n, 0xab);
+  std::vector<BatchHit> hits(n);
+  g.checkBatch(q, v, req);
+  expectEqual(v, ref, "double rows, verdicts");
+  g.checkBatch(q, v, req, hits);
+  expectEqual(v, ref, "double rows, first hits");
+  expectPairs(hits, first, "double rows");
+  g.checkBatch(std::span<const float>(qf), v, req);
+  expectEqual(v, ref_f, "float rows, verdicts");
+  g.checkBatch(std::span<const float>(qf), v, req, hits);
+  expectEqual(v, ref_f, "float rows, first hits");
+  expectPairs(hits, first_f, "float rows");
+  // The same rows in page-locked memory, verdicts too.
+  std::vector<double> qp = q;
+  std::vector<float> qfp = qf;
+  std::vector<std::uint8_t> vp(n, 0xab);
+  const HostPin pin_q(qp.data(), qp.size() * sizeof(double)), pin_qf(qfp.data(), qfp.size() * sizeof(float)),
+      pin_v(vp.data(), vp.size());
+  ASSERT_TRUE(pin_q.pinned() && pin_qf.pinned() && pin_v.pinned())
+      << pin_q.why() << " / " << pin_qf.why() << " / " << pin_v.why();
+  g.checkBatch(qp, vp, req);
+  expectEqual(vp, ref, "pinned double rows and verdicts");
+  std::fill(vp.begin(), vp.end(), 0xab);
+  g.checkBatch(std::span<const float>(qfp), vp, req);
+  expectEqual(vp, ref_f, "pinned float rows and verdicts");
+  g.checkBatch(qp, v, req, hits);
+  expectEqual(v, ref, "pinned double rows, first hits");
+  expectPairs(hits, first, "pinned double rows");
+  // Pinning the same range twice is refused, with a reason, and leaves the first pin working.
+  const HostPin again(qp.data(), qp.size() * sizeof(double));
+  EXPECT_FALSE(again.pinned());
+  EXPECT_NE(again.why(), "");
+  g.checkBatch(qp, vp, req);
+  expectEqual(vp, ref, "pinned double rows after a refused second pin");
+}
+
 #else
 TEST(GpuExact, DeviceTests) { GTEST_SKIP() << "built without CUDA: no device code to test"; }
 #endif
@@ -468,6 +532,25 @@ TEST(GpuExactFallback, WithoutDeviceTheCpuAnswers) {
   EXPECT_EQ(v, g.cpu().checkBatch(q, req, 1));
   if (!g.usesGpu()) {
     EXPECT_EQ(g.lastDoublePasses(), 0u);
+  }
+  // Float rows: the verdicts and first pairs of the widened doubles.
+  const std::vector<float> qf(q.begin(), q.end());
+  const std::vector<double> widened(qf.begin(), qf.end());
+  std::vector<BatchHit> hits(200);
+  g.checkBatch(std::span<const float>(qf), v, req, hits);
+  EXPECT_EQ(v, g.cpu().checkBatch(widened, req, 1));
+  const std::vector<PairHit> first = cpuFirstPairs(g.cpu(), widened, w.robot.numDof(), req);
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(samePair(hits[i].pair, first[i])) << "configuration " << i;
+  // Bad arguments are refused the same way in both builds.
+  EXPECT_THROW(g.checkBatch(std::span<const float>(qf).subspan(1), v, req), Error);
+  Request bad = req;
+  bad.margin = -1.0;
+  EXPECT_THROW(g.checkBatch(std::span<const float>(qf), v, bad), Error);
+  // Without a device nothing is pinned, and the reason says so.
+  if (!g.usesGpu()) {
+    const HostPin pin(qf.data(), qf.size() * sizeof(float));
+    EXPECT_FALSE(pin.pinned());
+    EXPECT_NE(pin.why(), "");
   }
 }
 

@@ -32,6 +32,28 @@ struct BatchHit {
   std::int64_t point = -1;  ///< sample index within pair.obstacle; -1 for self-collision or free
 };
 
+/// Page-locks the caller's memory [data, data + bytes) while it lives (cudaHostRegister), so
+/// that GpuChecker::checkBatch moves joint values out of it, or verdicts into it, by DMA with no
+/// staging copy. Registering costs about a millisecond per 100 MB (the pages are locked one by
+/// one): pin a buffer that is reused batch after batch, not each batch. Without a usable device,
+/// or when the driver refuses (the range is already pinned, the process's locked-memory limit),
+/// nothing is pinned: pinned() is false and why() says why; checkBatch still works, with staging.
+/// Not copyable; the memory must outlive the HostPin.
+class HostPin {
+ public:
+  HostPin(const void* data, std::size_t bytes);
+  ~HostPin();
+  HostPin(const HostPin&) = delete;
+  HostPin& operator=(const HostPin&) = delete;
+  bool pinned() const { return pinned_; }
+  const std::string& why() const { return why_; }
+
+ private:
+  void* data_ = nullptr;
+  bool pinned_ = false;
+  std::string why_;
+};
+
 /// Checks configurations on the GPU, forward kinematics (double) on the device.
 ///
 /// Method kExact (the default): the CPU checker's verdicts on every configuration. Per pair (link
@@ -81,7 +103,23 @@ class GpuChecker {
   /// exact mode); with kPoints and no first_hits the kernel may stop a configuration at any
   /// colliding pair, which is faster on colliding batches. B = 0 does nothing. Throws Error on
   /// mismatched sizes.
+  ///
+  /// What a large batch pays is mostly the copy of its joint values over PCIe (48 MB for 1e6
+  /// configurations of 6 joints): exact mode splits the batch in chunks on two streams, so that
+  /// the host's copy of one chunk into pinned staging, the DMA of the previous one and the kernel
+  /// of the one before overlap. Joint values (and verdicts) that already lie in page-locked
+  /// memory (HostPin, cudaHostAlloc, a framework's pinned tensor) are copied by DMA straight
+  /// from (and into) the caller's arrays, with no staging copy; the float overload halves the
+  /// bytes.
   void checkBatch(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                  const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
+
+  /// checkBatch of float joint values: each value is widened exactly to double on the device,
+  /// so verdicts and first pairs are those of Checker on the widened rows (a caller who rounds
+  /// its doubles to float gets the verdicts of the rounded configurations: at most about 1e-7
+  /// rad away, which a margin of a few micrometres covers). Requests that exact mode on the
+  /// device does not answer widen the batch on the host and take the double path.
+  void checkBatch(std::span<const float> q_rowmajor, std::span<std::uint8_t> verdicts,
                   const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
 
   /// Spatial culling for checkBatch (on by default): per configuration and link box, only the
