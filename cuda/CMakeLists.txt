@@ -25,8 +25,9 @@ if(MANIPCD_HAVE_CUDA)
   # CMake 3.25 (Debian 12) knows no CUDA20 flags for nvcc 13 and fails at generate time; the .cu
   # files need only C++17 (the .cpp files keep C++20).
   set_property(TARGET manipcd_gpu PROPERTY CUDA_STANDARD 17)
-  # The benchmark is a tool above the stages (it times the Bullet dispatcher too).
-  if(MANIPCD_WITH_BULLET)
+  # The benchmark is a tool above the stages (it times the Bullet dispatcher too, and takes its
+  # arguments with CLI11, which only the tools' builds look for).
+  if(MANIPCD_WITH_BULLET AND MANIPCD_BUILD_CLI)
     add_subdirectory(bench)
   endif()
 else()

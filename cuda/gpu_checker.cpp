@@ -64,20 +64,25 @@ cudaDeviceProp selectDevice() {
   return prop;
 }
 
-/// Spins on a mapped pinned flag the kernel sets when its results are in host memory: cheaper
-/// than waiting for the completion event. Polls the stream now and then so that a failed kernel
-/// surfaces as an error instead of a hang.
-void waitForFlag(const volatile unsigned int* flag, cudaStream_t stream) {
-  for (unsigned spins = 1;; ++spins) {
-    if (*flag) return;
-    if ((spins & 1023u) == 0) {
-      const cudaError_t e = cudaStreamQuery(stream);
-      if (e == cudaSuccess) {
-        if (*flag) return;
-        throw GpuError(cudaErrorUnknown, "check kernel finished without publishing its verdicts");
-      }
-      if (e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
+/// Spins until done() is true, done() reading mapped pinned memory a kernel writes: cheaper than
+/// waiting for the completion event. Every 1024 spins it asks the stream, so that a failed
+/// kernel surfaces as its error, a finished kernel that did not write as `unwritten`, and one
+/// that has not answered after `limit` (when given) as a timeout, instead of a hang.
+template <class Done>
+void spinUntil(Done&& done, cudaStream_t stream, const char* unwritten,
+               std::chrono::milliseconds limit = std::chrono::milliseconds::zero()) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (unsigned spins = 1; !done(); ++spins) {
+    if ((spins & 1023u) != 0) continue;
+    const cudaError_t e = cudaStreamQuery(stream);
+    if (e == cudaSuccess) {
+      if (done()) return;
+      throw GpuError(cudaErrorUnknown, unwritten);
     }
+    if (e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
+    if (limit.count() > 0 && std::chrono::steady_clock::now() - t0 > limit)
+      throw GpuError(cudaErrorLaunchTimeout, std::string(unwritten) + " (no answer within " +
+                                                 std::to_string(limit.count()) + " ms)");
   }
 }
 
@@ -481,20 +486,9 @@ std::uint64_t GpuChecker::Impl::checkResident(std::span<const double> q, const R
   MANIPCD_CUDA_CHECK(cudaMemcpyAsync(&dev_mb->seq, &mb->seq, sizeof(unsigned int), cudaMemcpyHostToDevice,
                                      d.stream.get()));
   std::uint64_t key = detail::kNoHit;
-  const auto t0 = std::chrono::steady_clock::now();
   for (int t = 0; t < d.resident_blocks; ++t) {
-    for (unsigned spins = 1; slots[t].seq != seq; ++spins) {
-      if ((spins & 4095u) == 0) {
-        const cudaError_t e = cudaStreamQuery(d.resident_stream.get());
-        if (e == cudaSuccess) {
-          d.resident_running = false;
-          throw GpuError(cudaErrorUnknown, "the resident check kernel ended without answering");
-        }
-        if (e != cudaErrorNotReady) detail::throwCudaError(e, "resident kernel", __FILE__, __LINE__);
-        if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(2))
-          throw GpuError(cudaErrorLaunchTimeout, "the resident check kernel did not answer within 2 s");
-      }
-    }
+    spinUntil([&] { return slots[t].seq == seq; }, d.resident_stream.get(),
+              "the resident check kernel ended without answering", std::chrono::milliseconds(2000));
     std::atomic_thread_fence(std::memory_order_acquire);
     key = std::min<std::uint64_t>(key, slots[t].key);
   }
@@ -544,14 +538,7 @@ std::uint64_t GpuChecker::Impl::checkOne(std::span<const double> q, const Reques
   }
   std::uint64_t key = detail::kNoHit;
   for (int t = 0; t < tiles; ++t) {
-    for (unsigned spins = 1; slots[t] == kPoison; ++spins) {
-      if ((spins & 1023u) == 0) {
-        const cudaError_t e = cudaStreamQuery(d.stream.get());
-        if (e == cudaSuccess && slots[t] == kPoison)
-          throw GpuError(cudaErrorUnknown, "kernel left its verdict unwritten");
-        if (e != cudaSuccess && e != cudaErrorNotReady) detail::throwCudaError(e, "cudaStreamQuery", __FILE__, __LINE__);
-      }
-    }
+    spinUntil([&] { return slots[t] != kPoison; }, d.stream.get(), "kernel left its verdict unwritten");
     const std::uint64_t v = slots[t];
     key = std::min(key, v);
   }
@@ -597,7 +584,10 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
   std::fill(out, out + n, kPoison);
   *d.done_host.get() = 0;
   d.graph.launch(d.stream.get());
-  if (in_kernel) waitForFlag(d.done_host.get(), d.stream.get());
+  if (in_kernel) {
+    const volatile unsigned int* flag = d.done_host.get();
+    spinUntil([&] { return *flag != 0u; }, d.stream.get(), "check kernel finished without publishing its verdicts");
+  }
   else d.stream.sync();
   for (std::size_t i = 0; i < n; ++i)
     if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "kernel left a verdict unwritten");

@@ -6,7 +6,7 @@ add_library(manipcd_gpu_bench_lib STATIC manipcd_gpu_bench.cpp ceiling_kernels.c
 target_include_directories(manipcd_gpu_bench_lib PRIVATE ${PROJECT_SOURCE_DIR}/cuda
                            PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(manipcd_gpu_bench_lib PUBLIC manipcd manipcd_bullet_ext
-                      PRIVATE manipcd_collision_internal manipcd_warnings CUDA::cudart_static)
+                      PRIVATE manipcd_collision_internal manipcd_warnings CUDA::cudart_static CLI11::CLI11)
 target_compile_definitions(manipcd_gpu_bench_lib PRIVATE MANIPCD_BENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_compile_options(manipcd_gpu_bench_lib PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-lineinfo>)
 set_property(TARGET manipcd_gpu_bench_lib PROPERTY CUDA_STANDARD 17)

@@ -9,6 +9,8 @@
 #include "check_launch.h"
 #include "cuda_check.h"
 #include "device_buffer.h"
+#include "event_timer.h"
+#include "manipcd/core/statistics.h"
 #include "point_test.cuh"
 
 namespace manipcd::gpu::bench {
@@ -106,28 +108,12 @@ __global__ void fkLatencyKernel(double q, float* out) {
   if (y == -100.0) out[0] = 1.0f;
 }
 
-double medianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+double medianOf(const std::vector<double>& v) { return percentile(v, 0.5); }
 
+/// Median device time (ms) of `reps` launches on the legacy default stream, after a warm-up.
 template <typename F>
 float timeMs(F&& launch, int reps) {
-  Event a, b;
-  launch();  // warm-up
-  MANIPCD_CUDA_CHECK(cudaDeviceSynchronize());
-  std::vector<float> ms;
-  for (int i = 0; i < reps; ++i) {
-    MANIPCD_CUDA_CHECK(cudaEventRecord(a.get()));
-    launch();
-    MANIPCD_CUDA_CHECK(cudaEventRecord(b.get()));
-    MANIPCD_CUDA_CHECK(cudaEventSynchronize(b.get()));
-    float t = 0;
-    MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, a.get(), b.get()));
-    ms.push_back(t);
-  }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  return static_cast<float>(medianOf(eventTimesMs(nullptr, 1, reps, launch)));
 }
 
 }  // namespace
@@ -226,21 +212,7 @@ LaunchLatency measureLaunchLatency() {
 KernelProbes measureKernelProbes() {
   detail::Stream stream;
   DeviceBuffer<float> out(1);
-  Event a, b;
-  auto time = [&](auto&& launch) {
-    std::vector<double> us;
-    for (int i = 0; i < 210; ++i) {
-      MANIPCD_CUDA_CHECK(cudaEventRecord(a.get(), stream.get()));
-      launch();
-      MANIPCD_CUDA_CHECK(cudaGetLastError());
-      MANIPCD_CUDA_CHECK(cudaEventRecord(b.get(), stream.get()));
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(b.get()));
-      float t = 0;
-      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, a.get(), b.get()));
-      if (i >= 10) us.push_back(1e3 * t);
-    }
-    return medianOf(us);
-  };
+  auto time = [&](auto&& launch) { return 1e3 * medianOf(eventTimesMs(stream.get(), 10, 200, launch)); };
   KernelProbes p;
   cudaStream_t s = stream.get();
   p.empty_us = time([&] { emptyKernel<<<9, 256, 0, s>>>(nullptr); });

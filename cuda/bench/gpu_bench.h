@@ -7,8 +7,9 @@
 
 namespace manipcd::gpu {
 
-/// Arguments as manipcd_gpu_bench takes them: [--synthetic] [--scene NAME]... [--quick]
-/// [--out FILE.md]. Prints the table; returns the process exit status.
+/// Arguments as manipcd_gpu_bench takes them (--help lists them): [--synthetic] [--scene
+/// NAME]... [--quick] [--exact-only] [--out FILE.md]. Prints the table; returns the process exit
+/// status (2 for bad arguments).
 int runGpuBench(const std::vector<std::string>& args);
 
 }  // namespace manipcd::gpu

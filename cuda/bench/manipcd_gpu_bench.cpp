@@ -24,12 +24,15 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "ceiling_kernels.h"
 #include "gpu_bench.h"
 #include "check_launch.h"
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
+#include "event_timer.h"
 #include "exact_launch.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
@@ -140,6 +143,9 @@ class BenchDevice {
     keys_.resize(n_);
   }
 
+  /// The kernels expect kNoHit in every key on entry.
+  void resetKeys() { MANIPCD_CUDA_CHECK(cudaMemsetAsync(keys_.get(), 0xff, keys_.bytes(), stream_.get())); }
+
   /// cull: 0 brute force, 1 warp bounds (fused kernel), 2 obstacle culling (culled kernel).
   detail::BatchLaunch launchArgs(bool exact, int cull, bool self) const {
     detail::BatchLaunch a;
@@ -160,18 +166,9 @@ class BenchDevice {
   /// Median kernel time (ms) over `reps` launches; keys reset before each, outside the events.
   double timeKernel(bool exact, int cull, bool self, int reps) {
     const detail::BatchLaunch a = launchArgs(exact, cull, self);
-    std::vector<double> ms;
-    for (int r = 0; r < reps + 1; ++r) {
-      MANIPCD_CUDA_CHECK(cudaMemsetAsync(keys_.get(), 0xff, keys_.bytes(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
-      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
-      float t = 0;
-      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
-      if (r > 0) ms.push_back(t);  // the first launch is the warm-up
-    }
-    return median(ms);
+    return median(bench::eventTimesMs(
+        stream_.get(), 1, reps, [&] { resetKeys(); },
+        [&] { detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get()); }));
   }
 
   std::vector<std::uint64_t> keys() const {
@@ -222,35 +219,18 @@ class BenchDevice {
       if (c >= 10) us.push_back(usSince(t0));
     }
     stream_.sync();
-    std::vector<double> dev;
-    for (int c = 0; c < 200; ++c) {
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
+    *kernel_us = 1e3 * median(bench::eventTimesMs(stream_.get(), 0, 200, [&] {
       detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
-      float t = 0;
-      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
-      dev.push_back(1e3 * t);
-    }
-    *kernel_us = median(dev);
+    }));
     return us;
   }
 
   /// Kernel time (events) of a small batch, the same launch checkBatch makes (exact or verdict).
   double smallBatchKernelUs(bool exact, int cull) {
     const detail::BatchLaunch a = launchArgs(exact, cull, true);
-    std::vector<double> dev;
-    for (int c = 0; c < 101; ++c) {
-      MANIPCD_CUDA_CHECK(cudaMemsetAsync(keys_.get(), 0xff, keys_.bytes(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
-      detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get());
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
-      float t = 0;
-      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
-      if (c > 0) dev.push_back(1e3 * t);
-    }
-    return median(dev);
+    return 1e3 * median(bench::eventTimesMs(
+                     stream_.get(), 1, 100, [&] { resetKeys(); },
+                     [&] { detail::launchCheckBatch(a, scene_, tuning_, sm_count_, stream_.get()); }));
   }
 
   int smCount() const { return sm_count_; }
@@ -263,7 +243,6 @@ class BenchDevice {
   int sm_count_ = 0;
   detail::Tuning tuning_;
   detail::Stream stream_;
-  detail::Event e0_, e1_;
   DeviceBuffer<ChainModel> model_;
   DeviceBuffer<float> x_, y_, z_, wb_, obb_;
   DeviceBuffer<int> ob_;
@@ -513,17 +492,10 @@ class ExactBenchDevice {
     a.double_passes = count_.get();
     a.min_blocks = min_blocks;
     a.warp_chain = warp_chain;
-    std::vector<double> ms;
-    for (int r = 0; r < reps + 1; ++r) {
-      MANIPCD_CUDA_CHECK(cudaMemsetAsync(count_.get(), 0, sizeof(unsigned long long), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e0_.get(), stream_.get()));
-      detail::launchExactBatch(a, scene_, stream_.get());
-      MANIPCD_CUDA_CHECK(cudaEventRecord(e1_.get(), stream_.get()));
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(e1_.get()));
-      float t = 0;
-      MANIPCD_CUDA_CHECK(cudaEventElapsedTime(&t, e0_.get(), e1_.get()));
-      if (r > 0) ms.push_back(t);
-    }
+    const std::vector<double> ms = bench::eventTimesMs(
+        stream_.get(), 1, reps,
+        [&] { MANIPCD_CUDA_CHECK(cudaMemsetAsync(count_.get(), 0, sizeof(unsigned long long), stream_.get())); },
+        [&] { detail::launchExactBatch(a, scene_, stream_.get()); });
     MANIPCD_CUDA_CHECK(cudaMemcpy(doubles, count_.get(), sizeof *doubles, cudaMemcpyDeviceToHost));
     return median(ms);
   }
@@ -537,7 +509,6 @@ class ExactBenchDevice {
   ChainModel chain_;
   detail::HostExactScene ex_;
   detail::Stream stream_;
-  detail::Event e0_, e1_;
   DeviceBuffer<ChainModel> model_;
   DeviceBuffer<detail::ExactObstacle> obstacles_;
   DeviceBuffer<float> f_;
@@ -1033,27 +1004,20 @@ int runScene(const std::string& name, bool quick) {
 }  // namespace
 
 int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
-  std::vector<std::string> owned = {"manipcd_gpu_bench"};
-  owned.insert(owned.end(), args.begin(), args.end());
-  std::vector<char*> argv_v;
-  for (std::string& a : owned) argv_v.push_back(a.data());
-  const int argc = static_cast<int>(argv_v.size());
-  char** argv = argv_v.data();
-
   bool synthetic = false, quick = false;
   std::vector<std::string> scenes;
   std::string out;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--synthetic") synthetic = true;
-    else if (a == "--quick") quick = true;
-    else if (a == "--exact-only") g_exact_only = true;
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
-    else {
-      std::cerr << "usage: manipcd_gpu_bench [--synthetic] [--scene NAME]... [--quick] [--exact-only] [--out FILE.md]\n";
-      return 2;
-    }
+  CLI::App app("manipcd_gpu_bench: ceilings, kernels, end-to-end latencies and batches on the GPU", "manipcd_gpu_bench");
+  app.add_flag("--synthetic", synthetic, "the built-in 6R arm and 18060 random box-surface points (no assets)");
+  app.add_option("--scene", scenes, "a built-in scene (scene1, scene2, scene3); repeatable");
+  app.add_flag("--quick", quick, "smaller batches and fewer repeats");
+  app.add_flag("--exact-only", g_exact_only, "each scene's exact-mode rows alone");
+  app.add_option("--out", out, "also write the table to this markdown file");
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help is 0; a bad argument 2, as before CLI11
   }
   if (!synthetic && scenes.empty()) scenes = {"scene1", "scene2", "scene3"};
   std::string why;
