@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -364,6 +365,8 @@ struct GpuChecker::Impl {
   }
   detail::HostExactScene exact_shapes;  // the scene's exact shapes (unsupported: the CPU decides)
   mutable std::uint64_t last_double_passes = 0;
+  mutable std::mutex calibration_mu;  // crossover(): held while calibrating, which takes mu
+  mutable std::optional<GpuChecker::Crossover> calibrated;
   double max_reach = 0.0;             // certified mode: largest obstacle reach
 
   Impl(const RobotModel& r, const Scene& s) : cpu(r, s), robot(r) {
@@ -1007,6 +1010,79 @@ void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::sp
   }
   lock.unlock();
   detail::cpuBatch(cpu, qd, verdicts, request, first_hits);
+}
+
+namespace {
+
+/// Best of three wall-clock microseconds of f().
+template <class F>
+double bestOfThreeUs(F&& f) {
+  double best = INFINITY;
+  for (int r = 0; r < 3; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+}  // namespace
+
+const GpuChecker::Crossover& GpuChecker::crossover() const {
+  const Impl& m = *impl_;
+  std::lock_guard<std::mutex> calibrating(m.calibration_mu);
+  if (m.calibrated) return *m.calibrated;
+  Crossover c;
+  Request req;
+  req.method = Method::kExact;
+  if (!usesGpu() || !exactOnGpu()) {
+    c.how = "no crossover: exact mode runs on the CPU here (" + m.status + ")";
+    return *(m.calibrated = c);
+  }
+  constexpr std::size_t kSmall = 256, kLarge = 16384;
+  const std::vector<double> q = randomConfigurations(m.robot, kLarge, 0x5eed);
+  const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
+  std::vector<std::uint8_t> v(kLarge);
+  auto line = [](double t_small, double t_large, double* fixed, double* per) {
+    *per = std::max(0.0, (t_large - t_small) / static_cast<double>(kLarge - kSmall));
+    *fixed = std::max(0.0, t_small - *per * static_cast<double>(kSmall));
+  };
+  auto cpuUs = [&](std::size_t n) {
+    return bestOfThreeUs([&] { (void)m.cpu.checkBatch(std::span<const double>(q).first(n * dof), req); });
+  };
+  auto gpuUs = [&](std::size_t n) {
+    return bestOfThreeUs([&] {
+      checkBatch(std::span<const double>(q).first(n * dof), std::span<std::uint8_t>(v).first(n), req);
+    });
+  };
+  (void)gpuUs(kSmall);  // the first batch allocates the pipeline's buffers
+  line(cpuUs(kSmall), cpuUs(kLarge), &c.cpu_fixed_us, &c.cpu_us_per_config);
+  line(gpuUs(kSmall), gpuUs(kLarge), &c.gpu_fixed_us, &c.gpu_us_per_config);
+  if (!usesGpu()) {
+    c = Crossover{};
+    c.how = "no crossover: the GPU failed while calibrating (" + m.status + ")";
+    return *(m.calibrated = c);
+  }
+  if (c.cpu_us_per_config > c.gpu_us_per_config) {
+    const double n = (c.gpu_fixed_us - c.cpu_fixed_us) / (c.cpu_us_per_config - c.gpu_us_per_config);
+    c.min_batch = n <= 1.0 ? 1 : static_cast<std::size_t>(std::ceil(n));
+  }
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "calibrated on %zu and %zu random configurations, exact mode, best of 3: CPU %.1f us + %.4f us/config "
+                "on %zu threads, GPU %.1f us + %.5f us/config",
+                kSmall, kLarge, c.cpu_fixed_us, c.cpu_us_per_config, hardwareThreads(), c.gpu_fixed_us,
+                c.gpu_us_per_config);
+  c.how = buf;
+  return *(m.calibrated = c);
+}
+
+void GpuChecker::checkBatchAuto(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                                const Request& request, std::span<BatchHit> first_hits) const {
+  if (verdicts.size() >= crossover().min_batch) return checkBatch(q_rowmajor, verdicts, request, first_hits);
+  detail::checkBatchArgs(q_rowmajor.size(), verdicts.size(), static_cast<std::size_t>(impl_->robot.numDof()),
+                         first_hits.size(), request);
+  if (!verdicts.empty()) detail::cpuBatch(impl_->cpu, q_rowmajor, verdicts, request, first_hits);
 }
 
 HostPin::HostPin(const void* data, std::size_t bytes) {

@@ -67,6 +67,16 @@ void GpuChecker::checkBatch(std::span<const float> q_rowmajor, std::span<std::ui
   checkBatch(std::span<const double>(q), verdicts, request, first_hits);
 }
 
+const GpuChecker::Crossover& GpuChecker::crossover() const {
+  static const Crossover none{SIZE_MAX, 0, 0, 0, 0, std::string("no crossover: ") + kNoCuda};
+  return none;
+}
+
+void GpuChecker::checkBatchAuto(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                                const Request& request, std::span<BatchHit> first_hits) const {
+  checkBatch(q_rowmajor, verdicts, request, first_hits);
+}
+
 HostPin::HostPin(const void*, std::size_t) : why_(kNoCuda) {}
 HostPin::~HostPin() = default;
 

@@ -439,15 +439,6 @@ std::vector<double> loadTrajectoryRows(const std::filesystem::path& csv, const R
   return out;
 }
 
-std::vector<double> randomRows(const RobotModel& robot, std::mt19937_64& rng, int n) {
-  std::vector<double> q;
-  for (int i = 0; i < n; ++i)
-    for (int j : robot.dofJoints()) {
-      const Joint& J = robot.joints()[j];
-      q.push_back(std::uniform_real_distribution<double>(J.lower, J.upper)(rng));
-    }
-  return q;
-}
 
 /// The exact-mode kernel on its own (kernel-only timings), with its own uploads of the scene's
 /// exact shapes, as GpuChecker makes them.
@@ -527,9 +518,8 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
   const RobotModel& robot = sc.robot;
   const int dof = robot.numDof();
   const Checker& cpu = gpu.cpu();
-  std::mt19937_64 rng(4242);
   const int big = quick ? (1 << 18) : (1 << 20);
-  const std::vector<double> q = randomRows(robot, rng, big);
+  const std::vector<double> q = randomConfigurations(robot, static_cast<std::size_t>(big), 4242);
   Request req;  // kExact, kNone, self-collision on
   req.method = Method::kExact;
   const ChainModel chain = detail::flattenRobot(robot);
@@ -680,6 +670,30 @@ int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, 
               fmt(1e6 * dof * sizeof(double) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as double, " +
               fmt(1e6 * dof * sizeof(float) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as float");
     }
+    // The crossover checkBatchAuto goes by, and a check of its claim: both engines timed a
+    // quarter of it below and four times above (the auto choice must be the faster there).
+    {
+      const GpuChecker::Crossover& c = gpu.crossover();
+      std::string verify = "no crossover to verify";
+      if (c.min_batch != SIZE_MAX) {
+        verify.clear();
+        for (std::size_t n : {std::max<std::size_t>(1, c.min_batch / 4), 4 * c.min_batch}) {
+          if (n > static_cast<std::size_t>(big)) continue;
+          const std::vector<double> qn(q.begin(), q.begin() + static_cast<long>(n) * dof);
+          std::vector<std::uint8_t> vn(n);
+          const double g = median(timeCalls(20, [&] { gpu.checkBatch(qn, vn, req); }));
+          const double p = median(timeCalls(20, [&] { (void)cpu.checkBatch(qn, req, 0); }));
+          const bool auto_gpu = n >= c.min_batch;
+          const bool right = auto_gpu ? g <= p : p <= g;
+          if (!right) rc = 1;
+          verify += (verify.empty() ? "" : "; ") + std::string("B=") + std::to_string(n) + ": GPU " + fmt(g, 4) +
+                    " us, CPU " + fmt(p, 4) + " us, auto takes the " + (auto_gpu ? "GPU" : "CPU") +
+                    (right ? " (the faster)" : " (THE SLOWER)");
+        }
+      }
+      row(name + " --backend auto crossover (GpuChecker::crossover), exact",
+          c.min_batch == SIZE_MAX ? std::string("never") : "B >= " + std::to_string(c.min_batch), c.how + "; " + verify);
+    }
     for (int n : {1000, 10000, 100000, 1000000}) {
       if (n > big) break;
       const std::vector<double> qb(q.begin(), q.begin() + static_cast<long>(n) * dof);
@@ -758,12 +772,11 @@ int runScene(const std::string& name, bool quick) {
     return 1;
   }
   if (g_exact_only) return exactRows(name, sc, gpu, quick);
-  std::mt19937_64 rng(777);
   Request req;  // kPoints, kNone, self-collision on
   req.method = Method::kPoints;
 
   // Free-space configurations (CPU verdicts), and a random mixture.
-  const std::vector<double> pool = randomRows(robot, rng, quick ? 4000 : 20000);
+  const std::vector<double> pool = randomConfigurations(robot, quick ? 4000 : 20000, 777);
   std::vector<double> free_q;
   int cpu_colliding = 0;
   const int pool_n = static_cast<int>(pool.size() / dof);
@@ -963,7 +976,7 @@ int runScene(const std::string& name, bool quick) {
       loop.clear();
     }
   }
-  if (loop.empty()) loop = randomRows(robot, rng, 100);
+  if (loop.empty()) loop = randomConfigurations(robot, 100, 778);
   std::vector<double> t_cpu, t_cpu_index, t_gpu, t_batch;
   int loop_agree = 0, loop_hits = 0;
   std::vector<std::uint8_t> lv(100);

@@ -507,6 +507,22 @@ TEST(GpuExact, ChunkedFloatAndPinnedBatchesEqualCpu) {
   g.checkBatch(qp, v, req, hits);
   expectEqual(v, ref, "pinned double rows, first hits");
   expectPairs(hits, first, "pinned double rows");
+  // The crossover: a finite one means the GPU is cheaper per configuration; checkBatchAuto
+  // answers as the CPU on both sides of it.
+  const GpuChecker::Crossover& c = g.crossover();
+  std::cout << "[ crossover] scene2: " << (c.min_batch == SIZE_MAX ? std::string("never") : std::to_string(c.min_batch))
+            << " (" << c.how << ")\n";
+  if (c.min_batch != SIZE_MAX) {
+    EXPECT_LT(c.gpu_us_per_config, c.cpu_us_per_config) << c.how;
+    for (std::size_t m : {c.min_batch > 1 ? c.min_batch - 1 : 1, c.min_batch}) {
+      if (m > n) continue;
+      const std::vector<double> qm(q.begin(), q.begin() + static_cast<long>(m) * dof);
+      std::vector<std::uint8_t> vm(m, 0xab);
+      g.checkBatchAuto(qm, vm, req);
+      const std::vector<std::uint8_t> rm(ref.begin(), ref.begin() + static_cast<long>(m));
+      EXPECT_EQ(firstDifference(vm, rm), m) << "checkBatchAuto, B=" << m;
+    }
+  }
   // Pinning the same range twice is refused, with a reason, and leaves the first pin working.
   const HostPin again(qp.data(), qp.size() * sizeof(double));
   EXPECT_FALSE(again.pinned());
@@ -546,8 +562,19 @@ TEST(GpuExactFallback, WithoutDeviceTheCpuAnswers) {
   Request bad = req;
   bad.margin = -1.0;
   EXPECT_THROW(g.checkBatch(std::span<const float>(qf), v, bad), Error);
+  // checkBatchAuto: the same answers on either side of the crossover; without a device there
+  // is none, and the reason says so.
+  const GpuChecker::Crossover& c = g.crossover();
+  EXPECT_NE(c.how, "");
+  std::vector<std::uint8_t> va(200);
+  std::vector<BatchHit> ha(200);
+  g.checkBatchAuto(q, va, req, ha);
+  EXPECT_EQ(va, g.cpu().checkBatch(q, req, 1));
+  const std::vector<PairHit> first_d = cpuFirstPairs(g.cpu(), q, w.robot.numDof(), req);
+  for (std::size_t i = 0; i < first_d.size(); ++i) EXPECT_TRUE(samePair(ha[i].pair, first_d[i])) << "configuration " << i;
   // Without a device nothing is pinned, and the reason says so.
   if (!g.usesGpu()) {
+    EXPECT_EQ(c.min_batch, SIZE_MAX);
     const HostPin pin(qf.data(), qf.size() * sizeof(float));
     EXPECT_FALSE(pin.pinned());
     EXPECT_NE(pin.why(), "");

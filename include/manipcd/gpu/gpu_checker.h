@@ -4,6 +4,7 @@
 // nvcc (MANIPCD_WITH_CUDA=OFF) expose the same API and report the GPU as unavailable.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -121,6 +122,27 @@ class GpuChecker {
   /// device does not answer widen the batch on the host and take the double path.
   void checkBatch(std::span<const float> q_rowmajor, std::span<std::uint8_t> verdicts,
                   const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
+
+  /// Where this GpuChecker's checkBatch overtakes the CPU Checker's (all host threads, SIMD
+  /// lanes) in exact mode, for this robot and scene on this machine: each side is timed on
+  /// batches of 256 and 16,384 random configurations (best of three), and t(n) = fixed + n x
+  /// per_config fitted through them; the GPU wins from min_batch = the n where the two lines
+  /// cross. Measured on the first call (tens of milliseconds), then cached.
+  struct Crossover {
+    /// Smallest batch the GPU answers sooner; SIZE_MAX where it never does (no device in use,
+    /// or the CPU is faster per configuration as well).
+    std::size_t min_batch = SIZE_MAX;
+    double cpu_fixed_us = 0.0, cpu_us_per_config = 0.0;
+    double gpu_fixed_us = 0.0, gpu_us_per_config = 0.0;
+    std::string how;  ///< one line: what was measured, or why there is no crossover
+  };
+  const Crossover& crossover() const;
+
+  /// checkBatch on whichever is faster for a batch of this size, by crossover(): the CPU
+  /// Checker's checkBatch below min_batch, the GPU from it. Same verdicts and first pairs
+  /// either way (every request, as checkBatch). The first call pays the calibration.
+  void checkBatchAuto(std::span<const double> q_rowmajor, std::span<std::uint8_t> verdicts,
+                      const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
 
   /// Spatial culling for checkBatch (on by default): per configuration and link box, only the
   /// samples of obstacles whose bounds reach the box are tested; same verdicts and first hits as

@@ -1,6 +1,7 @@
 // A robot description: links, joints, the link polyhedra (OBBs) and the self-collision pair set I.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -110,5 +111,10 @@ class RobotModel {
   std::vector<int> collision_links_;
   std::vector<std::pair<int, int>> self_pairs_;
 };
+
+/// n configurations drawn uniformly within the joint limits (a joint without finite limits in
+/// [-pi, pi]), row-major (n x numDof()), the same sequence for the same seed on one standard
+/// library: the benchmarks' and the GPU calibration's random workload.
+std::vector<double> randomConfigurations(const RobotModel& robot, std::size_t n, std::uint64_t seed);
 
 }  // namespace manipcd
