@@ -110,143 +110,184 @@ __device__ __forceinline__ void packInline(const InlineBoxes& in, int b, float* 
 
 __device__ void finalize(const BatchLaunch& a);
 
+/// The warp's kPointsPerThread points per lane in registers (index: tile, warp, then k*32 +
+/// lane: coalesced); NaN, which no box contains, for a block that tests no points.
+template <int P>
+__device__ __forceinline__ void loadWarpPoints(const DeviceScene& s, int warp_base, int lane, bool none, float (&px)[P],
+                                               float (&py)[P], float (&pz)[P]) {
+#pragma unroll
+  for (int k = 0; k < P; ++k) {
+    const float nan = __int_as_float(0x7fc00000);
+    px[k] = none ? nan : __ldg(s.x + warp_base + k * 32 + lane);
+    py[k] = none ? nan : __ldg(s.y + warp_base + k * 32 + lane);
+    pz[k] = none ? nan : __ldg(s.z + warp_base + k * 32 + lane);
+  }
+}
+
+/// Box b (scaled rows r0..r2) against the warp's points in registers. Warp-uniform result: true
+/// when some lane holds a point inside; then *key is this lane's smallest key (its smallest k is
+/// its smallest point index), kNoHit for a lane with none, and the caller's atomicMin over the
+/// lanes gives the warp's first sample.
+template <int P>
+__device__ __forceinline__ bool warpFirstHit(const float4& r0, const float4& r1, const float4& r2, const float (&px)[P],
+                                             const float (&py)[P], const float (&pz)[P], int b, int warp_base, int lane,
+                                             const DeviceScene& s, std::uint64_t* key) {
+  const float mn = minScaledNorm<P>(r0, r1, r2, px, py, pz);
+  if (!__any_sync(0xffffffffu, mn <= 1.0f)) return false;
+  *key = kNoHit;
+  if (mn <= 1.0f) {
+#pragma unroll
+    for (int k = 0; k < P; ++k) {
+      if (scaledNorm(r0, r1, r2, px[k], py[k], pz[k]) <= 1.0f) {
+        const int point = warp_base + k * 32 + lane;
+        const int o = obstacleOf(s.obstacle_begin, s.num_obstacles, point);
+        *key = envKey(b, o, s.num_obstacles, static_cast<std::uint32_t>(point - __ldg(s.obstacle_begin + o)));
+        break;
+      }
+    }
+  }
+  return true;
+}
+
+/// The fused kernel's view of one block: its configurations and its shared memory.
+struct FusedBlock {
+  int tile, cfg0, C;          ///< point tile (blockIdx.y); first configuration; how many
+  bool pair_block;            ///< the one-configuration launch's extra block: self pairs only
+  std::uint64_t* keys;        ///< keys[cfg] (one-configuration launches: the block's own slot)
+  double* poses;              ///< [C][poseStride]
+  float *scaled, *sat, *bounds;  ///< [C][S][12], [C][S][15], [C][S][6] (culling only)
+};
+
+/// Phase A: the block's link boxes into shared memory, from the host's inline boxes or by FK
+/// (one thread per configuration).
+template <bool kCull>
+__device__ __forceinline__ void fusedBoxes(const BatchLaunch& a, const FusedBlock& k, double* q_one) {
+  const ChainModel& m = *a.model;
+  const int S = a.num_boxes;
+  if (a.use_inline_boxes) {
+    const InlineBoxes& in = a.boxes_dev ? *a.boxes_dev : a.boxes;
+    for (int i = threadIdx.x; i < S; i += blockDim.x)
+      packInline(in, i, k.scaled + i * kScaledFloats, k.sat + i * kSatFloats,
+                 kCull ? k.bounds + i * kBoundsFloats : nullptr);
+  } else {
+    if (!a.q && threadIdx.x < a.num_dof) q_one[threadIdx.x] = a.q_inline.v[threadIdx.x];
+    __syncthreads();
+  }
+  if (!a.use_inline_boxes && threadIdx.x < k.C) {
+    const int cfg = k.cfg0 + threadIdx.x;
+    const double* q = a.q ? a.q + static_cast<long long>(cfg) * a.num_dof : q_one;
+    Pose* X_WL = reinterpret_cast<Pose*>(k.poses + threadIdx.x * poseStride(a.num_steps));
+    forwardChain(m, q, X_WL);
+    for (int b = 0; b < S; ++b) {
+      const int i = threadIdx.x * S + b;
+      packBox(worldBox(m, b, X_WL[m.box_link[b]], a.margin), k.scaled + i * kScaledFloats, k.sat + i * kSatFloats,
+              kCull ? k.bounds + i * kBoundsFloats : nullptr);
+    }
+  }
+  __syncthreads();
+}
+
+/// Phase B: pair p of I belongs to tile p % tiles, so each pair is tested once per configuration
+/// (one-configuration launches: all pairs in the extra block).
+__device__ __forceinline__ void fusedSelfPairs(const BatchLaunch& a, const DeviceScene& s, const FusedBlock& k) {
+  if (!a.self_collision || (a.use_inline_boxes && !k.pair_block)) return;
+  const ChainModel& m = *a.model;
+  const int S = a.num_boxes, np = m.num_pairs;
+  for (int it = threadIdx.x; it < k.C * np; it += blockDim.x) {
+    const int c = it / np, p = it % np;
+    if (!k.pair_block && p % gridDim.y != k.tile) continue;
+    const auto* boxes = reinterpret_cast<const raw::BoxW<float>*>(k.sat) + c * S;
+    if (boxesOverlap(boxes[m.pair_a[p]], boxes[m.pair_b[p]], kSatEps))
+      atomicMin(reinterpret_cast<unsigned long long*>(k.keys + k.cfg0 + c),
+                static_cast<unsigned long long>(selfKey(p, S, s.num_obstacles)));
+  }
+}
+
+/// Phase C: the warp's points in registers against every configuration's boxes, link order.
+template <bool kCull, int P>
+__device__ __forceinline__ void fusedPoints(const BatchLaunch& a, const DeviceScene& s, const FusedBlock& k,
+                                            const float (&px)[P], const float (&py)[P], const float (&pz)[P],
+                                            int warp_base, int lane, const float (&wlo)[3], const float (&whi)[3]) {
+  const int S = a.num_boxes;
+  for (int c = 0; c < k.C; ++c) {
+    const int cfg = k.cfg0 + c;
+    // Early exit: a configuration another block already decided is skipped (verdict only) or
+    // scanned only up to the box of the best key so far (exact first hit).
+    const unsigned long long known = __ldcg(reinterpret_cast<const unsigned long long*>(k.keys + cfg));
+    int slot_end = S;
+    if (known != kNoHit) {
+      if (!a.exact_first_hit) continue;
+      slot_end = min(S, static_cast<int>((known >> 32) / max(1, s.num_obstacles)) + 1);
+    }
+    const float4* box4 = reinterpret_cast<const float4*>(k.scaled + c * S * kScaledFloats);
+    for (int b = 0; b < slot_end; ++b) {
+      const float4 r0 = box4[3 * b], r1 = box4[3 * b + 1], r2 = box4[3 * b + 2];
+      if constexpr (kCull) {
+        // Warp-uniform: the warp's point bounds against the box's world bounds. (A further test
+        // on the box's own axes culled too little here to pay for itself: v2 in gpu-notes.md.)
+        const float* bd = k.bounds + (c * S + b) * kBoundsFloats;
+        const bool touches = bd[0] <= whi[0] && bd[1] <= whi[1] && bd[2] <= whi[2] && bd[3] >= wlo[0] &&
+                             bd[4] >= wlo[1] && bd[5] >= wlo[2];
+        if (!touches) continue;
+      }
+      std::uint64_t key;
+      if (warpFirstHit<P>(r0, r1, r2, px, py, pz, b, warp_base, lane, s, &key)) {
+        if (key != kNoHit)
+          atomicMin(reinterpret_cast<unsigned long long*>(k.keys + cfg), static_cast<unsigned long long>(key));
+        break;  // later boxes only give larger keys
+      }
+    }
+  }
+}
+
 template <bool kCull>
 __global__ void __launch_bounds__(Tuning::kThreads, 2)
     checkBatchKernel(const __grid_constant__ BatchLaunch a, const __grid_constant__ DeviceScene s,
                      const int configs_per_block) {
   constexpr int P = Tuning::kPointsPerThread;
   extern __shared__ float4 smem4[];
-
-  const ChainModel& m = *a.model;
-  const int S = a.num_boxes;
-  const int tile = blockIdx.y;
-  // One-configuration launches with host slots: each block merges into its own key.
-  std::uint64_t* const keys = a.keys + (a.host_slots ? tile : 0);
-  const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
-  const int cfg0 = blockIdx.x * configs_per_block;
-  const int C = min(configs_per_block, a.num_configs - cfg0);
-  double* poses = reinterpret_cast<double*>(smem4);  // [C][poseStride]
-  float* scaled = reinterpret_cast<float*>(reinterpret_cast<char*>(smem4) +
-                                           poseRegionBytes(configs_per_block, a.num_steps));  // [C][S][12]
-  float* sat = scaled + configs_per_block * S * kScaledFloats;  // [C][S][15]
-  float* bounds = sat + configs_per_block * S * kSatFloats;     // [C][S][6] (kCull only)
   __shared__ double q_one[kMaxDof];  // the inline configuration, so FK can index it
-
+  const int S = a.num_boxes;
+  FusedBlock k;
+  k.tile = blockIdx.y;
+  // One-configuration launches with host slots: each block merges into its own key.
+  k.keys = a.keys + (a.host_slots ? k.tile : 0);
+  k.cfg0 = blockIdx.x * configs_per_block;
+  k.C = min(configs_per_block, a.num_configs - k.cfg0);
+  k.poses = reinterpret_cast<double*>(smem4);
+  k.scaled = reinterpret_cast<float*>(reinterpret_cast<char*>(smem4) + poseRegionBytes(configs_per_block, a.num_steps));
+  k.sat = k.scaled + configs_per_block * S * kScaledFloats;
+  k.bounds = k.sat + configs_per_block * S * kSatFloats;
   // A one-configuration launch (inline boxes) gets one extra block row that tests the self pairs
   // alone, so no point block waits on a SAT before its point tests.
-  const bool pair_block = a.use_inline_boxes && tile == s.num_tiles;
+  k.pair_block = a.use_inline_boxes && k.tile == s.num_tiles;
+  const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
 
-  // Points first: their loads overlap phase A. Index = tile, warp, then k*32 + lane (coalesced).
-  const int warp_base = tile * Tuning::kTilePoints + warp * Tuning::kWarpPoints;
+  // Points first: their loads overlap phase A.
+  const int warp_base = k.tile * Tuning::kTilePoints + warp * Tuning::kWarpPoints;
   float px[P], py[P], pz[P];
-#pragma unroll
-  for (int k = 0; k < P; ++k) {
-    const float nan = __int_as_float(0x7fc00000);
-    px[k] = pair_block ? nan : __ldg(s.x + warp_base + k * 32 + lane);
-    py[k] = pair_block ? nan : __ldg(s.y + warp_base + k * 32 + lane);
-    pz[k] = pair_block ? nan : __ldg(s.z + warp_base + k * 32 + lane);
-  }
-  float wlo[3], whi[3];
+  loadWarpPoints<P>(s, warp_base, lane, k.pair_block, px, py, pz);
+  float wlo[3] = {0, 0, 0}, whi[3] = {0, 0, 0};
   if constexpr (kCull) {
-    const float* wb = s.warp_bounds + 6 * ((pair_block ? 0 : tile) * (Tuning::kThreads / 32) + warp);
+    const float* wb = s.warp_bounds + 6 * ((k.pair_block ? 0 : k.tile) * (Tuning::kThreads / 32) + warp);
     for (int j = 0; j < 3; ++j) {
       wlo[j] = __ldg(wb + j);
       whi[j] = __ldg(wb + 3 + j);
     }
   }
-
-  // Phase A.
-  if (a.use_inline_boxes) {
-    const InlineBoxes& in = a.boxes_dev ? *a.boxes_dev : a.boxes;
-    for (int i = threadIdx.x; i < S; i += blockDim.x)
-      packInline(in, i, scaled + i * kScaledFloats, sat + i * kSatFloats,
-                 kCull ? bounds + i * kBoundsFloats : nullptr);
-  } else {
-    if (!a.q && threadIdx.x < a.num_dof) q_one[threadIdx.x] = a.q_inline.v[threadIdx.x];
-    __syncthreads();
-  }
-  if (!a.use_inline_boxes && threadIdx.x < C) {
-    const int cfg = cfg0 + threadIdx.x;
-    const double* q = a.q ? a.q + static_cast<long long>(cfg) * a.num_dof : q_one;
-    Pose* X_WL = reinterpret_cast<Pose*>(poses + threadIdx.x * poseStride(a.num_steps));
-    forwardChain(m, q, X_WL);
-    for (int b = 0; b < S; ++b) {
-      const int i = threadIdx.x * S + b;
-      packBox(worldBox(m, b, X_WL[m.box_link[b]], a.margin), scaled + i * kScaledFloats,
-              sat + i * kSatFloats, kCull ? bounds + i * kBoundsFloats : nullptr);
-    }
-  }
-  __syncthreads();
-
-  // Phase B: pair p of I belongs to tile p % tiles, so each pair is tested once per configuration
-  // (one-configuration launches: all pairs in the extra block).
-  if (a.self_collision && (!a.use_inline_boxes || pair_block)) {
-    const int np = m.num_pairs;
-    for (int it = threadIdx.x; it < C * np; it += blockDim.x) {
-      const int c = it / np, p = it % np;
-      if (!pair_block && p % gridDim.y != tile) continue;
-      const auto* boxes = reinterpret_cast<const raw::BoxW<float>*>(sat) + c * S;
-      if (boxesOverlap(boxes[m.pair_a[p]], boxes[m.pair_b[p]], kSatEps))
-        atomicMin(reinterpret_cast<unsigned long long*>(keys + cfg0 + c),
-                  static_cast<unsigned long long>(selfKey(p, S, s.num_obstacles)));
-    }
-  }
-
-  // Phase C.
-  if (s.num_points > 0 && !pair_block) {
-    for (int c = 0; c < C; ++c) {
-      const int cfg = cfg0 + c;
-      // Early exit: a configuration another block already decided is skipped (verdict only) or
-      // scanned only up to the box of the best key so far (exact first hit).
-      const unsigned long long known = __ldcg(reinterpret_cast<const unsigned long long*>(keys + cfg));
-      int slot_end = S;
-      if (known != kNoHit) {
-        if (!a.exact_first_hit) continue;
-        slot_end = min(S, static_cast<int>((known >> 32) / max(1, s.num_obstacles)) + 1);
-      }
-      const float4* box4 = reinterpret_cast<const float4*>(scaled + c * S * kScaledFloats);
-      for (int b = 0; b < slot_end; ++b) {
-        const float4 r0 = box4[3 * b], r1 = box4[3 * b + 1], r2 = box4[3 * b + 2];
-        if constexpr (kCull) {
-          // Warp-uniform: the warp's point bounds against the box's world bounds. (A further test
-          // on the box's own axes culled too little here to pay for itself: v2 in gpu-notes.md.)
-          const float* bd = bounds + (c * S + b) * kBoundsFloats;
-          const bool touches = bd[0] <= whi[0] && bd[1] <= whi[1] && bd[2] <= whi[2] &&
-                               bd[3] >= wlo[0] && bd[4] >= wlo[1] && bd[5] >= wlo[2];
-          if (!touches) continue;
-        }
-        const float mn = minScaledNorm<P>(r0, r1, r2, px, py, pz);
-        if (__any_sync(0xffffffffu, mn <= 1.0f)) {
-          if (mn <= 1.0f) {
-            // Smallest k = smallest point index of this lane; the atomics pick the warp's minimum.
-#pragma unroll
-            for (int k = 0; k < P; ++k) {
-              if (scaledNorm(r0, r1, r2, px[k], py[k], pz[k]) <= 1.0f) {
-                const int point = warp_base + k * 32 + lane;
-                const int o = obstacleOf(s.obstacle_begin, s.num_obstacles, point);
-                const std::uint64_t key = envKey(b, o, s.num_obstacles,
-                                                 static_cast<std::uint32_t>(point - __ldg(s.obstacle_begin + o)));
-                atomicMin(reinterpret_cast<unsigned long long*>(keys + cfg),
-                          static_cast<unsigned long long>(key));
-                break;
-              }
-            }
-          }
-          break;  // later boxes only give larger keys
-        }
-      }
-    }
-  }
+  fusedBoxes<kCull>(a, k, q_one);
+  fusedSelfPairs(a, s, k);
+  if (s.num_points > 0 && !k.pair_block) fusedPoints<kCull, P>(a, s, k, px, py, pz, warp_base, lane, wlo, whi);
 
   if (a.host_slots) {
     // No ticket and no system fence: the block's own key goes straight to its host slot (one
     // aligned 8-byte store, which the host reads whole), and the host takes the minimum.
     __syncthreads();
     if (threadIdx.x == 0) {
-      unsigned long long* k = reinterpret_cast<unsigned long long*>(keys);
-      const unsigned long long v = __ldcg(k);
-      *k = kNoHit;
-      *reinterpret_cast<volatile unsigned long long*>(a.host_slots + tile) = v;
+      unsigned long long* key = reinterpret_cast<unsigned long long*>(k.keys);
+      const unsigned long long v = __ldcg(key);
+      *key = kNoHit;
+      *reinterpret_cast<volatile unsigned long long*>(a.host_slots + k.tile) = v;
     }
     return;
   }
@@ -419,13 +460,7 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
   const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
   const int warp_base = (pair_block ? 0 : tile) * Tuning::kTilePoints + warp * Tuning::kWarpPoints;
   float px[P], py[P], pz[P];
-#pragma unroll
-  for (int k = 0; k < P; ++k) {
-    const float nan = __int_as_float(0x7fc00000);
-    px[k] = pair_block ? nan : __ldg(s.x + warp_base + k * 32 + lane);
-    py[k] = pair_block ? nan : __ldg(s.y + warp_base + k * 32 + lane);
-    pz[k] = pair_block ? nan : __ldg(s.z + warp_base + k * 32 + lane);
-  }
+  loadWarpPoints<P>(s, warp_base, lane, pair_block, px, py, pz);
   const volatile ResidentMailbox* mb = a.mailbox;
   unsigned int last = 0;
   for (;;) {
@@ -469,21 +504,9 @@ __global__ void __launch_bounds__(Tuning::kThreads, 1)
     } else if (s.num_points > 0) {
       for (int b = 0; b < S; ++b) {
         const float4 r0 = box4[3 * b], r1 = box4[3 * b + 1], r2 = box4[3 * b + 2];
-        const float mn = minScaledNorm<P>(r0, r1, r2, px, py, pz);
-        if (__any_sync(0xffffffffu, mn <= 1.0f)) {
-          if (mn <= 1.0f) {
-#pragma unroll
-            for (int k = 0; k < P; ++k) {
-              if (scaledNorm(r0, r1, r2, px[k], py[k], pz[k]) <= 1.0f) {
-                const int point = warp_base + k * 32 + lane;
-                const int o = obstacleOf(s.obstacle_begin, s.num_obstacles, point);
-                const std::uint64_t key =
-                    envKey(b, o, s.num_obstacles, static_cast<std::uint32_t>(point - __ldg(s.obstacle_begin + o)));
-                atomicMin(&best, static_cast<unsigned long long>(key));
-                break;
-              }
-            }
-          }
+        std::uint64_t key;
+        if (warpFirstHit<P>(r0, r1, r2, px, py, pz, b, warp_base, lane, s, &key)) {
+          if (key != kNoHit) atomicMin(&best, static_cast<unsigned long long>(key));
           break;  // later boxes only give larger keys
         }
       }

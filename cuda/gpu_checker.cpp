@@ -395,6 +395,18 @@ struct GpuChecker::Impl {
   /// fills them and returns null; without, it returns the host copy of the n keys.
   const std::uint64_t* runExact(const detail::QRows& q, std::size_t n, const Request& r,
                                 std::uint8_t* verdicts) const;
+  /// runExact's stages: where a batch's rows come from and its answers go, the launch arguments
+  /// every chunk shares, one chunk's copy in, kernel and copy out on its lane.
+  struct ExactOutputs {
+    std::size_t row_bytes = 0, chunk = 0;
+    bool q_pinned = false, out_pinned = false;
+    std::uint64_t* keys = nullptr;     ///< host keys (first hits), or
+    std::uint8_t* verdicts = nullptr;  ///< host verdict bytes (the caller's when page-locked)
+  };
+  ExactOutputs prepareExact(const detail::QRows& q, std::size_t n, std::uint8_t* verdicts) const;
+  detail::ExactLaunch exactLaunch(const Request& r) const;
+  void enqueueExactChunk(const detail::QRows& q, std::size_t k, std::size_t n, const ExactOutputs& o,
+                         detail::ExactLaunch& a) const;
   /// GpuChecker::checkBatch for double or float rows.
   void batch(const detail::QRows& q, std::size_t values, std::span<std::uint8_t> verdicts,
              const Request& request, std::span<BatchHit> first_hits) const;
@@ -596,88 +608,103 @@ void GpuChecker::Impl::runBatch(std::span<const double> q, std::size_t n, const 
     if (out[i] == kPoison) throw GpuError(cudaErrorUnknown, "kernel left a verdict unwritten");
 }
 
-const std::uint64_t* GpuChecker::Impl::runExact(const detail::QRows& q, std::size_t n, const Request& r,
-                                               std::uint8_t* verdicts) const {
-  DeviceState& d = *dev;
-  d.stopResident();
-  if (fault == Fault::kBatch)
-    throw GpuError(cudaErrorMemoryAllocation, "batch buffers: out of memory (injected by MANIPCD_GPU_FAULT)");
-  const std::size_t row_bytes = q.rowBytes(static_cast<std::size_t>(chain.num_dof));
-  const std::size_t chunk = std::min(n, kExactChunk);
-  for (DeviceState::ExactLane& lane : d.exact_lanes) {
-    if (lane.q_dev.size() < chunk * row_bytes) lane.q_dev.resize(chunk * row_bytes);
-  }
-  d.exact_lanes[0].stream = d.stream.get();
-  d.exact_lanes[1].stream = d.stream2.get();
-  // Page-locked input goes to the device by DMA straight from the caller's rows; verdicts into
-  // page-locked caller memory likewise. Anything else is staged through our pinned buffers.
-  const bool q_pinned = pageLocked(q.data, n * row_bytes);
-  const bool out_pinned = verdicts && pageLocked(verdicts, n);
-  std::uint64_t* keys_out = nullptr;
-  std::uint8_t* verdicts_out = nullptr;
-  if (verdicts) {
-    if (d.exact_verdicts.size() < n) d.exact_verdicts.resize(std::max<std::size_t>(n, 1024));
-    if (!out_pinned && d.exact_verdicts_host.size() < n) d.exact_verdicts_host.resize(std::max<std::size_t>(n, 1024));
-    verdicts_out = out_pinned ? verdicts : d.exact_verdicts_host.get();
-    std::memset(verdicts_out, 2, n);  // no kernel answer is 2
-  } else {
-    if (d.exact_keys.size() < n) {
-      const std::size_t cap = std::max<std::size_t>(n, 1024);
-      d.exact_keys.resize(cap);
-      d.exact_keys_host.resize(cap);
-    }
-    keys_out = d.exact_keys_host.get();
-    std::fill(keys_out, keys_out + n, kPoison);
-  }
-  if (!q_pinned)
-    for (DeviceState::ExactLane& lane : d.exact_lanes)
-      if (lane.q_host.size() < chunk * row_bytes) lane.q_host.resize(chunk * row_bytes);
-  *d.exact_count_host.get() = ~0ull;
-
+detail::ExactLaunch GpuChecker::Impl::exactLaunch(const Request& r) const {
   detail::ExactLaunch a;
-  a.model = d.model.get();
+  a.model = dev->model.get();
   a.num_dof = chain.num_dof;
   a.num_boxes = chain.num_boxes;
   a.num_steps = chain.num_steps;
   a.num_pairs = chain.num_pairs;
   a.margin = r.margin;
   a.self_collision = r.self_collision;
-  a.double_passes = d.exact_count.get();
+  a.double_passes = dev->exact_count.get();
   a.min_blocks = exact_min_blocks;
   a.warp_chain = exact_warp_chain;
+  return a;
+}
+
+GpuChecker::Impl::ExactOutputs GpuChecker::Impl::prepareExact(const detail::QRows& q, std::size_t n,
+                                                              std::uint8_t* verdicts) const {
+  DeviceState& d = *dev;
+  ExactOutputs o;
+  o.row_bytes = q.rowBytes(static_cast<std::size_t>(chain.num_dof));
+  o.chunk = std::min(n, kExactChunk);
+  // Page-locked input goes to the device by DMA straight from the caller's rows; verdicts into
+  // page-locked caller memory likewise. Anything else is staged through our pinned buffers.
+  o.q_pinned = pageLocked(q.data, n * o.row_bytes);
+  o.out_pinned = verdicts && pageLocked(verdicts, n);
+  const std::size_t lane_bytes = o.chunk * o.row_bytes;
+  for (DeviceState::ExactLane& lane : d.exact_lanes) {
+    if (lane.q_dev.size() < lane_bytes) lane.q_dev.resize(lane_bytes);
+    if (!o.q_pinned && lane.q_host.size() < lane_bytes) lane.q_host.resize(lane_bytes);
+  }
+  d.exact_lanes[0].stream = d.stream.get();
+  d.exact_lanes[1].stream = d.stream2.get();
+  const std::size_t cap = std::max<std::size_t>(n, 1024);
+  if (verdicts) {
+    if (d.exact_verdicts.size() < n) d.exact_verdicts.resize(cap);
+    if (!o.out_pinned && d.exact_verdicts_host.size() < n) d.exact_verdicts_host.resize(cap);
+    o.verdicts = o.out_pinned ? verdicts : d.exact_verdicts_host.get();
+    std::memset(o.verdicts, 2, n);  // no kernel answer is 2
+  } else {
+    if (d.exact_keys.size() < n) {
+      d.exact_keys.resize(cap);
+      d.exact_keys_host.resize(cap);
+    }
+    o.keys = d.exact_keys_host.get();
+    std::fill(o.keys, o.keys + n, kPoison);
+  }
+  *d.exact_count_host.get() = ~0ull;
+  return o;
+}
+
+void GpuChecker::Impl::enqueueExactChunk(const detail::QRows& q, std::size_t k, std::size_t n, const ExactOutputs& o,
+                                         detail::ExactLaunch& a) const {
+  DeviceState& d = *dev;
+  DeviceState::ExactLane& lane = d.exact_lanes[k % 2];
+  const std::size_t lo = k * o.chunk, m = std::min(o.chunk, n - lo), bytes = m * o.row_bytes;
+  const void* src = q.bytes(lo, o.row_bytes);
+  if (!o.q_pinned) {
+    // This lane's staging was last read by the DMA of chunk k - 2.
+    MANIPCD_CUDA_CHECK(cudaEventSynchronize(lane.staged.get()));
+    stageCopy(lane.q_host.get(), src, bytes);
+    src = lane.q_host.get();
+  }
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(lane.q_dev.get(), src, bytes, cudaMemcpyHostToDevice, lane.stream));
+  if (!o.q_pinned) MANIPCD_CUDA_CHECK(cudaEventRecord(lane.staged.get(), lane.stream));
+  a.q = q.f32 ? nullptr : reinterpret_cast<const double*>(lane.q_dev.get());
+  a.q_f32 = q.f32 ? reinterpret_cast<const float*>(lane.q_dev.get()) : nullptr;
+  a.num_configs = static_cast<int>(m);
+  a.keys = o.keys ? d.exact_keys.get() + lo : nullptr;
+  a.verdicts = o.verdicts ? d.exact_verdicts.get() + lo : nullptr;
+  detail::launchExactBatch(a, d.exact_scene, lane.stream);
+  if (o.keys)
+    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(o.keys + lo, a.keys, m * sizeof(std::uint64_t), cudaMemcpyDeviceToHost,
+                                       lane.stream));
+  else
+    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(o.verdicts + lo, a.verdicts, m, cudaMemcpyDeviceToHost, lane.stream));
+}
+
+const std::uint64_t* GpuChecker::Impl::runExact(const detail::QRows& q, std::size_t n, const Request& r,
+                                               std::uint8_t* verdicts) const {
+  DeviceState& d = *dev;
+  d.stopResident();
+  if (fault == Fault::kBatch)
+    throw GpuError(cudaErrorMemoryAllocation, "batch buffers: out of memory (injected by MANIPCD_GPU_FAULT)");
+  const ExactOutputs o = prepareExact(q, n, verdicts);
+  detail::ExactLaunch a = exactLaunch(r);
+  // The double-pass counter is zeroed on the first lane's stream; the second waits for it, and
+  // the first waits for the second's last chunk before reading the counter back.
   cudaStream_t s0 = d.stream.get();
   MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.exact_count.get(), 0, sizeof(unsigned long long), s0));
-  const std::size_t chunks = (n + chunk - 1) / chunk;
+  const std::size_t chunks = (n + o.chunk - 1) / o.chunk;
   if (chunks > 1) {
     MANIPCD_CUDA_CHECK(cudaEventRecord(d.exact_begin.get(), s0));
     MANIPCD_CUDA_CHECK(cudaStreamWaitEvent(d.stream2.get(), d.exact_begin.get(), 0));
   }
   if (fault == Fault::kLaunch)
     throw GpuError(cudaErrorLaunchFailure, "check kernel failed: unspecified launch failure (injected by MANIPCD_GPU_FAULT)");
-  for (std::size_t k = 0; k < chunks; ++k) {
-    DeviceState::ExactLane& lane = d.exact_lanes[k % 2];
-    const std::size_t lo = k * chunk, m = std::min(chunk, n - lo), bytes = m * row_bytes;
-    const void* src = q.bytes(lo, row_bytes);
-    if (!q_pinned) {
-      // This lane's staging was last read by the DMA of chunk k - 2.
-      MANIPCD_CUDA_CHECK(cudaEventSynchronize(lane.staged.get()));
-      stageCopy(lane.q_host.get(), src, bytes);
-      src = lane.q_host.get();
-    }
-    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(lane.q_dev.get(), src, bytes, cudaMemcpyHostToDevice, lane.stream));
-    if (!q_pinned) MANIPCD_CUDA_CHECK(cudaEventRecord(lane.staged.get(), lane.stream));
-    a.q = q.f32 ? nullptr : reinterpret_cast<const double*>(lane.q_dev.get());
-    a.q_f32 = q.f32 ? reinterpret_cast<const float*>(lane.q_dev.get()) : nullptr;
-    a.num_configs = static_cast<int>(m);
-    a.keys = keys_out ? d.exact_keys.get() + lo : nullptr;
-    a.verdicts = verdicts_out ? d.exact_verdicts.get() + lo : nullptr;
-    detail::launchExactBatch(a, d.exact_scene, lane.stream);
-    if (keys_out)
-      MANIPCD_CUDA_CHECK(cudaMemcpyAsync(keys_out + lo, a.keys, m * sizeof(std::uint64_t), cudaMemcpyDeviceToHost,
-                                         lane.stream));
-    else
-      MANIPCD_CUDA_CHECK(cudaMemcpyAsync(verdicts_out + lo, a.verdicts, m, cudaMemcpyDeviceToHost, lane.stream));
-  }
+  for (std::size_t k = 0; k < chunks; ++k) enqueueExactChunk(q, k, n, o, a);
   if (chunks > 1) {
     MANIPCD_CUDA_CHECK(cudaEventRecord(d.exact_end.get(), d.stream2.get()));
     MANIPCD_CUDA_CHECK(cudaStreamWaitEvent(s0, d.exact_end.get(), 0));
@@ -686,13 +713,13 @@ const std::uint64_t* GpuChecker::Impl::runExact(const detail::QRows& q, std::siz
                                      cudaMemcpyDeviceToHost, s0));
   d.stream.sync();
   last_double_passes = *d.exact_count_host.get();
-  if (keys_out) {
+  if (o.keys) {
     for (std::size_t i = 0; i < n; ++i)
-      if (keys_out[i] == kPoison) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
-    return keys_out;
+      if (o.keys[i] == kPoison) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
+    return o.keys;
   }
-  if (!allVerdicts(verdicts_out, n)) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
-  if (!out_pinned) std::memcpy(verdicts, verdicts_out, n);
+  if (!allVerdicts(o.verdicts, n)) throw GpuError(cudaErrorUnknown, "exact kernel left a verdict unwritten");
+  if (!o.out_pinned) std::memcpy(verdicts, o.verdicts, n);
   return nullptr;
 }
 

@@ -511,383 +511,416 @@ class ExactBenchDevice {
   int n_ = 0;
 };
 
-/// Exact mode (issue 12): kernel-only throughput on distinct random configurations against the
-/// sampled obstacle-culled kernel on the same configurations in the same run, then end to end
-/// through GpuChecker::checkBatch against the CPU Checker (all host cores) in exact mode.
-int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, bool quick) {
-  const RobotModel& robot = sc.robot;
-  const int dof = robot.numDof();
-  const Checker& cpu = gpu.cpu();
-  const int big = quick ? (1 << 18) : (1 << 20);
-  const std::vector<double> q = randomConfigurations(robot, static_cast<std::size_t>(big), 4242);
-  Request req;  // kExact, kNone, self-collision on
-  req.method = Method::kExact;
-  const ChainModel chain = detail::flattenRobot(robot);
-  int rc = 0;
-  {
-    ExactBenchDevice ed(chain, sc.scene);
+/// Exact mode (issues 12 and 15), one scene: kernel-only throughput on distinct random
+/// configurations against the sampled obstacle-culled kernel on the same configurations in the
+/// same run, then end to end through GpuChecker (one check, the crossover, batches of 1e3..1e6
+/// with double, float and page-locked rows) against the CPU Checker in exact mode. Every stage
+/// compares its verdicts with the CPU's and sets rc on a difference.
+class ExactRows {
+ public:
+  ExactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, bool quick)
+      : name_(name), sc_(sc), gpu_(gpu), cpu_(gpu.cpu()), quick_(quick), dof_(sc.robot.numDof()),
+        big_(quick ? (1 << 18) : (1 << 20)), q_(randomConfigurations(sc.robot, static_cast<std::size_t>(big_), 4242)) {
+    req_.method = Method::kExact;  // kNone, self-collision on
+  }
+
+  int run() {
+    if (!kernelRows()) return rc_;
+    cpuRows();
+    singleCheckRow();
+    pcieFloorRow();
+    crossoverRow();
+    for (int n : {1000, 10000, 100000, 1000000})
+      if (n <= big_) batchRow(n);
+    return rc_;
+  }
+
+ private:
+  std::vector<double> prefix(const std::vector<double>& q, std::size_t n) const {
+    return {q.begin(), q.begin() + static_cast<long>(n * static_cast<std::size_t>(dof_))};
+  }
+  int reps() const { return quick_ ? 5 : 11; }
+
+  /// The kernel alone: default and variants (same keys required), verdicts and first pairs
+  /// against the CPU on a prefix, free space. False when the scene's shapes stay on the CPU.
+  bool kernelRows() {
+    const ChainModel chain = detail::flattenRobot(sc_.robot);
+    ExactBenchDevice ed(chain, sc_.scene);
     if (!ed.unsupported().empty()) {
-      row(name + " exact kernel", "n/a", ed.unsupported());
-      return 0;
+      row(name_ + " exact kernel", "n/a", ed.unsupported());
+      return false;
     }
-    ed.upload(q);
+    ed.upload(q_);
     unsigned long long doubles = 0;
-    const double ms = ed.timeKernel(true, quick ? 5 : 11, &doubles);
-    const double cps = big / (ms * 1e-3);
-    // The keys against the CPU on a prefix (the CPU's first pair, in the same code order).
+    const double ms = ed.timeKernel(true, reps(), &doubles);
     const std::vector<std::uint64_t> keys = ed.keys();
-    // The register-budget variants (exact_launch.h) on the same configurations: same keys, time.
+    variantRow(ed, keys, doubles);
+    const int n_check = quick_ ? 5000 : 20000;
+    const std::vector<double> qc = prefix(q_, n_check);
+    std::vector<PairHit> first(n_check);
+    const std::vector<std::uint8_t> ref = cpu_.checkBatch(qc, first, req_, 0);
+    int agree = 0, pair_agree = 0, colliding = 0;
+    for (int i = 0; i < n_check; ++i) {
+      agree += (keys[i] != kNoHit) == (ref[i] != 0);
+      pair_agree += static_cast<std::uint32_t>(keys[i] >> 32) == pairCode(first[i]);
+      colliding += ref[i];
+    }
+    if (agree != n_check || pair_agree != n_check) rc_ = 1;
+    // Baseline in the same run: the sampled (kPoints) obstacle-culled kernel, first hit, on the
+    // same distinct configurations.
+    const HostPoints pts = detail::flattenScene(sc_.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
+    BenchDevice dev(chain, pts, static_cast<int>(sc_.scene.obstacles.size()));
+    dev.upload(q_);
+    const double ms_pts = dev.timeKernel(true, 2, true, reps());
+    const double cps = big_ / (ms * 1e-3), cps_pts = big_ / (ms_pts * 1e-3);
+    row(name_ + " exact kernel (FK + cull + float SAT + double re-decision), random distinct configs, B=" +
+            std::to_string(big_),
+        fmt(cps / 1e6, 4) + " M configs/s", fmt(ms, 4) + " ms median; " + fmt(cps / cps_pts, 3) +
+            "x the sampled obstacle-culled kernel on the same configs (" + fmt(cps_pts / 1e6, 4) +
+            " M configs/s, " + fmt(ms_pts, 4) + " ms); double passes " + std::to_string(doubles) + " (" +
+            fmt(static_cast<double>(doubles) / big_, 3) + " per config); goal >= 1e9 configs/s (issue 15)");
+    row(name_ + " exact kernel verdicts / first pairs vs CPU Checker kExact (prefix)",
+        std::to_string(agree) + "/" + std::to_string(n_check) + " / " + std::to_string(pair_agree) + "/" +
+            std::to_string(n_check),
+        std::to_string(colliding) + " colliding on the CPU");
+    freeSpaceRow(ed, dev, qc, ref);
+    return true;
+  }
+
+  /// The kernel's pair code (envKey/selfKey order) of a CPU first pair; 0xffffffff when free.
+  std::uint32_t pairCode(const PairHit& p) const {
+    if (p.link < 0) return 0xffffffffu;
+    const int O = static_cast<int>(sc_.scene.obstacles.size());
+    const auto& links = sc_.robot.collisionLinks();
+    const auto& I = sc_.robot.selfCollisionPairs();
+    if (p.obstacle >= 0) {
+      const int slot = static_cast<int>(std::find(links.begin(), links.end(), p.link) - links.begin());
+      return static_cast<std::uint32_t>(slot * O + p.obstacle);
+    }
+    const int k = static_cast<int>(std::find(I.begin(), I.end(), std::make_pair(p.link, p.other_link)) - I.begin());
+    return static_cast<std::uint32_t>(static_cast<int>(links.size()) * O + k);
+  }
+
+  /// The register-budget and FK-chain variants (exact_launch.h) on the same configurations.
+  void variantRow(ExactBenchDevice& ed, const std::vector<std::uint64_t>& keys, unsigned long long doubles) {
     std::string variants;
     for (bool wc : {false, true})
       for (int mb : detail::kExactMinBlocksVariants) {
         unsigned long long dv = 0;
-        const double msv = ed.timeKernel(true, quick ? 5 : 11, &dv, mb, wc);
+        const double msv = ed.timeKernel(true, reps(), &dv, mb, wc);
         const bool same_keys = ed.keys() == keys && dv == doubles;
-        if (!same_keys) rc = 1;
+        if (!same_keys) rc_ = 1;
         variants += (variants.empty() ? "" : ", ") + std::to_string(mb) + (wc ? "w" : "s") + ": " +
-                    fmt(big / (msv * 1e-3) / 1e6, 4) + (same_keys ? "" : " (KEYS DIFFER)");
+                    fmt(big_ / (msv * 1e-3) / 1e6, 4) + (same_keys ? "" : " (KEYS DIFFER)");
       }
-    row(name + " exact kernel variants, M configs/s (min blocks per SM 1/3/4; s: chain by lane 0, w: by the warp)",
+    row(name_ + " exact kernel variants, M configs/s (min blocks per SM 1/3/4; s: chain by lane 0, w: by the warp)",
         variants,
         "default " + std::to_string(detail::kExactDefaultMinBlocks) + (detail::kExactDefaultWarpChain ? "w" : "s") +
             "; keys and double passes compared with the default's on the same configurations");
-    const int n_check = quick ? 5000 : 20000;
-    const std::vector<double> qc(q.begin(), q.begin() + static_cast<long>(n_check) * dof);
-    const std::vector<std::uint8_t> ref = cpu.checkBatch(qc, req, 0);
-    int agree = 0, colliding = 0;
-    for (int i = 0; i < n_check; ++i) {
-      agree += (keys[i] != kNoHit) == (ref[i] != 0);
-      colliding += ref[i];
-    }
-    if (agree != n_check) rc = 1;
-    // First pairs too: the CPU's first colliding pair (Checker::check) as the kernel's pair code.
-    int pair_agree = 0;
-    {
-      const int O = static_cast<int>(sc.scene.obstacles.size());
-      const auto& links = robot.collisionLinks();
-      const auto& I = robot.selfCollisionPairs();
-      std::vector<std::uint32_t> cpu_code(n_check, 0xffffffffu);
-      parallelChunks(static_cast<std::size_t>(n_check), 0, [&](std::size_t lo, std::size_t hi) {
-          for (int i = static_cast<int>(lo); i < static_cast<int>(hi); ++i) {
-            const Result r = cpu.check(std::span<const double>(&qc[static_cast<std::size_t>(i) * dof], dof), req);
-            if (r.pairs.empty()) continue;
-            const PairHit& p = r.pairs.front();
-            if (p.obstacle >= 0) {
-              const int slot = static_cast<int>(std::find(links.begin(), links.end(), p.link) - links.begin());
-              cpu_code[i] = static_cast<std::uint32_t>(slot * O + p.obstacle);
-            } else {
-              const int k = static_cast<int>(std::find(I.begin(), I.end(), std::make_pair(p.link, p.other_link)) - I.begin());
-              cpu_code[i] = static_cast<std::uint32_t>(static_cast<int>(links.size()) * O + k);
-            }
-          }
-        });
-      for (int i = 0; i < n_check; ++i) pair_agree += static_cast<std::uint32_t>(keys[i] >> 32) == cpu_code[i];
-      if (pair_agree != n_check) rc = 1;
-    }
-    // Baseline in the same run: the sampled (kPoints) obstacle-culled kernel, first hit, on the
-    // same distinct configurations.
-    const HostPoints pts = detail::flattenScene(sc.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
-    BenchDevice dev(chain, pts, static_cast<int>(sc.scene.obstacles.size()));
-    dev.upload(q);
-    const double ms_pts = dev.timeKernel(true, 2, true, quick ? 5 : 11);
-    const double cps_pts = big / (ms_pts * 1e-3);
-    unsigned long long doubles_free = 0;
-    row(name + " exact kernel (FK + cull + float SAT + double re-decision), random distinct configs, B=" +
-            std::to_string(big),
-        fmt(cps / 1e6, 4) + " M configs/s", fmt(ms, 4) + " ms median; " + fmt(cps / cps_pts, 3) +
-            "x the sampled obstacle-culled kernel on the same configs (" + fmt(cps_pts / 1e6, 4) +
-            " M configs/s, " + fmt(ms_pts, 4) + " ms); double passes " + std::to_string(doubles) + " (" +
-            fmt(static_cast<double>(doubles) / big, 3) + " per config); goal >= 300 M configs/s");
-    row(name + " exact kernel verdicts / first pairs vs CPU Checker kExact (prefix)",
-        std::to_string(agree) + "/" + std::to_string(n_check) + " / " + std::to_string(pair_agree) + "/" +
-            std::to_string(n_check),
-        std::to_string(colliding) + " colliding on the CPU");
-    // Free-space configurations only (every pair walked, no early exit), distinct.
+  }
+
+  /// Free-space configurations only (every pair walked, no early exit), distinct ones replicated.
+  void freeSpaceRow(ExactBenchDevice& ed, BenchDevice& dev, const std::vector<double>& qc,
+                    const std::vector<std::uint8_t>& ref) {
     std::vector<double> free_q;
-    for (int i = 0; i < n_check; ++i)
-      if (!ref[i]) free_q.insert(free_q.end(), qc.begin() + static_cast<long>(i) * dof, qc.begin() + static_cast<long>(i + 1) * dof);
-    if (!free_q.empty()) {
-      const std::vector<double> fq = replicate(free_q, dof, big);
-      ed.upload(fq);
-      const double msf = ed.timeKernel(true, quick ? 5 : 11, &doubles_free);
-      dev.upload(fq);
-      const double msf_pts = dev.timeKernel(true, 2, true, quick ? 5 : 11);
-      row(name + " exact kernel, free space (" + std::to_string(free_q.size() / dof) + " distinct, replicated to B=" +
-              std::to_string(big) + ")",
-          fmt(big / (msf * 1e-3) / 1e6, 4) + " M configs/s",
-          fmt(msf, 4) + " ms; sampled obstacle-culled kernel " + fmt(big / (msf_pts * 1e-3) / 1e6, 4) +
-              " M configs/s (" + fmt(msf_pts / msf, 3) + "x); double passes " + std::to_string(doubles_free));
-    }
+    for (std::size_t i = 0; i < ref.size(); ++i)
+      if (!ref[i]) free_q.insert(free_q.end(), qc.begin() + static_cast<long>(i) * dof_, qc.begin() + static_cast<long>(i + 1) * dof_);
+    if (free_q.empty()) return;
+    const std::vector<double> fq = replicate(free_q, dof_, big_);
+    unsigned long long doubles_free = 0;
+    ed.upload(fq);
+    const double msf = ed.timeKernel(true, reps(), &doubles_free);
+    dev.upload(fq);
+    const double msf_pts = dev.timeKernel(true, 2, true, reps());
+    row(name_ + " exact kernel, free space (" + std::to_string(free_q.size() / dof_) + " distinct, replicated to B=" +
+            std::to_string(big_) + ")",
+        fmt(big_ / (msf * 1e-3) / 1e6, 4) + " M configs/s",
+        fmt(msf, 4) + " ms; sampled obstacle-culled kernel " + fmt(big_ / (msf_pts * 1e-3) / 1e6, 4) +
+            " M configs/s (" + fmt(msf_pts / msf, 3) + "x); double passes " + std::to_string(doubles_free));
   }
-  // End to end through the public API: exact-mode checkBatch and the points method's checkBatch
-  // at B = 1e3 .. 1e6 against the CPU Checker in exact mode (its checkBatch on all host threads,
-  // and one thread), all on the same random configurations.
-  {
-    const int n_cpu = quick ? 5000 : 20000;
-    const std::vector<double> qc(q.begin(), q.begin() + static_cast<long>(n_cpu) * dof);
+
+  /// The CPU Checker's checkBatch on all host threads and on one: the end-to-end baselines, and
+  /// the reference verdicts of the first n_cpu configurations.
+  void cpuRows() {
+    n_cpu_ = quick_ ? 5000 : 20000;
+    const std::vector<double> qc = prefix(q_, n_cpu_);
     auto t0 = Clock::now();
-    const std::vector<std::uint8_t> ref = cpu.checkBatch(qc, req, 0);
-    const double cpu_cps = n_cpu / (usSince(t0) * 1e-6);
+    ref_ = cpu_.checkBatch(qc, req_, 0);
+    cpu_cps_ = n_cpu_ / (usSince(t0) * 1e-6);
     t0 = Clock::now();
-    const std::vector<std::uint8_t> ref1 = cpu.checkBatch(qc, req, 1);
-    const double cpu1_cps = n_cpu / (usSince(t0) * 1e-6);
-    if (ref1 != ref) rc = 1;
-    const std::size_t threads = hardwareThreads();
-    row(name + " CPU Checker::checkBatch, exact, random", fmt(cpu_cps / 1e6, 4) + " M configs/s on " +
-            std::to_string(threads) + " host threads",
-        fmt(cpu1_cps / 1e6, 4) + " M configs/s on one thread (" + fmt(1e6 / cpu1_cps, 4) + " us/config); " +
-            std::to_string(n_cpu) + " configurations");
-    Request pts_req = req;
-    pts_req.method = Method::kPoints;
-    // One configuration through check(): the exact kernel's launch path against the CPU's check.
-    {
-      int k = 0;
-      const std::vector<double> us = timeCalls(2000, [&] {
-        (void)gpu.check(std::span<const double>(&q[static_cast<std::size_t>(k++ % 64) * dof], dof), req);
-      });
-      k = 0;
-      const std::vector<double> us_cpu = timeCalls(2000, [&] {
-        (void)cpu.check(std::span<const double>(&q[static_cast<std::size_t>(k++ % 64) * dof], dof), req);
-      });
-      row(name + " check(), one random configuration, exact, end to end", fmt(median(us), 4) + " us median",
-          "p99 " + fmt(percentile(us, 0.99), 4) + " us; CPU Checker::check exact " + fmt(median(us_cpu), 4) +
-              " us median (one thread)");
-    }
-    // PCIe's floor for the joint values: a pinned host-to-device copy of the largest batch's
-    // double rows, as fast as the bus takes it (what no end-to-end path can beat).
-    double h2d_gbs = 0.0;
-    {
-      const std::size_t bytes = static_cast<std::size_t>(std::min(big, 1000000)) * dof * sizeof(double);
-      detail::PinnedBuffer<std::uint8_t> host(bytes);
-      DeviceBuffer<std::uint8_t> devbuf(bytes);
-      std::memset(host.get(), 0, bytes);
-      const std::vector<double> us = timeCalls(10, [&] {
-        MANIPCD_CUDA_CHECK(cudaMemcpy(devbuf.get(), host.get(), bytes, cudaMemcpyHostToDevice));
-      });
-      h2d_gbs = bytes / (median(us) * 1e-6) / 1e9;
-      row(name + " PCIe host-to-device, pinned, " + fmt(bytes / 1e6, 4) + " MB", fmt(h2d_gbs, 4) + " GB/s",
-          "median of 10 cudaMemcpy; the floor of a batch's upload: 1e6 configurations take " +
-              fmt(1e6 * dof * sizeof(double) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as double, " +
-              fmt(1e6 * dof * sizeof(float) / (h2d_gbs * 1e9) * 1e3, 4) + " ms as float");
-    }
-    // The crossover checkBatchAuto goes by, and a check of its claim: both engines timed a
-    // quarter of it below and four times above (the auto choice must be the faster there).
-    {
-      const GpuChecker::Crossover& c = gpu.crossover();
-      std::string verify = "no crossover to verify";
-      if (c.min_batch != SIZE_MAX) {
-        verify.clear();
-        for (std::size_t n : {std::max<std::size_t>(1, c.min_batch / 4), 4 * c.min_batch}) {
-          if (n > static_cast<std::size_t>(big)) continue;
-          const std::vector<double> qn(q.begin(), q.begin() + static_cast<long>(n) * dof);
-          std::vector<std::uint8_t> vn(n);
-          const double g = median(timeCalls(20, [&] { gpu.checkBatch(qn, vn, req); }));
-          const double p = median(timeCalls(20, [&] { (void)cpu.checkBatch(qn, req, 0); }));
-          const bool auto_gpu = n >= c.min_batch;
-          const bool right = auto_gpu ? g <= p : p <= g;
-          if (!right) rc = 1;
-          verify += (verify.empty() ? "" : "; ") + std::string("B=") + std::to_string(n) + ": GPU " + fmt(g, 4) +
-                    " us, CPU " + fmt(p, 4) + " us, auto takes the " + (auto_gpu ? "GPU" : "CPU") +
-                    (right ? " (the faster)" : " (THE SLOWER)");
-        }
-      }
-      row(name + " --backend auto crossover (GpuChecker::crossover), exact",
-          c.min_batch == SIZE_MAX ? std::string("never") : "B >= " + std::to_string(c.min_batch), c.how + "; " + verify);
-    }
-    for (int n : {1000, 10000, 100000, 1000000}) {
-      if (n > big) break;
-      const std::vector<double> qb(q.begin(), q.begin() + static_cast<long>(n) * dof);
-      std::vector<std::uint8_t> v(n), vp(n);
-      const int reps = n >= 100000 ? 10 : 50;
-      const std::vector<double> us = timeCalls(reps, [&] { gpu.checkBatch(qb, v, req); });
-      // The same rows as float, and both in page-locked memory (HostPin): what the caller's
-      // choice of input buys. The float rows are decided as their widened doubles, so their
-      // verdicts are compared with the CPU's on those.
-      {
-        const std::vector<float> qf(qb.begin(), qb.end());
-        std::vector<double> qpin = qb;
-        std::vector<float> qfpin = qf;
-        std::vector<std::uint8_t> vf(n), vpin(n, 2), vfpin(n, 2);
-        const HostPin pin_q(qpin.data(), qpin.size() * sizeof(double)), pin_qf(qfpin.data(), qfpin.size() * sizeof(float)),
-            pin_v(vpin.data(), vpin.size()), pin_vf(vfpin.data(), vfpin.size());
-        const std::vector<double> us_f = timeCalls(reps, [&] { gpu.checkBatch(std::span<const float>(qf), vf, req); });
-        const std::vector<double> us_pin = timeCalls(reps, [&] { gpu.checkBatch(qpin, vpin, req); });
-        const std::vector<double> us_fpin =
-            timeCalls(reps, [&] { gpu.checkBatch(std::span<const float>(qfpin), vfpin, req); });
-        const int compared = std::min(n, n_cpu);
-        const std::vector<double> widened(qf.begin(), qf.begin() + static_cast<long>(compared) * dof);
-        const std::vector<std::uint8_t> ref_f = cpu.checkBatch(widened, req, 0);
-        int same_f = 0, same_pin = 0;
-        for (int i = 0; i < compared; ++i) {
-          same_f += vf[i] == ref_f[i] && vfpin[i] == ref_f[i];
-          same_pin += vpin[i] == ref[i];
-        }
-        if (same_f != compared || same_pin != compared || !pin_q.pinned() || !pin_qf.pinned()) rc = 1;
-        auto rate = [&](const std::vector<double>& t) { return fmt(n / (median(t) * 1e-6) / 1e6, 4); };
-        row(name + " checkBatch(" + std::to_string(n) + "), random, exact, end to end: double / float / pinned double / pinned float",
-            fmt(median(us), 4) + " / " + fmt(median(us_f), 4) + " / " + fmt(median(us_pin), 4) + " / " +
-                fmt(median(us_fpin), 4) + " us median",
-            rate(us) + " / " + rate(us_f) + " / " + rate(us_pin) + " / " + rate(us_fpin) + " M configs/s; PCIe floor " +
-                fmt(n * dof * sizeof(double) / (h2d_gbs * 1e3), 4) + " / " +
-                fmt(n * dof * sizeof(float) / (h2d_gbs * 1e3), 4) + " us (double / float); verdicts equal to the CPU's " +
-                std::to_string(same_pin) + "/" + std::to_string(compared) + " pinned, float (on the widened rows) " +
-                std::to_string(same_f) + "/" + std::to_string(compared) + (pin_q.pinned() ? "" : "; NOT PINNED: " + pin_q.why()) +
-                "; goal at 1e6: >= 300 M configs/s");
-      }
-      const std::uint64_t doubles = gpu.lastDoublePasses();
-      const std::vector<double> us_pts = timeCalls(reps, [&] { gpu.checkBatch(qb, vp, pts_req); });
-      int same = 0, same_pts = 0;
-      const int compared = std::min(n, n_cpu);
-      for (int i = 0; i < compared; ++i) {
-        same += v[i] == ref[i];
-        same_pts += vp[i] == ref[i];
-      }
-      if (same != compared) rc = 1;
-      const double gcps = n / (median(us) * 1e-6), pcps = n / (median(us_pts) * 1e-6);
-      row(name + " checkBatch(" + std::to_string(n) + "), random, end to end: exact / points",
-          fmt(median(us), 4) + " / " + fmt(median(us_pts), 4) + " us median",
-          "exact " + fmt(gcps / 1e6, 4) + " M configs/s = " + fmt(gcps / cpu_cps, 3) + "x the CPU exact on " +
-              std::to_string(threads) + " threads, " + fmt(gcps / cpu1_cps, 3) + "x one thread; points kernel " +
-              fmt(pcps / 1e6, 4) + " M configs/s; exact verdicts equal to the CPU's " + std::to_string(same) + "/" +
-              std::to_string(compared) + " (points " + std::to_string(same_pts) + "/" + std::to_string(compared) +
-              "); double passes " + std::to_string(doubles));
-    }
+    const std::vector<std::uint8_t> ref1 = cpu_.checkBatch(qc, req_, 1);
+    cpu1_cps_ = n_cpu_ / (usSince(t0) * 1e-6);
+    if (ref1 != ref_) rc_ = 1;
+    row(name_ + " CPU Checker::checkBatch, exact, random", fmt(cpu_cps_ / 1e6, 4) + " M configs/s on " +
+            std::to_string(hardwareThreads()) + " host threads",
+        fmt(cpu1_cps_ / 1e6, 4) + " M configs/s on one thread (" + fmt(1e6 / cpu1_cps_, 4) + " us/config); " +
+            std::to_string(n_cpu_) + " configurations");
   }
-  return rc;
+
+  /// One configuration through check(): the exact kernel's launch path against the CPU's check.
+  void singleCheckRow() {
+    int k = 0;
+    auto next = [&] { return std::span<const double>(&q_[static_cast<std::size_t>(k++ % 64) * dof_], dof_); };
+    const std::vector<double> us = timeCalls(2000, [&] { (void)gpu_.check(next(), req_); });
+    k = 0;
+    const std::vector<double> us_cpu = timeCalls(2000, [&] { (void)cpu_.check(next(), req_); });
+    row(name_ + " check(), one random configuration, exact, end to end", fmt(median(us), 4) + " us median",
+        "p99 " + fmt(percentile(us, 0.99), 4) + " us; CPU Checker::check exact " + fmt(median(us_cpu), 4) +
+            " us median (one thread)");
+  }
+
+  /// PCIe's floor for the joint values: a pinned host-to-device copy of the largest batch's
+  /// double rows, as fast as the bus takes it (what no end-to-end path can beat).
+  void pcieFloorRow() {
+    const std::size_t bytes = static_cast<std::size_t>(std::min(big_, 1000000)) * dof_ * sizeof(double);
+    detail::PinnedBuffer<std::uint8_t> host(bytes);
+    DeviceBuffer<std::uint8_t> devbuf(bytes);
+    std::memset(host.get(), 0, bytes);
+    const std::vector<double> us = timeCalls(10, [&] {
+      MANIPCD_CUDA_CHECK(cudaMemcpy(devbuf.get(), host.get(), bytes, cudaMemcpyHostToDevice));
+    });
+    h2d_gbs_ = bytes / (median(us) * 1e-6) / 1e9;
+    row(name_ + " PCIe host-to-device, pinned, " + fmt(bytes / 1e6, 4) + " MB", fmt(h2d_gbs_, 4) + " GB/s",
+        "median of 10 cudaMemcpy; the floor of a batch's upload: 1e6 configurations take " +
+            fmt(1e6 * dof_ * sizeof(double) / (h2d_gbs_ * 1e9) * 1e3, 4) + " ms as double, " +
+            fmt(1e6 * dof_ * sizeof(float) / (h2d_gbs_ * 1e9) * 1e3, 4) + " ms as float");
+  }
+
+  /// The crossover checkBatchAuto goes by, and a check of its claim: both engines timed at a
+  /// quarter of it and at four times it (the auto choice must be the faster at both).
+  void crossoverRow() {
+    const GpuChecker::Crossover& c = gpu_.crossover();
+    std::string verify = "no crossover to verify";
+    if (c.min_batch != SIZE_MAX) {
+      verify.clear();
+      for (std::size_t n : {std::max<std::size_t>(1, c.min_batch / 4), 4 * c.min_batch}) {
+        if (n > static_cast<std::size_t>(big_)) continue;
+        const std::vector<double> qn = prefix(q_, n);
+        std::vector<std::uint8_t> vn(n);
+        const double g = median(timeCalls(20, [&] { gpu_.checkBatch(qn, vn, req_); }));
+        const double p = median(timeCalls(20, [&] { (void)cpu_.checkBatch(qn, req_, 0); }));
+        const bool auto_gpu = n >= c.min_batch;
+        const bool right = auto_gpu ? g <= p : p <= g;
+        if (!right) rc_ = 1;
+        verify += (verify.empty() ? "" : "; ") + std::string("B=") + std::to_string(n) + ": GPU " + fmt(g, 4) +
+                  " us, CPU " + fmt(p, 4) + " us, auto takes the " + (auto_gpu ? "GPU" : "CPU") +
+                  (right ? " (the faster)" : " (THE SLOWER)");
+      }
+    }
+    row(name_ + " --backend auto crossover (GpuChecker::crossover), exact",
+        c.min_batch == SIZE_MAX ? std::string("never") : "B >= " + std::to_string(c.min_batch), c.how + "; " + verify);
+  }
+
+  /// Batch n end to end: exact with double, float and page-locked rows, and the points method,
+  /// against the CPU's verdicts (the float rows against the CPU's on their widened doubles).
+  void batchRow(int n) {
+    const std::vector<double> qb = prefix(q_, n);
+    const int rounds = n >= 100000 ? 10 : 50;
+    const int compared = std::min(n, n_cpu_);
+    std::vector<std::uint8_t> v(n), vp(n);
+    const std::vector<double> us = timeCalls(rounds, [&] { gpu_.checkBatch(qb, v, req_); });
+    const std::uint64_t doubles = gpu_.lastDoublePasses();
+    const std::vector<float> qf(qb.begin(), qb.end());
+    std::vector<double> qpin = qb;
+    std::vector<float> qfpin = qf;
+    std::vector<std::uint8_t> vf(n), vpin(n, 2), vfpin(n, 2);
+    const HostPin pin_q(qpin.data(), qpin.size() * sizeof(double)), pin_qf(qfpin.data(), qfpin.size() * sizeof(float)),
+        pin_v(vpin.data(), vpin.size()), pin_vf(vfpin.data(), vfpin.size());
+    const std::vector<double> us_f = timeCalls(rounds, [&] { gpu_.checkBatch(std::span<const float>(qf), vf, req_); });
+    const std::vector<double> us_pin = timeCalls(rounds, [&] { gpu_.checkBatch(qpin, vpin, req_); });
+    const std::vector<double> us_fpin =
+        timeCalls(rounds, [&] { gpu_.checkBatch(std::span<const float>(qfpin), vfpin, req_); });
+    Request pts_req = req_;
+    pts_req.method = Method::kPoints;
+    const std::vector<double> us_pts = timeCalls(rounds, [&] { gpu_.checkBatch(qb, vp, pts_req); });
+    const std::vector<std::uint8_t> ref_f = cpu_.checkBatch(std::vector<double>(qf.begin(), qf.begin() + static_cast<long>(compared) * dof_), req_, 0);
+    int same = 0, same_pin = 0, same_f = 0, same_pts = 0;
+    for (int i = 0; i < compared; ++i) {
+      same += v[i] == ref_[i];
+      same_pin += vpin[i] == ref_[i];
+      same_f += vf[i] == ref_f[i] && vfpin[i] == ref_f[i];
+      same_pts += vp[i] == ref_[i];
+    }
+    if (same != compared || same_f != compared || same_pin != compared || !pin_q.pinned() || !pin_qf.pinned()) rc_ = 1;
+    auto rate = [&](const std::vector<double>& t) { return n / (median(t) * 1e-6); };
+    auto mps = [&](const std::vector<double>& t) { return fmt(rate(t) / 1e6, 4); };
+    const std::string of = "/" + std::to_string(compared);
+    row(name_ + " checkBatch(" + std::to_string(n) + "), random, exact, end to end: double / float / pinned double / pinned float",
+        fmt(median(us), 4) + " / " + fmt(median(us_f), 4) + " / " + fmt(median(us_pin), 4) + " / " +
+            fmt(median(us_fpin), 4) + " us median",
+        mps(us) + " / " + mps(us_f) + " / " + mps(us_pin) + " / " + mps(us_fpin) + " M configs/s; PCIe floor " +
+            fmt(n * dof_ * sizeof(double) / (h2d_gbs_ * 1e3), 4) + " / " +
+            fmt(n * dof_ * sizeof(float) / (h2d_gbs_ * 1e3), 4) + " us (double / float); verdicts equal to the CPU's " +
+            std::to_string(same) + of + ", pinned " + std::to_string(same_pin) + of + ", float (on the widened rows) " +
+            std::to_string(same_f) + of + (pin_q.pinned() ? "" : "; NOT PINNED: " + pin_q.why()) +
+            "; double passes " + std::to_string(doubles) + "; goal at 1e6: >= 300 M configs/s");
+    row(name_ + " checkBatch(" + std::to_string(n) + "), random, end to end: exact / points",
+        fmt(median(us), 4) + " / " + fmt(median(us_pts), 4) + " us median",
+        "exact " + fmt(rate(us) / 1e6, 4) + " M configs/s = " + fmt(rate(us) / cpu_cps_, 3) + "x the CPU exact on " +
+            std::to_string(hardwareThreads()) + " threads, " + fmt(rate(us) / cpu1_cps_, 3) + "x one thread; points kernel " +
+            mps(us_pts) + " M configs/s, verdicts equal to the CPU's exact " + std::to_string(same_pts) + of);
+  }
+
+  const std::string name_;
+  const Loaded& sc_;
+  const GpuChecker& gpu_;
+  const Checker& cpu_;
+  const bool quick_;
+  const int dof_, big_;
+  const std::vector<double> q_;
+  Request req_;
+  int rc_ = 0;
+  int n_cpu_ = 0;
+  std::vector<std::uint8_t> ref_;
+  double cpu_cps_ = 0, cpu1_cps_ = 0, h2d_gbs_ = 0;
+};
+
+int exactRows(const std::string& name, const Loaded& sc, const GpuChecker& gpu, bool quick) {
+  return ExactRows(name, sc, gpu, quick).run();
 }
 
-int runScene(const std::string& name, bool quick) {
-  std::cout << "== " << name << " ==" << std::endl;
-  const Loaded sc = loadBuiltin(name);
-  const RobotModel& robot = sc.robot;
-  const int dof = robot.numDof();
-  const Checker cpu(robot, sc.scene);
-  const GpuChecker gpu(robot, sc.scene);
-  row(name + " points / link boxes / pairs in I",
-      std::to_string(sc.scene.numPoints()) + " / " + std::to_string(robot.collisionLinks().size()) + " / " +
-          std::to_string(robot.selfCollisionPairs().size()),
-      std::to_string(sc.scene.obstacles.size()) + " obstacles");
-  if (!gpu.usesGpu()) {
-    row(name, "GPU unavailable", gpu.status());
-    return 1;
-  }
-  if (g_exact_only) return exactRows(name, sc, gpu, quick);
-  Request req;  // kPoints, kNone, self-collision on
-  req.method = Method::kPoints;
-
-  // Free-space configurations (CPU verdicts), and a random mixture.
-  const std::vector<double> pool = randomConfigurations(robot, quick ? 4000 : 20000, 777);
-  std::vector<double> free_q;
-  int cpu_colliding = 0;
-  const int pool_n = static_cast<int>(pool.size() / dof);
-  std::vector<std::uint8_t> cpu_verdict(pool_n);
-  for (int i = 0; i < pool_n; ++i) {
-    const std::span<const double> qi(&pool[static_cast<std::size_t>(i) * dof], dof);
-    const bool hit = cpu.check(qi, req).colliding;
-    cpu_verdict[i] = hit;
-    cpu_colliding += hit;
-    if (!hit) free_q.insert(free_q.end(), qi.begin(), qi.end());
-  }
-  std::vector<std::uint8_t> gv(pool_n, 0xab);
-  std::vector<BatchHit> hits(pool_n);
-  gpu.checkBatch(pool, gv, req, hits);
-  int agree = 0;
-  for (int i = 0; i < pool_n; ++i) agree += gv[i] == cpu_verdict[i];
-  row(name + " GPU vs CPU verdicts on random configs", std::to_string(agree) + "/" + std::to_string(pool_n),
-      std::to_string(cpu_colliding) + " colliding on the CPU");
-
-  // Kernel-only throughput.
-  const ChainModel chain = detail::flattenRobot(robot);
-  const HostPoints pts = detail::flattenScene(sc.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
-  {
-    BenchDevice dev(chain, pts, static_cast<int>(sc.scene.obstacles.size()));
-    kernelRows(name, dev, chain, pts.num_points, free_q, pool, quick ? 32768 : 262144);
+/// One scene with the points method (paper IV-B/IV-C) on the GPU: verdicts against the CPU,
+/// kernel-only rows, end-to-end single checks (graph, plain launch, resident) and batches, the
+/// contact and certified paths, the batched Bullet dispatcher, the paper's loop; then the exact
+/// rows. Rows whose results the GPU promises to equal the CPU's set rc on a difference; the
+/// float kernel's verdicts may differ within its 1e-5 m band and are counted.
+class SceneRows {
+ public:
+  SceneRows(const std::string& name, bool quick)
+      : name_(name), quick_(quick), sc_(loadBuiltin(name)), dof_(sc_.robot.numDof()), cpu_(sc_.robot, sc_.scene),
+        gpu_(sc_.robot, sc_.scene) {
+    req_.method = Method::kPoints;  // kNone, self-collision on
   }
 
-  // End to end through the public API.
-  const std::vector<double> q_free = free_q.empty() ? std::vector<double>(pool.begin(), pool.begin() + dof)
-                                                    : std::vector<double>(free_q.begin(), free_q.begin() + dof);
-  {
-    // One configuration always runs the fused brute-force kernel (setCulling does not apply).
-    const std::vector<double> us = timeCalls(2000, [&] { (void)gpu.check(q_free, req); });
-    row(name + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
+  int run() {
+    const RobotModel& robot = sc_.robot;
+    row(name_ + " points / link boxes / pairs in I",
+        std::to_string(sc_.scene.numPoints()) + " / " + std::to_string(robot.collisionLinks().size()) + " / " +
+            std::to_string(robot.selfCollisionPairs().size()),
+        std::to_string(sc_.scene.obstacles.size()) + " obstacles");
+    if (!gpu_.usesGpu()) {
+      row(name_, "GPU unavailable", gpu_.status());
+      return 1;
+    }
+    if (g_exact_only) return exactRows(name_, sc_, gpu_, quick_);
+    verdictRow();
+    {
+      const ChainModel chain = detail::flattenRobot(robot);
+      const HostPoints pts = detail::flattenScene(sc_.scene, Tuning::kTilePoints, Tuning::kWarpPoints);
+      BenchDevice dev(chain, pts, static_cast<int>(sc_.scene.obstacles.size()));
+      kernelRows(name_, dev, chain, pts.num_points, free_q_, pool_, quick_ ? 32768 : 262144);
+    }
+    singleCheckRows();
+    smallBatchRows();
+    contactRows();
+    certifiedBatchRow();
+    bulletRow();
+    paperLoopRows();
+    return rc_ | exactRows(name_, sc_, gpu_, quick_);
+  }
+
+ private:
+  std::vector<double> rowOf(const std::vector<double>& q, int i) const {
+    return {q.begin() + static_cast<long>(i) * dof_, q.begin() + static_cast<long>(i + 1) * dof_};
+  }
+
+  /// Random configurations: the CPU's verdicts, the free ones, and the GPU's verdicts on all.
+  void verdictRow() {
+    pool_ = randomConfigurations(sc_.robot, quick_ ? 4000 : 20000, 777);
+    pool_n_ = static_cast<int>(pool_.size() / dof_);
+    cpu_verdict_ = cpu_.checkBatch(pool_, req_, 0);
+    int cpu_colliding = 0;
+    for (int i = 0; i < pool_n_; ++i) {
+      cpu_colliding += cpu_verdict_[i];
+      if (!cpu_verdict_[i]) free_q_.insert(free_q_.end(), pool_.begin() + static_cast<long>(i) * dof_,
+                                           pool_.begin() + static_cast<long>(i + 1) * dof_);
+      else if (q_hit_.empty()) q_hit_ = rowOf(pool_, i);
+    }
+    q_free_ = rowOf(free_q_.empty() ? pool_ : free_q_, 0);
+    if (q_hit_.empty()) q_hit_ = q_free_;
+    std::vector<std::uint8_t> gv(pool_n_, 0xab);
+    std::vector<BatchHit> hits(pool_n_);
+    gpu_.checkBatch(pool_, gv, req_, hits);
+    int agree = 0;
+    for (int i = 0; i < pool_n_; ++i) agree += gv[i] == cpu_verdict_[i];
+    row(name_ + " GPU vs CPU verdicts on random configs", std::to_string(agree) + "/" + std::to_string(pool_n_),
+        std::to_string(cpu_colliding) + " colliding on the CPU; float kernel: differences within its 1e-5 m band are allowed");
+  }
+
+  /// One free configuration end to end: the captured graph, a plain launch, where the time goes,
+  /// and the resident kernel.
+  void singleCheckRows() {
+    const std::vector<double> us = timeCalls(2000, [&] { (void)gpu_.check(q_free_, req_); });
+    row(name_ + " check(), one free configuration, end to end", fmt(median(us), 3) + " us median",
         "p99 " + fmt(percentile(us, 0.99), 3) + " us; captured graph (copy node + kernel)");
     {
-      // The same check with the boxes in the kernel's arguments (a plain launch), in this run.
       setenv("MANIPCD_GPU_SINGLE_CHECK", "launch", 1);
-      const GpuChecker by_launch(robot, sc.scene);
+      const GpuChecker by_launch(sc_.robot, sc_.scene);
       unsetenv("MANIPCD_GPU_SINGLE_CHECK");
       bool same = true;
-      const std::vector<double> ul =
-          timeCalls(2000, [&] { same = !by_launch.check(q_free, req).colliding && same; });
-      row(name + " check(), one free configuration, end to end, plain launch (boxes in the arguments)",
+      const std::vector<double> ul = timeCalls(2000, [&] { same = !by_launch.check(q_free_, req_).colliding && same; });
+      if (!same) rc_ = 1;
+      row(name_ + " check(), one free configuration, end to end, plain launch (boxes in the arguments)",
           fmt(median(ul), 3) + " us median",
           "p99 " + fmt(percentile(ul, 0.99), 3) + " us; the graph is " + fmt(median(ul) / median(us), 3) +
               "x faster; verdicts " + (same ? "free as on the CPU" : "DIFFER"));
     }
-    // Where a check's time goes: without the self-pair block, and the host's FK alone.
     {
-      Request no_self = req;
+      Request no_self = req_;
       no_self.self_collision = false;
-      const std::vector<double> un = timeCalls(2000, [&] { (void)gpu.check(q_free, no_self); });
+      const std::vector<double> un = timeCalls(2000, [&] { (void)gpu_.check(q_free_, no_self); });
+      const ChainModel chain = detail::flattenRobot(sc_.robot);
       detail::InlineBoxes boxes;
-      const std::vector<double> uf = timeCalls(2000, [&] { detail::hostBoxes(chain, q_free.data(), 0.0, boxes); });
-      row(name + " check() without self-collision (no self-pair block) / host FK and boxes alone",
+      const std::vector<double> uf = timeCalls(2000, [&] { detail::hostBoxes(chain, q_free_.data(), 0.0, boxes); });
+      row(name_ + " check() without self-collision (no self-pair block) / host FK and boxes alone",
           fmt(median(un), 3) + " us / " + fmt(median(uf), 3) + " us median",
           "the launched check above minus these: the self pairs' and the points' share");
     }
-    // Resident mode: no launch per check.
-    const_cast<GpuChecker&>(gpu).setResident(true);
+    const_cast<GpuChecker&>(gpu_).setResident(true);
     bool same = true;
-    const std::vector<double> ur = timeCalls(5000, [&] { same = !gpu.check(q_free, req).colliding && same; });
-    const std::vector<double> q_hit = [&] {
-      for (int i = 0; i < pool_n; ++i)
-        if (cpu_verdict[i]) return std::vector<double>(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
-      return q_free;
-    }();
-    const Result rh = gpu.check(q_hit, req), ch = cpu.check(q_hit, req);
-    same = same && rh.colliding == ch.colliding;
-    const_cast<GpuChecker&>(gpu).setResident(false);
-    row(name + " check(), one free configuration, end to end, resident kernel (setResident)",
+    const std::vector<double> ur = timeCalls(5000, [&] { same = !gpu_.check(q_free_, req_).colliding && same; });
+    same = same && gpu_.check(q_hit_, req_).colliding == cpu_.check(q_hit_, req_).colliding;
+    const_cast<GpuChecker&>(gpu_).setResident(false);
+    if (!same) rc_ = 1;
+    row(name_ + " check(), one free configuration, end to end, resident kernel (setResident)",
         fmt(median(ur), 3) + " us median",
-        "p99 " + fmt(percentile(ur, 0.99), 3) + " us; " + fmt(median(us) / median(ur), 3) + "x the launched check; verdicts " +
-            (same ? "as the CPU" : "DIFFER") + (gpu.resident() ? "" : "") + "; " + gpu.status());
+        "p99 " + fmt(percentile(ur, 0.99), 3) + " us; " + fmt(median(us) / median(ur), 3) +
+            "x the launched check; verdicts " + (same ? "as the CPU" : "DIFFER") + "; " + gpu_.status());
   }
-  const_cast<GpuChecker&>(gpu).setCulling(true);
-  for (int kind = 0; kind < 2; ++kind) {
-    const std::vector<double>& src = (kind == 0 && !free_q.empty()) ? free_q : pool;
-    const std::vector<double> qb = replicate(src, dof, 1024);
-    std::vector<std::uint8_t> v(1024);
-    for (bool cull : {true, false}) {
-      const_cast<GpuChecker&>(gpu).setCulling(cull);
-      const std::vector<double> us = timeCalls(300, [&] { gpu.checkBatch(qb, v, req); });
-      row(name + " checkBatch(1024), " + (kind == 0 ? "free space" : "random") + ", verdicts, end to end" +
-              (cull ? ", culling" : ", brute force"),
-          fmt(median(us), 3) + " us median", "p99 " + fmt(percentile(us, 0.99), 3) + " us");
-    }
-  }
-  const_cast<GpuChecker&>(gpu).setCulling(true);
 
-  // Contacts and certified mode: the device filters, the CPU decides (results equal the CPU's).
-  {
-    std::vector<double> hit_q;
-    for (int i = 0; i < pool_n && hit_q.empty(); ++i)
-      if (cpu_verdict[i]) hit_q.assign(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
-    if (hit_q.empty()) hit_q = q_free;
+  void smallBatchRows() {
+    for (int kind = 0; kind < 2; ++kind) {
+      const std::vector<double>& src = (kind == 0 && !free_q_.empty()) ? free_q_ : pool_;
+      const std::vector<double> qb = replicate(src, dof_, 1024);
+      std::vector<std::uint8_t> v(1024);
+      for (bool cull : {true, false}) {
+        const_cast<GpuChecker&>(gpu_).setCulling(cull);
+        const std::vector<double> us = timeCalls(300, [&] { gpu_.checkBatch(qb, v, req_); });
+        row(name_ + " checkBatch(1024), " + (kind == 0 ? "free space" : "random") + ", verdicts, end to end" +
+                (cull ? ", culling" : ", brute force"),
+            fmt(median(us), 3) + " us median", "p99 " + fmt(percentile(us, 0.99), 3) + " us");
+      }
+    }
+    const_cast<GpuChecker&>(gpu_).setCulling(true);
+  }
+
+  /// Contacts and certified mode: the device filters, the CPU decides (results equal the CPU's).
+  void contactRows() {
+    const char* what[] = {"colliding config, all contacts", "free config, certified verdict",
+                          "colliding config, certified, all contacts"};
     for (int mode = 0; mode < 3; ++mode) {
-      Request r = req;
-      r.contacts = mode == 0 ? ContactMode::kAll : ContactMode::kNone;
+      Request r = req_;
+      r.contacts = mode == 1 ? ContactMode::kNone : ContactMode::kAll;
       r.certified = mode >= 1;
-      if (mode == 2) r.contacts = ContactMode::kAll;
-      const std::vector<double>& qq = mode == 1 ? q_free : hit_q;
+      const std::vector<double>& qq = mode == 1 ? q_free_ : q_hit_;
       std::vector<double> tg, tc;
       bool same = true;
       for (int c = 0; c < 510; ++c) {
         auto t0 = Clock::now();
-        const Result a = gpu.check(qq, r);
+        const Result a = gpu_.check(qq, r);
         const double ug = usSince(t0);
         t0 = Clock::now();
-        const Result b = cpu.check(qq, r);
+        const Result b = cpu_.check(qq, r);
         const double uc = usSince(t0);
         if (c >= 10) {
           tg.push_back(ug);
@@ -895,49 +928,51 @@ int runScene(const std::string& name, bool quick) {
         }
         same = same && a.colliding == b.colliding && a.pairs.size() == b.pairs.size() && a.contacts.size() == b.contacts.size();
       }
-      const char* what[] = {"colliding config, all contacts", "free config, certified verdict",
-                            "colliding config, certified, all contacts"};
-      row(name + " check(), " + what[mode] + ", GPU filter + CPU decision", fmt(median(tg), 3) + " us median",
+      if (!same) rc_ = 1;
+      row(name_ + " check(), " + what[mode] + ", GPU filter + CPU decision", fmt(median(tg), 3) + " us median",
           "CPU indexed " + fmt(median(tc), 3) + " us (" + fmt(median(tc) / median(tg), 3) + "x); results " +
               (same ? "equal" : "DIFFER"));
     }
-    Request r = req;
+  }
+
+  void certifiedBatchRow() {
+    Request r = req_;
     r.certified = true;
-    const int nb = quick ? 2048 : 8192;
-    const std::vector<double> qb(pool.begin(), pool.begin() + static_cast<long>(std::min(nb, pool_n)) * dof);
-    const int n = static_cast<int>(qb.size() / dof);
+    const int n = std::min(quick_ ? 2048 : 8192, pool_n_);
+    const std::vector<double> qb(pool_.begin(), pool_.begin() + static_cast<long>(n) * dof_);
     std::vector<std::uint8_t> v(n);
     std::vector<double> tg;
     for (int c = 0; c < 6; ++c) {
       const auto t0 = Clock::now();
-      gpu.checkBatch(qb, v, r);
+      gpu_.checkBatch(qb, v, r);
       if (c >= 1) tg.push_back(usSince(t0));
     }
-    auto t0 = Clock::now();
-    const std::vector<std::uint8_t> vc = cpu.checkBatch(qb, r, 1);
+    const auto t0 = Clock::now();
+    const std::vector<std::uint8_t> vc = cpu_.checkBatch(qb, r, 1);
     const double uc = usSince(t0);
     int cert_agree = 0, cert_hits = 0;
     for (int i = 0; i < n; ++i) {
       cert_agree += v[i] == vc[i];
       cert_hits += vc[i];
     }
-    row(name + " checkBatch(" + std::to_string(n) + "), random, certified", fmt(median(tg) / 1e3, 4) + " ms",
+    if (cert_agree != n) rc_ = 1;
+    row(name_ + " checkBatch(" + std::to_string(n) + "), random, certified", fmt(median(tg) / 1e3, 4) + " ms",
         "CPU indexed, one thread: " + fmt(uc / 1e3, 4) + " ms (" + fmt(uc / median(tg), 3) + "x); verdicts equal " +
             std::to_string(cert_agree) + "/" + std::to_string(n) + ", " + std::to_string(cert_hits) +
             " colliding (CPU confirms those)");
   }
 
-  // Bullet: one collision step of btManipulatorWorld, plain vs batched GPU dispatcher.
-  {
-    btManipulatorWorld w_cpu(robot, sc.scene);
+  /// Bullet: one collision step of btManipulatorWorld, plain vs batched GPU dispatcher.
+  void bulletRow() {
+    btManipulatorWorld w_cpu(sc_.robot, sc_.scene);
     btManipulatorWorldOptions o;
     o.gpu_dispatch = true;
-    btManipulatorWorld w_gpu(robot, sc.scene, o);
+    btManipulatorWorld w_gpu(sc_.robot, sc_.scene, o);
     std::vector<double> tc, tg;
     int same = 0, steps = 0;
     std::size_t pairs = 0;
-    for (int i = 0; i < std::min(pool_n, 400); ++i) {
-      const std::span<const double> qi(&pool[static_cast<std::size_t>(i) * dof], dof);
+    for (int i = 0; i < std::min(pool_n_, 400); ++i) {
+      const std::span<const double> qi(&pool_[static_cast<std::size_t>(i) * dof_], dof_);
       w_cpu.setConfiguration(qi);
       w_gpu.setConfiguration(qi);
       auto t0 = Clock::now();
@@ -954,64 +989,90 @@ int runScene(const std::string& name, bool quick) {
       ++steps;
       same += w_cpu.contacts().size() == w_gpu.contacts().size() && w_cpu.collidingPairs().size() == w_gpu.collidingPairs().size();
     }
-    row(name + " btManipulatorWorld::step(), btGpuCollisionDispatcher (one launch per step)",
+    if (same != steps) rc_ = 1;
+    row(name_ + " btManipulatorWorld::step(), btGpuCollisionDispatcher (one launch per step)",
         fmt(median(tg), 3) + " us median",
         "plain dispatcher " + fmt(median(tc), 3) + " us (" + fmt(median(tc) / median(tg), 3) + "x); " +
             fmt(static_cast<double>(pairs) / steps, 3) + " pairs/step on the GPU; contacts equal " + std::to_string(same) +
             "/" + std::to_string(steps) + (w_gpu.gpuDispatcher()->usesGpu() ? "" : "; GPU NOT USED"));
   }
 
-  // The paper's loop: 100 iterations over the scene's trajectory (or random configurations).
-  std::vector<double> loop;
-  std::string loop_src = "random configurations";
-  if (sc.scene.trajectory) {
-    try {
-      const std::vector<double> t = loadTrajectoryRows(*sc.scene.trajectory, robot);
-      const std::size_t rows = t.size() / dof;
-      for (std::size_t i = 0; i < 100; ++i)
-        loop.insert(loop.end(), t.begin() + (i % rows) * dof, t.begin() + (i % rows + 1) * dof);
-      loop_src = "trajectory " + sc.scene.trajectory->filename().string();
-    } catch (const std::exception& e) {
-      std::cout << "  (trajectory not used: " << e.what() << ")" << std::endl;
-      loop.clear();
-    }
-  }
-  if (loop.empty()) loop = randomConfigurations(robot, 100, 778);
-  std::vector<double> t_cpu, t_cpu_index, t_gpu, t_batch;
-  int loop_agree = 0, loop_hits = 0;
-  std::vector<std::uint8_t> lv(100);
-  Request naive = req;
-  naive.use_index = false;  // Algorithm 1 as written: every sample against every link box
-  for (int rep = 0; rep < 11; ++rep) {
-    std::vector<int> cv(100), gvv(100);
-    auto t0 = Clock::now();
-    for (int i = 0; i < 100; ++i) cv[i] = cpu.check(std::span<const double>(&loop[i * dof], dof), naive).colliding;
-    t_cpu.push_back(usSince(t0));
-    t0 = Clock::now();
-    for (int i = 0; i < 100; ++i) cv[i] &= cpu.check(std::span<const double>(&loop[i * dof], dof), req).colliding;
-    t_cpu_index.push_back(usSince(t0));
-    t0 = Clock::now();
-    for (int i = 0; i < 100; ++i) gvv[i] = gpu.check(std::span<const double>(&loop[i * dof], dof), req).colliding;
-    t_gpu.push_back(usSince(t0));
-    t0 = Clock::now();
-    gpu.checkBatch(loop, lv, req);
-    t_batch.push_back(usSince(t0));
-    if (rep == 0)
-      for (int i = 0; i < 100; ++i) {
-        loop_agree += cv[i] == gvv[i] && cv[i] == lv[i];
-        loop_hits += cv[i];
+  /// The paper's loop: 100 iterations over the scene's trajectory (or random configurations).
+  std::vector<double> loopConfigurations(std::string* src) const {
+    std::vector<double> loop;
+    *src = "random configurations";
+    if (sc_.scene.trajectory) {
+      try {
+        const std::vector<double> t = loadTrajectoryRows(*sc_.scene.trajectory, sc_.robot);
+        const std::size_t rows = t.size() / dof_;
+        for (std::size_t i = 0; i < 100; ++i)
+          loop.insert(loop.end(), t.begin() + (i % rows) * dof_, t.begin() + (i % rows + 1) * dof_);
+        *src = "trajectory " + sc_.scene.trajectory->filename().string();
+      } catch (const std::exception& e) {
+        std::cout << "  (trajectory not used: " << e.what() << ")" << std::endl;
+        loop.clear();
       }
+    }
+    if (loop.empty()) loop = randomConfigurations(sc_.robot, 100, 778);
+    return loop;
   }
-  const double c = median(t_cpu), ci = median(t_cpu_index), g = median(t_gpu), b = median(t_batch);
-  row(name + " paper loop, 100 iterations, CPU Checker kPoints naive (use_index = false)", fmt(c / 1e3, 4) + " ms",
-      loop_src + ", " + std::to_string(loop_hits) + " colliding; one core");
-  row(name + " paper loop, 100 iterations, CPU Checker kPoints with its point index", fmt(ci / 1e3, 4) + " ms",
-      "for reference: not Algorithm 1");
-  row(name + " paper loop, 100 iterations, GPU check() each", fmt(g / 1e3, 4) + " ms",
-      fmt(c / g, 3) + "x the naive CPU; verdicts equal " + std::to_string(loop_agree) + "/100");
-  row(name + " paper loop, 100 iterations, GPU checkBatch(100)", fmt(b / 1e3, 4) + " ms",
-      fmt(c / b, 3) + "x the naive CPU, " + fmt(ci / b, 3) + "x the indexed CPU");
-  return exactRows(name, sc, gpu, quick);
+
+  void paperLoopRows() {
+    std::string loop_src;
+    const std::vector<double> loop = loopConfigurations(&loop_src);
+    std::vector<double> t_cpu, t_cpu_index, t_gpu, t_batch;
+    int loop_agree = 0, loop_hits = 0;
+    std::vector<std::uint8_t> lv(100);
+    Request naive = req_;
+    naive.use_index = false;  // Algorithm 1 as written: every sample against every link box
+    auto at = [&](int i) { return std::span<const double>(&loop[static_cast<std::size_t>(i) * dof_], dof_); };
+    for (int rep = 0; rep < 11; ++rep) {
+      std::vector<int> cv(100), gvv(100);
+      auto t0 = Clock::now();
+      for (int i = 0; i < 100; ++i) cv[i] = cpu_.check(at(i), naive).colliding;
+      t_cpu.push_back(usSince(t0));
+      t0 = Clock::now();
+      for (int i = 0; i < 100; ++i) cv[i] &= cpu_.check(at(i), req_).colliding;
+      t_cpu_index.push_back(usSince(t0));
+      t0 = Clock::now();
+      for (int i = 0; i < 100; ++i) gvv[i] = gpu_.check(at(i), req_).colliding;
+      t_gpu.push_back(usSince(t0));
+      t0 = Clock::now();
+      gpu_.checkBatch(loop, lv, req_);
+      t_batch.push_back(usSince(t0));
+      if (rep == 0)
+        for (int i = 0; i < 100; ++i) {
+          loop_agree += cv[i] == gvv[i] && cv[i] == lv[i];
+          loop_hits += cv[i];
+        }
+    }
+    const double c = median(t_cpu), ci = median(t_cpu_index), g = median(t_gpu), b = median(t_batch);
+    row(name_ + " paper loop, 100 iterations, CPU Checker kPoints naive (use_index = false)", fmt(c / 1e3, 4) + " ms",
+        loop_src + ", " + std::to_string(loop_hits) + " colliding; one core");
+    row(name_ + " paper loop, 100 iterations, CPU Checker kPoints with its point index", fmt(ci / 1e3, 4) + " ms",
+        "for reference: not Algorithm 1");
+    row(name_ + " paper loop, 100 iterations, GPU check() each", fmt(g / 1e3, 4) + " ms",
+        fmt(c / g, 3) + "x the naive CPU; verdicts equal " + std::to_string(loop_agree) + "/100 (float kernel band)");
+    row(name_ + " paper loop, 100 iterations, GPU checkBatch(100)", fmt(b / 1e3, 4) + " ms",
+        fmt(c / b, 3) + "x the naive CPU, " + fmt(ci / b, 3) + "x the indexed CPU");
+  }
+
+  const std::string name_;
+  const bool quick_;
+  const Loaded sc_;
+  const int dof_;
+  const Checker cpu_;
+  const GpuChecker gpu_;
+  Request req_;
+  int rc_ = 0;
+  std::vector<double> pool_, free_q_, q_free_, q_hit_;
+  int pool_n_ = 0;
+  std::vector<std::uint8_t> cpu_verdict_;
+};
+
+int runScene(const std::string& name, bool quick) {
+  std::cout << "== " << name << " ==" << std::endl;
+  return SceneRows(name, quick).run();
 }
 
 }  // namespace
