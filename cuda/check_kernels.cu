@@ -339,6 +339,49 @@ __host__ __device__ constexpr int culledBytesPerWarp(int num_boxes, int num_step
   return num_steps * static_cast<int>(sizeof(Pose)) + culledFloatsPerWarp(num_boxes) * 4;
 }
 
+/// Obstacle o's point bounds against box b (world bounds bd, then the box's own three axes).
+__device__ __forceinline__ bool obstacleMayMeetBox(const DeviceScene& s, int o, const float* bd, const float4& r0,
+                                                   const float4& r1, const float4& r2) {
+  const float* ob = s.obstacle_bounds + 6 * o;
+  float lo[3], hi[3], c[3], e[3];
+  for (int j = 0; j < 3; ++j) {
+    lo[j] = __ldg(ob + j);
+    hi[j] = __ldg(ob + 3 + j);
+    c[j] = 0.5f * (lo[j] + hi[j]);
+    e[j] = 0.5f * (hi[j] - lo[j]) * (1.0f + 1e-6f) + 1e-6f;
+  }
+  const bool bounds_meet = bd[0] <= hi[0] && bd[1] <= hi[1] && bd[2] <= hi[2] && bd[3] >= lo[0] && bd[4] >= lo[1] &&
+                           bd[5] >= lo[2];
+  return bounds_meet && axisOverlap(r0, c, e) && axisOverlap(r1, c, e) && axisOverlap(r2, c, e);
+}
+
+/// The warp's scan of obstacle ob's samples against box b: the key of its first sample inside
+/// (warp-uniform), kNoHit when none is.
+__device__ __forceinline__ std::uint64_t warpFirstSample(const DeviceScene& s, int ob, int b, const float4& r0,
+                                                         const float4& r1, const float4& r2, int lane) {
+  const int begin = __ldg(s.obstacle_begin + ob), end = __ldg(s.obstacle_begin + ob + 1);
+  // kUnroll rows of 32 samples are loaded before any is tested, so their load latencies
+  // overlap (one row at a time left each warp waiting on L1/L2 for every 32 samples).
+  constexpr int kUnroll = 4;
+  for (int i0 = begin; i0 < end; i0 += 32 * kUnroll) {
+    float qx[kUnroll], qy[kUnroll], qz[kUnroll];
+#pragma unroll
+    for (int u = 0; u < kUnroll; ++u) {
+      const int i = i0 + 32 * u + lane;
+      const bool in = i < end;
+      qx[u] = in ? __ldg(s.x + i) : __int_as_float(0x7fc00000);
+      qy[u] = in ? __ldg(s.y + i) : __int_as_float(0x7fc00000);
+      qz[u] = in ? __ldg(s.z + i) : __int_as_float(0x7fc00000);
+    }
+#pragma unroll
+    for (int u = 0; u < kUnroll; ++u) {
+      const unsigned h = __ballot_sync(0xffffffffu, scaledNorm(r0, r1, r2, qx[u], qy[u], qz[u]) <= 1.0f);
+      if (h != 0u) return envKey(b, ob, s.num_obstacles, static_cast<std::uint32_t>(i0 + 32 * u + __ffs(h) - 1 - begin));
+    }
+  }
+  return kNoHit;
+}
+
 /// Obstacle-culled kernel: one warp per configuration. For each link box in order, the lanes
 /// test the obstacles' point bounds against the box (world bounds, then the box's own three axes);
 /// only the points of the obstacles that pass are tested, 32 at a time. The first ballot with a
@@ -383,48 +426,13 @@ __global__ void __launch_bounds__(Tuning::kThreads, 2)
     const float4* box4 = reinterpret_cast<const float4*>(scaled);
     for (int b = 0; b < S && key == kNoHit; ++b) {
       const float4 r0 = box4[3 * b], r1 = box4[3 * b + 1], r2 = box4[3 * b + 2];
-      const float* bd = bounds + b * kBoundsFloats;
       for (int o0 = 0; o0 < nobs && key == kNoHit; o0 += 32) {
         const int o = o0 + lane;
-        bool cand = false;
-        if (o < nobs) {
-          const float* ob = s.obstacle_bounds + 6 * o;
-          float lo[3], hi[3], c[3], e[3];
-          for (int j = 0; j < 3; ++j) {
-            lo[j] = __ldg(ob + j);
-            hi[j] = __ldg(ob + 3 + j);
-            c[j] = 0.5f * (lo[j] + hi[j]);
-            e[j] = 0.5f * (hi[j] - lo[j]) * (1.0f + 1e-6f) + 1e-6f;
-          }
-          cand = bd[0] <= hi[0] && bd[1] <= hi[1] && bd[2] <= hi[2] && bd[3] >= lo[0] && bd[4] >= lo[1] &&
-                 bd[5] >= lo[2];
-          if (cand) cand = axisOverlap(r0, c, e) && axisOverlap(r1, c, e) && axisOverlap(r2, c, e);
-        }
-        unsigned mask = __ballot_sync(0xffffffffu, cand);
+        unsigned mask = __ballot_sync(0xffffffffu, o < nobs && obstacleMayMeetBox(s, o, bounds + b * kBoundsFloats, r0, r1, r2));
         while (mask != 0u && key == kNoHit) {
           const int ob = o0 + __ffs(mask) - 1;
           mask &= mask - 1u;
-          const int begin = __ldg(s.obstacle_begin + ob), end = __ldg(s.obstacle_begin + ob + 1);
-          // kUnroll rows of 32 samples are loaded before any is tested, so their load latencies
-          // overlap (one row at a time left each warp waiting on L1/L2 for every 32 samples).
-          constexpr int kUnroll = 4;
-          for (int i0 = begin; i0 < end && key == kNoHit; i0 += 32 * kUnroll) {
-            float qx[kUnroll], qy[kUnroll], qz[kUnroll];
-#pragma unroll
-            for (int u = 0; u < kUnroll; ++u) {
-              const int i = i0 + 32 * u + lane;
-              const bool in = i < end;
-              qx[u] = in ? __ldg(s.x + i) : __int_as_float(0x7fc00000);
-              qy[u] = in ? __ldg(s.y + i) : __int_as_float(0x7fc00000);
-              qz[u] = in ? __ldg(s.z + i) : __int_as_float(0x7fc00000);
-            }
-#pragma unroll
-            for (int u = 0; u < kUnroll; ++u) {
-              const unsigned h = __ballot_sync(0xffffffffu, scaledNorm(r0, r1, r2, qx[u], qy[u], qz[u]) <= 1.0f);
-              if (h != 0u && key == kNoHit)
-                key = envKey(b, ob, nobs, static_cast<std::uint32_t>(i0 + 32 * u + __ffs(h) - 1 - begin));
-            }
-          }
+          key = warpFirstSample(s, ob, b, r0, r1, r2, lane);
         }
       }
     }

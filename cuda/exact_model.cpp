@@ -5,11 +5,59 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 
 #include "collision/narrow_phase/obstacle_shape.h"
 #include "manipcd/scene/scene.h"
 
 namespace manipcd::gpu::detail {
+
+namespace {
+
+/// Why the device cannot decide this shape in exact mode ("" when it can).
+std::string unsupportedReason(const narrow::ObstacleShape& s) {
+  using Kind = narrow::ObstacleShape::Kind;
+  if (s.kind == Kind::kMesh) return "obstacle '" + s.name + "' is a non-convex mesh";
+  if (s.kind == Kind::kPoints) return "obstacle '" + s.name + "' is a point cloud";
+  if (s.kind == Kind::kConvex && static_cast<int>(s.vx.size()) > narrow::ObstacleShape::kSatMaxVertices)
+    return "obstacle '" + s.name + "' has " + std::to_string(s.vx.size()) + " hull vertices (the SAT serves at most " +
+           std::to_string(narrow::ObstacleShape::kSatMaxVertices) + ")";
+  return "";
+}
+
+/// The shape's solid bounds grown by the cull pad (inverted, touching nothing, for a mesh: no
+/// vertex, never tested on the device), its kind, tolerance and box.
+ExactObstacle describeShape(const narrow::ObstacleShape& s) {
+  ExactObstacle o;
+  o.kind = s.kind == narrow::ObstacleShape::Kind::kBox ? kExactBox : kExactConvex;
+  o.tol = s.tolerance();
+  o.scale = static_cast<float>(s.scale);
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
+  for (const Vec3& v : s.solid.vertices)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  for (int k = 0; k < 3; ++k) {
+    o.lo[k] = static_cast<float>(lo[k] - kExactCullPad);
+    o.hi[k] = static_cast<float>(hi[k] + kExactCullPad);
+  }
+  if (s.kind != narrow::ObstacleShape::Kind::kMesh) {
+    o.box_d = s.box;
+    for (int k = 0; k < 3; ++k) {
+      o.box_f.c[k] = static_cast<float>(s.box.c[k]);
+      o.box_f.h[k] = static_cast<float>(s.box.h[k]);
+      for (int j = 0; j < 3; ++j) o.box_f.axis[k][j] = static_cast<float>(s.box.axis[k][j]);
+    }
+  }
+  return o;
+}
+
+}  // namespace
 
 HostExactScene flattenExactScene(const Scene& scene) {
   HostExactScene out;
@@ -17,64 +65,24 @@ HostExactScene flattenExactScene(const Scene& scene) {
   shapes.reserve(scene.obstacles.size());
   for (const Obstacle& o : scene.obstacles) shapes.push_back(narrow::makeObstacleShape(o));
   for (const narrow::ObstacleShape& s : shapes) {
-    using Kind = narrow::ObstacleShape::Kind;
-    if (out.unsupported.empty()) {
-      if (s.kind == Kind::kMesh)
-        out.unsupported = "obstacle '" + s.name + "' is a non-convex mesh";
-      else if (s.kind == Kind::kPoints)
-        out.unsupported = "obstacle '" + s.name + "' is a point cloud";
-      else if (s.kind == Kind::kConvex &&
-               static_cast<int>(s.vx.size()) > narrow::ObstacleShape::kSatMaxVertices)
-        out.unsupported = "obstacle '" + s.name + "' has " + std::to_string(s.vx.size()) +
-                          " hull vertices (the SAT serves at most " +
-                          std::to_string(narrow::ObstacleShape::kSatMaxVertices) + ")";
-    }
-    if (s.kind != Kind::kMesh) {
+    if (out.unsupported.empty()) out.unsupported = unsupportedReason(s);
+    if (s.kind != narrow::ObstacleShape::Kind::kMesh) {
       out.nv += static_cast<int>(s.vx.size());
       out.nf += static_cast<int>(s.fx.size());
       out.ne += static_cast<int>(s.ex.size());
     }
   }
-  // Component blocks [vx vy vz fx fy fz ex ey ez] (ExactArrays).
-  const std::size_t total = 3 * static_cast<std::size_t>(out.nv + out.nf + out.ne);
-  out.data_d.assign(total, 0.0);
-  const std::size_t block[9] = {0,
-                                static_cast<std::size_t>(out.nv),
-                                2 * static_cast<std::size_t>(out.nv),
-                                3 * static_cast<std::size_t>(out.nv),
-                                3 * static_cast<std::size_t>(out.nv) + out.nf,
-                                3 * static_cast<std::size_t>(out.nv) + 2 * static_cast<std::size_t>(out.nf),
-                                3 * static_cast<std::size_t>(out.nv + out.nf),
-                                3 * static_cast<std::size_t>(out.nv + out.nf) + out.ne,
-                                3 * static_cast<std::size_t>(out.nv + out.nf) + 2 * static_cast<std::size_t>(out.ne)};
+  // Component blocks [vx vy vz fx fy fz ex ey ez] (ExactArrays): block c of component group g
+  // (vertices, faces, edges) starts after the groups before it and the components before it.
+  const std::size_t nv = static_cast<std::size_t>(out.nv), nf = static_cast<std::size_t>(out.nf),
+                    ne = static_cast<std::size_t>(out.ne);
+  out.data_d.assign(3 * (nv + nf + ne), 0.0);
+  const std::size_t block[9] = {0,      nv,          2 * nv,           3 * nv,          3 * nv + nf,
+                                3 * nv + 2 * nf, 3 * (nv + nf), 3 * (nv + nf) + ne, 3 * (nv + nf) + 2 * ne};
   int v0 = 0, f0 = 0, e0 = 0;
   for (const narrow::ObstacleShape& s : shapes) {
-    ExactObstacle o;
-    o.kind = s.kind == narrow::ObstacleShape::Kind::kBox ? kExactBox : kExactConvex;
-    o.tol = s.tolerance();
-    o.scale = static_cast<float>(s.scale);
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::numeric_limits<double>::infinity();
-      hi[k] = -lo[k];
-    }
-    for (const Vec3& v : s.solid.vertices)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], v[k]);
-        hi[k] = std::max(hi[k], v[k]);
-      }
-    for (int k = 0; k < 3; ++k) {
-      // Inverted bounds (no vertex: a mesh, never tested on the device) touch nothing.
-      o.lo[k] = static_cast<float>(lo[k] - kExactCullPad);
-      o.hi[k] = static_cast<float>(hi[k] + kExactCullPad);
-    }
+    ExactObstacle o = describeShape(s);
     if (s.kind != narrow::ObstacleShape::Kind::kMesh) {
-      o.box_d = s.box;
-      for (int k = 0; k < 3; ++k) {
-        o.box_f.c[k] = static_cast<float>(s.box.c[k]);
-        o.box_f.h[k] = static_cast<float>(s.box.h[k]);
-        for (int j = 0; j < 3; ++j) o.box_f.axis[k][j] = static_cast<float>(s.box.axis[k][j]);
-      }
       o.first_vertex = v0;
       o.num_vertices = static_cast<int>(s.vx.size());
       o.first_face = f0;
