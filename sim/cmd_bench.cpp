@@ -196,17 +196,13 @@ struct MethodRun {
   Measured traj, random;
 };
 
-std::vector<std::vector<double>> randomConfigurations(const RobotModel& robot, std::size_t n,
-                                                      std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
+// manipcd::randomConfigurations as one vector per configuration.
+std::vector<std::vector<double>> randomConfigurationRows(const RobotModel& robot, std::size_t n,
+                                                         std::uint64_t seed) {
+  const std::vector<double> flat = randomConfigurations(robot, n, seed);
+  const std::size_t dof = static_cast<std::size_t>(robot.numDof());
   std::vector<std::vector<double>> qs(n);
-  for (auto& q : qs)
-    for (int j : robot.dofJoints()) {
-      const Joint& joint = robot.joints()[j];
-      const double lo = std::isfinite(joint.lower) ? joint.lower : -M_PI;
-      const double hi = std::isfinite(joint.upper) ? joint.upper : M_PI;
-      q.push_back(std::uniform_real_distribution<double>(lo, hi)(rng));
-    }
+  for (std::size_t i = 0; i < n; ++i) qs[i].assign(flat.begin() + i * dof, flat.begin() + (i + 1) * dof);
   return qs;
 }
 
@@ -362,7 +358,7 @@ class SceneBench {
         robot_(checker_.robot()), scene_(checker_.scene()),
         dof_(static_cast<std::size_t>(robot_.numDof())),
         traj_(trajectoryIterations(world_, o.iterations)),
-        rnd_(randomConfigurations(robot_, static_cast<std::size_t>(o.configs), o.seed)) {
+        rnd_(randomConfigurationRows(robot_, static_cast<std::size_t>(o.configs), o.seed)) {
     std::printf(
         "\nscene %s: %zu obstacles, %zu points, %zu trajectory iterations, %zu random "
         "configurations\n",
@@ -806,7 +802,7 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
   if (o.short_mode) subdivisions = {2, 7};
   const std::size_t n_fast = std::min<std::size_t>(static_cast<std::size_t>(o.configs), 5000);
   const std::size_t n_naive = std::min<std::size_t>(n_fast, o.short_mode ? 50 : 300);
-  const auto qs = randomConfigurations(world.robot, n_fast, o.seed + 7);
+  const auto qs = randomConfigurationRows(world.robot, n_fast, o.seed + 7);
   nlohmann::json out = nlohmann::json::array();
   std::printf("\nscaling (scene 2 boxes resampled; %zu random configurations, %zu for naive)\n",
               n_fast, n_naive);
@@ -927,7 +923,7 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
   const double build_ms = usSince(t0, Clock::now()) / 1000.0;
   checker.updatePointCloud(cloud, mixed[1]);
   std::size_t bad = 0;
-  const auto qs = randomConfigurations(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
+  const auto qs = randomConfigurationRows(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
   for (const auto& q : qs) bad += checker.check(q).colliding != fresh.check(q).colliding;
   if (bad)
     failures.push_back("cloud update: " + std::to_string(bad) +
@@ -975,7 +971,7 @@ nlohmann::json batchStudy(const BenchOptions& o, std::vector<std::string>& failu
   const Scenario world = loadScenario("scene2");
   const Checker checker(world.robot, world.scene);
   const std::size_t n = o.short_mode ? 4000 : 100000;
-  const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, n, o.seed + 17));
+  const std::vector<double> rows = randomConfigurations(world.robot, n, o.seed + 17);
   const BatchLanes lanes = batchLanes();
   const int hw = benchThreads(o);
   constexpr int kRounds = 3;
@@ -1035,8 +1031,8 @@ nlohmann::json scaleStudy(const BenchOptions& o, std::vector<std::string>& failu
   const Scenario world = loadScenario("scene2");
   const std::size_t batch = o.short_mode ? 2000 : 100000;
   const std::size_t singles = o.short_mode ? 200 : 2000;
-  const std::vector<double> rows = rowMajor(randomConfigurations(world.robot, batch, o.seed + 18));
-  const auto qs = randomConfigurations(world.robot, singles, o.seed + 19);
+  const std::vector<double> rows = randomConfigurations(world.robot, batch, o.seed + 18);
+  const auto qs = randomConfigurationRows(world.robot, singles, o.seed + 19);
   const int hw = benchThreads(o);
   std::mt19937_64 rng(o.seed + 20);
   std::uniform_real_distribution<double> u(0.0, 1.0);

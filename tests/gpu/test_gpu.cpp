@@ -244,7 +244,7 @@ TEST(GpuChecker, RejectsMismatchedSizes) {
   EXPECT_THROW(g.checkBatch(q, v, bad), Error);
   EXPECT_THROW(g.check(std::vector<double>(dof + 1, 0.0)), Error);
   // B = 0 is valid and does nothing.
-  EXPECT_NO_THROW(g.checkBatch({}, {}));
+  EXPECT_NO_THROW(g.checkBatch(std::span<const double>{}, {}));
 }
 
 #if defined(MANIPCD_HAVE_CUDA)
