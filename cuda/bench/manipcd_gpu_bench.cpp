@@ -1070,6 +1070,60 @@ class SceneRows {
   std::vector<std::uint8_t> cpu_verdict_;
 };
 
+/// GpuChecker::updatePointCloud (issue 15: goal <= 1 ms for 300,000 points including the
+/// upload): scene 2 plus a 300,000-point cloud on a table top, two frames alternating so every
+/// update moves every point; the CPU Checker's own update (the part GpuChecker shares, for its
+/// CPU-answered requests) in the same run; verdicts after the update against a fresh checker.
+int cloudUpdateRow(bool quick) {
+  const Loaded sc = loadBuiltin("scene2");
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto frame = [&](double shift) {
+    PointsSoA p;
+    p.reserve(300000);
+    for (int r = 0; r < 500; ++r)
+      for (int c = 0; c < 600; ++c)
+        p.push_back(Vec3(0.35 + 0.4 * c / 600 + shift + 0.0005 * u(rng), -0.4 + 0.8 * r / 500 + 0.0005 * u(rng),
+                         0.05 + 0.001 * u(rng)));
+    return p;
+  };
+  const PointsSoA frames[2] = {frame(0.0), frame(0.01)};
+  Scene scene = sc.scene;
+  scene.obstacles.push_back(makePointCloudObstacle("scan", frames[0], 0.0));
+  const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
+  GpuChecker gpu(sc.robot, scene);
+  Checker cpu(sc.robot, scene);
+  const int reps = quick ? 10 : 50;
+  std::vector<double> tg, tc;
+  for (int r = 0; r < reps + 2; ++r) {
+    auto t0 = Clock::now();
+    gpu.updatePointCloud(cloud, frames[r % 2]);
+    const double ug = usSince(t0);
+    t0 = Clock::now();
+    cpu.updatePointCloud(cloud, frames[r % 2]);
+    if (r >= 2) {  // the first two grow the buffers
+      tg.push_back(ug);
+      tc.push_back(usSince(t0));
+    }
+  }
+  Scene fresh_scene = sc.scene;
+  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", frames[(reps + 1) % 2], 0.0));
+  const Checker fresh(sc.robot, fresh_scene);
+  Request pts;
+  pts.method = Method::kPoints;
+  const std::vector<double> q = randomConfigurations(sc.robot, 1000, 16);
+  std::vector<std::uint8_t> v(1000);
+  gpu.checkBatch(q, v, pts);
+  const std::vector<std::uint8_t> ref = fresh.checkBatch(q, pts, 0);
+  int same = 0;
+  for (int i = 0; i < 1000; ++i) same += v[i] == ref[i];
+  row("GpuChecker::updatePointCloud, scene 2 + 300,000 points", fmt(median(tg) / 1e3, 4) + " ms median",
+      "p90 " + fmt(percentile(tg, 0.9) / 1e3, 4) + " ms; of which the CPU Checker's own update (index rebuild) " +
+          fmt(median(tc) / 1e3, 4) + " ms median on one host core; points-method verdicts after it equal a fresh "
+          "checker's " + std::to_string(same) + "/1000 (float kernel band); goal <= 1 ms; " + gpu.status());
+  return gpu.usesGpu() ? 0 : 1;
+}
+
 int runScene(const std::string& name, bool quick) {
   std::cout << "== " << name << " ==" << std::endl;
   return SceneRows(name, quick).run();
@@ -1131,6 +1185,7 @@ int manipcd::gpu::runGpuBench(const std::vector<std::string>& args) {
         "points of scene 2 are 217 KB: the kernel is compute-bound");
     }
     if (synthetic) rc |= runSynthetic();
+    if (!scenes.empty()) rc |= cloudUpdateRow(quick);
     for (const std::string& s : scenes) {
       try {
         rc |= runScene(s, quick);
