@@ -149,32 +149,24 @@ std::string formatDepthMm(double depth_m) {
   return buf;
 }
 
-}  // namespace
-
-SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width, int height) {
-  if (!f.robot || !f.meshes || !f.scene || !f.result)
-    throw Error("buildFrameView: robot, meshes, scene and result are required");
-  const RobotModel& robot = *f.robot;
-  const Result& result = *f.result;
-  if (f.X_WL.size() != robot.links().size())
-    throw Error("buildFrameView: one pose per link is required");
-  SceneView view;
-  view.camera = camera;
-
-  std::set<int> colliding_links;
+// The links of every colliding pair and every contact.
+std::set<int> collidingLinks(const Result& result) {
+  std::set<int> links;
   for (const PairHit& p : result.pairs) {
-    colliding_links.insert(p.link);
-    if (p.other_link >= 0) colliding_links.insert(p.other_link);
+    links.insert(p.link);
+    if (p.other_link >= 0) links.insert(p.other_link);
   }
   for (const Contact& c : result.contacts) {
-    colliding_links.insert(c.link);
-    if (c.other_link >= 0) colliding_links.insert(c.other_link);
+    links.insert(c.link);
+    if (c.other_link >= 0) links.insert(c.other_link);
   }
+  return links;
+}
 
-  // Floor grid on z = 0, 10 cm cells, around the robot base.
+// Floor grid on z = 0, 10 cm cells, around the robot base.
+LineSet floorGrid(const Vec3& base_W) {
   LineSet grid;
   grid.color = kGridColor;
-  const Vec3 base_W = f.X_WL[0].translation();
   for (int i = -10; i <= 10; ++i) {
     const float a = 0.1f * float(i);
     const Vec3f o = toF(base_W);
@@ -183,8 +175,13 @@ SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width,
     grid.endpoints_W.push_back({o.x() - 1.0f, o.y() + a, 0.0f});
     grid.endpoints_W.push_back({o.x() + 1.0f, o.y() + a, 0.0f});
   }
-  view.lines.push_back(std::move(grid));
+  return grid;
+}
 
+// Each link's meshes shaded (tinted when it collides) and its OBB as a wireframe, free and
+// colliding boxes in two line sets.
+void addRobot(const FrameContent& f, const std::set<int>& colliding_links, SceneView& view) {
+  const RobotModel& robot = *f.robot;
   LineSet obb_free, obb_hit;
   obb_free.color = kObbColor;
   obb_hit.color = kCollidingObbColor;
@@ -201,12 +198,15 @@ SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width,
   }
   view.lines.push_back(std::move(obb_free));
   view.lines.push_back(std::move(obb_hit));
+}
 
+// Obstacles translucent, their sample points in one set.
+void addObstacles(const Scene& scene, SceneView& view) {
   PointSet samples;
   samples.color = kSampleColor;
   // Dense scenes (scene 2 has 18060 samples) would turn into solid dots at 2 px.
-  samples.size_px = f.scene->numPoints() > 4000 ? 1.0f : 2.0f;
-  for (const Obstacle& o : f.scene->obstacles) {
+  samples.size_px = scene.numPoints() > 4000 ? 1.0f : 2.0f;
+  for (const Obstacle& o : scene.obstacles) {
     TriangleSet tris;
     tris.color = kObstacleColor;
     appendMesh(o.surface_W, Iso3::Identity(), tris);
@@ -215,7 +215,10 @@ SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width,
       samples.points_W.push_back(toF(o.samples.points[k]));
   }
   view.points.push_back(std::move(samples));
+}
 
+// Contact markers and normals, on top; returns the deepest contact (nullptr when none).
+const Contact* addContacts(const Result& result, SceneView& view) {
   LineSet normals;
   normals.color = kNormalColor;
   normals.width_px = 2.0f;
@@ -235,41 +238,69 @@ SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width,
   }
   view.lines.push_back(std::move(normals));
   view.points.push_back(std::move(markers));
+  return deepest;
+}
 
-  // Caption: step and time, then the verdict with what collides.
+// "COLLIDING: link~obstacle, ..." or "FREE".
+std::string verdictLine(const FrameContent& f) {
+  if (!f.result->colliding) return "FREE";
+  std::string what;
+  for (const PairHit& p : f.result->pairs) {
+    if (!what.empty()) what += ", ";
+    what += f.robot->links()[p.link].name + "~" +
+            (p.obstacle >= 0 ? f.scene->obstacles[p.obstacle].name
+                             : f.robot->links()[p.other_link].name);
+  }
+  return "COLLIDING: " + what;
+}
+
+// "N CONTACTS, DEEPEST D MM" for a colliding step with contacts; empty otherwise.
+std::string contactLine(const Result& result, const Contact* deepest) {
+  if (!result.colliding || result.contacts.empty()) return "";
+  std::string line = std::to_string(result.contacts.size()) + " CONTACT" +
+                     (result.contacts.size() == 1 ? "" : "S");
+  if (deepest) line += ", DEEPEST " + formatDepthMm(deepest->depth);
+  return line;
+}
+
+// `s` as it fits in max_w pixels: cut, ending in "...", when too long.
+std::string fitWidth(std::string s, int max_w, int scale) {
+  if (textWidth(s, scale) <= max_w) return s;
+  while (!s.empty() && textWidth(s + "...", scale) > max_w) s.pop_back();
+  return s + "...";
+}
+
+// Caption: step and time, then the verdict with what collides, then the contacts.
+void addCaption(const FrameContent& f, const Contact* deepest, int width, int height,
+                SceneView& view) {
   const int scale = height >= 400 ? 2 : 1;
   const int pad = 4 * scale;
   char line1[96];
   std::snprintf(line1, sizeof line1, "STEP %ld/%ld  T=%.2f S", f.step, f.num_steps - 1, f.time_s);
   view.text.push_back({pad, pad, std::string(line1), kCaptionColor, scale});
-  std::string verdict = result.colliding ? "COLLIDING" : "FREE", detail;
-  if (result.colliding) {
-    std::string what;
-    for (const PairHit& p : result.pairs) {
-      if (!what.empty()) what += ", ";
-      what += robot.links()[p.link].name + "~" +
-              (p.obstacle >= 0 ? f.scene->obstacles[p.obstacle].name
-                               : robot.links()[p.other_link].name);
-    }
-    verdict += ": " + what;
-    if (!result.contacts.empty()) {
-      detail = std::to_string(result.contacts.size()) + " CONTACT" +
-               (result.contacts.size() == 1 ? "" : "S");
-      if (deepest) detail += ", DEEPEST " + formatDepthMm(deepest->depth);
-    }
-  }
-  // Lines too long for the frame end in "...".
   const int max_w = width - 2 * pad;
-  auto fit = [&](std::string s) {
-    if (textWidth(s, scale) <= max_w) return s;
-    while (!s.empty() && textWidth(s + "...", scale) > max_w) s.pop_back();
-    return s + "...";
-  };
-  const Rgb8 verdict_color = result.colliding ? kCollidingTextColor : kFreeColor;
+  const Rgb8 color = f.result->colliding ? kCollidingTextColor : kFreeColor;
   const int line_h = textHeight(scale) + 3 * scale;
-  view.text.push_back({pad, pad + line_h, fit(verdict), verdict_color, scale});
-  if (!detail.empty())
-    view.text.push_back({pad, pad + 2 * line_h, fit(detail), verdict_color, scale});
+  view.text.push_back({pad, pad + line_h, fitWidth(verdictLine(f), max_w, scale), color, scale});
+  const std::string contacts = contactLine(*f.result, deepest);
+  if (!contacts.empty())
+    view.text.push_back({pad, pad + 2 * line_h, fitWidth(contacts, max_w, scale), color, scale});
+}
+
+}  // namespace
+
+SceneView buildFrameView(const FrameContent& f, const Camera& camera, int width, int height) {
+  if (!f.robot || !f.meshes || !f.scene || !f.result)
+    throw Error("buildFrameView: robot, meshes, scene and result are required");
+  if (f.X_WL.size() != f.robot->links().size())
+    throw Error("buildFrameView: one pose per link is required");
+  SceneView view;
+  view.camera = camera;
+  view.lines.push_back(floorGrid(f.X_WL[0].translation()));
+  addRobot(f, collidingLinks(*f.result), view);
+  addObstacles(*f.scene, view);
+  const Contact* deepest = addContacts(*f.result, view);
+  addCaption(f, deepest, width, height, view);
   return view;
 }
 

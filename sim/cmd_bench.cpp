@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -860,17 +861,17 @@ nlohmann::json scalingStudy(const BenchOptions& o, std::string& csv,
   return out;
 }
 
-// Checker::updatePointCloud (issue 15): a camera-sized cloud replaced every frame, index rebuild
-// included, one core. Goal: <= 2 ms for 300,000 points. Frames come in raster order, as a depth
-// camera delivers them (neighbours in the array are neighbours in space), and shuffled (the worst
-// case for the rebuild's memory access). Two frames alternate so every update moves every point;
-// the updated checker's verdicts are then checked against a fresh one.
-nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>& failures) {
-  const Scenario world = loadScenario("scene2");
+// The camera frames of the point-cloud update study: two scans of a table top with clutter
+// (each "pixel" lands on the table or on a box above it), 1 cm apart, in raster order and
+// shuffled.
+struct CloudFrames {
+  PointsSoA raster[2], mixed[2];
+};
+
+CloudFrames tableScanFrames(std::uint64_t seed) {
   constexpr int kCols = 600, kRows = 500;  // 300,000 points
-  std::mt19937_64 rng(o.seed + 15);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // A scan of a table top with clutter: each "pixel" lands on the table or on a box above it.
   auto frame = [&](double shift) {
     PointsSoA p;
     p.reserve(static_cast<std::size_t>(kCols) * kRows);
@@ -892,24 +893,27 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
     for (std::size_t i : perm) q.push_back(p[i]);
     return q;
   };
-  const PointsSoA raster[2] = {frame(0.0), frame(0.01)};
-  const PointsSoA mixed[2] = {shuffled(raster[0]), shuffled(raster[1])};
-  const std::size_t n = raster[0].size();
-  Scene scene = world.scene;
-  scene.obstacles.push_back(makePointCloudObstacle("scan", raster[0], 0.0));
-  const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
-  Checker checker(world.robot, scene);
-  const int reps = o.short_mode ? 10 : 100;
-  struct Row {
-    const char* name;
-    const char* key;
-    const PointsSoA* frames;
-    bool move;
-    std::vector<double> ms;
-  } rows[] = {{"raster order, copied in (const&)", "raster_copy", raster, false, {}},
-              {"raster order, moved in (&&)", "raster_move", raster, true, {}},
-              {"shuffled, copied in (const&)", "shuffled_copy", mixed, false, {}}};
-  for (Row& row : rows)
+  // One generator for all four, in this order: the frames are the bench's seeded inputs.
+  CloudFrames f;
+  f.raster[0] = frame(0.0);
+  f.raster[1] = frame(0.01);
+  f.mixed[0] = shuffled(f.raster[0]);
+  f.mixed[1] = shuffled(f.raster[1]);
+  return f;
+}
+
+// One way of handing frames to Checker::updatePointCloud, and its times per frame.
+struct CloudUpdateRow {
+  const char* name;
+  const char* key;
+  const PointsSoA* frames;  ///< two, alternated
+  bool move;                ///< moved in (&&) rather than copied (const&)
+  std::vector<double> ms;
+};
+
+// reps timed updates per row after two untimed ones (they grow the buffers).
+void timeCloudUpdates(Checker& checker, int cloud, int reps, std::span<CloudUpdateRow> rows) {
+  for (CloudUpdateRow& row : rows)
     for (int r = 0; r < reps + 2; ++r) {
       const PointsSoA& next = row.frames[r % 2];
       PointsSoA moved;
@@ -918,14 +922,58 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
       if (row.move) checker.updatePointCloud(cloud, std::move(moved));
       else checker.updatePointCloud(cloud, next);
       const double ms = usSince(t0, Clock::now()) / 1000.0;
-      if (r >= 2) row.ms.push_back(ms);  // the first two grow the buffers
+      if (r >= 2) row.ms.push_back(ms);
     }
+}
+
+// GpuChecker::updatePointCloud: the CPU's update plus the upload (goal <= 1 ms on the GPU's
+// side; the CPU's part is the rows above). Prints its row and adds it to `out`.
+void timeGpuCloudUpdate(const Scenario& world, const Scene& scene, int cloud,
+                        const PointsSoA (&raster)[2], int reps, nlohmann::json& out) {
+  std::string why;
+  if (!gpu::gpuAvailable(&why)) {
+    std::printf("%-36s  no GPU: %s\n", "GpuChecker", why.c_str());
+    return;
+  }
+  gpu::GpuChecker gc(world.robot, scene);
+  std::vector<double> ms;
+  for (int r = 0; r < reps + 2; ++r) {
+    const auto g0 = Clock::now();
+    gc.updatePointCloud(cloud, raster[r % 2]);
+    if (r >= 2) ms.push_back(usSince(g0, Clock::now()) / 1000.0);
+  }
+  std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(percentile(ms, 0.5), 3).c_str(),
+              fmt(percentile(ms, 0.9), 3).c_str(), gc.status().c_str());
+  out["gpu_raster_copy_median_ms"] = percentile(ms, 0.5);
+  out["gpu_raster_copy_p90_ms"] = percentile(ms, 0.9);
+}
+
+// Checker::updatePointCloud (issue 15): a camera-sized cloud replaced every frame, index rebuild
+// included, one core. Goal: <= 2 ms for 300,000 points. Frames come in raster order, as a depth
+// camera delivers them (neighbours in the array are neighbours in space), and shuffled (the worst
+// case for the rebuild's memory access). Two frames alternate so every update moves every point;
+// the updated checker's verdicts are then checked against a fresh one.
+nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>& failures) {
+  const Scenario world = loadScenario("scene2");
+  const CloudFrames frames = tableScanFrames(o.seed + 15);
+  const std::size_t n = frames.raster[0].size();
+  Scene scene = world.scene;
+  scene.obstacles.push_back(makePointCloudObstacle("scan", frames.raster[0], 0.0));
+  const int cloud = static_cast<int>(scene.obstacles.size()) - 1;
+  Checker checker(world.robot, scene);
+  const int reps = o.short_mode ? 10 : 100;
+  CloudUpdateRow rows[] = {
+      {"raster order, copied in (const&)", "raster_copy", frames.raster, false, {}},
+      {"raster order, moved in (&&)", "raster_move", frames.raster, true, {}},
+      {"shuffled, copied in (const&)", "shuffled_copy", frames.mixed, false, {}}};
+  timeCloudUpdates(checker, cloud, reps, rows);
+  // The updated checker against one built from the same cloud.
   const auto t0 = Clock::now();
   Scene fresh_scene = world.scene;
-  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", mixed[1], 0.0));
+  fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", frames.mixed[1], 0.0));
   const Checker fresh(world.robot, fresh_scene);
   const double build_ms = usSince(t0, Clock::now()) / 1000.0;
-  checker.updatePointCloud(cloud, mixed[1]);
+  checker.updatePointCloud(cloud, frames.mixed[1]);
   std::size_t bad = 0;
   const auto qs = randomConfigurations(world.robot, o.short_mode ? 200 : 2000, o.seed + 16);
   for (const auto& q : qs) bad += checker.check(q).colliding != fresh.check(q).colliding;
@@ -936,7 +984,7 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
               n, reps);
   std::printf("%-36s %10s %10s\n", "updatePointCloud", "median ms", "p90 ms");
   nlohmann::json out = {{"points", n}, {"frames", reps}, {"goal_ms", 2.0}};
-  for (const Row& row : rows) {
+  for (const CloudUpdateRow& row : rows) {
     std::printf("%-36s %10s %10s\n", row.name, fmt(percentile(row.ms, 0.5), 3).c_str(),
                 fmt(percentile(row.ms, 0.9), 3).c_str());
     out[std::string(row.key) + "_median_ms"] = percentile(row.ms, 0.5);
@@ -944,24 +992,7 @@ nlohmann::json cloudUpdateStudy(const BenchOptions& o, std::vector<std::string>&
   }
   std::printf("%-36s %10s\n", "fresh Checker (whole scene)", fmt(build_ms, 3).c_str());
   std::printf("verdicts after update vs fresh checker: %zu of %zu differ\n", bad, qs.size());
-  // GpuChecker::updatePointCloud: the CPU's update plus the upload (goal <= 1 ms on the GPU's
-  // side; the CPU's part is the rows above).
-  std::string why;
-  if (gpu::gpuAvailable(&why)) {
-    gpu::GpuChecker gc(world.robot, scene);
-    std::vector<double> ms;
-    for (int r = 0; r < reps + 2; ++r) {
-      const auto g0 = Clock::now();
-      gc.updatePointCloud(cloud, raster[r % 2]);
-      if (r >= 2) ms.push_back(usSince(g0, Clock::now()) / 1000.0);
-    }
-    std::printf("%-36s %10s %10s  (%s)\n", "GpuChecker, raster, copied in", fmt(percentile(ms, 0.5), 3).c_str(),
-                fmt(percentile(ms, 0.9), 3).c_str(), gc.status().c_str());
-    out["gpu_raster_copy_median_ms"] = percentile(ms, 0.5);
-    out["gpu_raster_copy_p90_ms"] = percentile(ms, 0.9);
-  } else {
-    std::printf("%-36s  no GPU: %s\n", "GpuChecker", why.c_str());
-  }
+  timeGpuCloudUpdate(world, scene, cloud, frames.raster, reps, out);
   out["fresh_checker_ms"] = build_ms;
   out["verdicts_checked"] = qs.size();
   out["mismatches"] = bad;
