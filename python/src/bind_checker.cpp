@@ -196,9 +196,25 @@ certified: no contact of the exact geometry is missed (method points only); cont
 (verdict and first pair only), 'per_pair' (the deepest contact of every colliding pair) or 'all'.
 Raises manipcd.Error for a bad q (wrong size, NaN, outside the joint limits) or bad options.)doc";
 
-}  // namespace
+// Checker._time_check_batch: the C++ Checker::checkBatch alone, timed in C++, for the overhead
+// benchmark (python/bench/).
+std::vector<double> timeCheckBatch(const PyChecker& c, const py::handle& Q,
+                                   const std::string& method, int threads, int repeats) {
+  const Request req = makeRequest(method, 0.0, true, false);
+  const Batch b = asBatch(Q, c.checker.robot(), "Q");
+  if (repeats < 1) fail("repeats", "must be >= 1");
+  py::gil_scoped_release release;
+  std::vector<double> s;
+  for (int k = 0; k < repeats; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto v = c.checker.checkBatch(b.values(), req, threads);
+    s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return s;
+}
 
-void bindChecker(py::module_& m) {
+// The record dtypes, the method names and the testing hook.
+void bindConstants(py::module_& m) {
   // Structured dtypes of the records (registered with numpy at import).
   PYBIND11_NUMPY_DTYPE(PairRecord, link, obstacle, other_link);
   PYBIND11_NUMPY_DTYPE(BatchPairRecord, link, obstacle, other_link, sample);
@@ -207,7 +223,10 @@ void bindChecker(py::module_& m) {
   m.attr("METHODS") = methodNames();
   m.def("_batch_copies", &batchCopies,
         "Conversion copies made of batch inputs so far in this process (testing only).");
+}
 
+// manipcd.Result.
+void bindResult(py::module_& m) {
   py::class_<PyResult>(m, "Result", "The outcome of one check.")
       .def_property_readonly("colliding", [](const PyResult& r) { return r.result.colliding; })
       .def_property_readonly(
@@ -231,7 +250,10 @@ void bindChecker(py::module_& m) {
                ", " + std::to_string(r.result.pairs.size()) + " pairs, " +
                std::to_string(r.result.contacts.size()) + " contacts>";
       });
+}
 
+// manipcd.Checker (bind_queries.cpp adds its swept checks).
+void bindCpuChecker(py::module_& m) {
   py::class_<PyChecker>(m, "Checker",
                         "Checks configurations of one robot against one static scene (CPU). The "
                         "scene's self_collision_pairs replace the robot's set I, as in the CLI. "
@@ -264,28 +286,10 @@ void bindChecker(py::module_& m) {
           py::arg("Q"),
           "(array, copied): the float64 array check_batch(Q) reads, and whether it is a copy "
           "(False: Q itself is read in place). Raises manipcd.Error where check_batch would.")
-      .def(
-          "_time_check_batch",
-          [](const PyChecker& c, const py::handle& Q, const std::string& method, int threads,
-             int repeats) {
-            // C++ Checker::checkBatch alone, for the overhead benchmark (python/bench/).
-            const Request req = makeRequest(method, 0.0, true, false);
-            const Batch b = asBatch(Q, c.checker.robot(), "Q");
-            if (repeats < 1) fail("repeats", "must be >= 1");
-            py::gil_scoped_release release;
-            std::vector<double> s;
-            for (int k = 0; k < repeats; ++k) {
-              const auto t0 = std::chrono::steady_clock::now();
-              const auto v = c.checker.checkBatch(b.values(), req, threads);
-              s.push_back(
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-            }
-            return s;
-          },
-          py::arg("Q"), py::arg("method") = kDefaultMethod, py::arg("threads") = 0,
-          py::arg("repeats") = 1,
-          "Seconds taken by each of `repeats` calls of the C++ Checker::checkBatch on Q, timed in "
-          "C++ (benchmarking only).")
+      .def("_time_check_batch", &timeCheckBatch, py::arg("Q"), py::arg("method") = kDefaultMethod,
+           py::arg("threads") = 0, py::arg("repeats") = 1,
+           "Seconds taken by each of `repeats` calls of the C++ Checker::checkBatch on Q, timed in "
+           "C++ (benchmarking only).")
       .def_property_readonly(
           "robot", [](const PyChecker& c) { return c.checker.robot(); },
           "A copy of the robot the checker uses (scene's set I applied).")
@@ -293,7 +297,10 @@ void bindChecker(py::module_& m) {
       .def_property_readonly("obstacle_names",
                              [](const PyChecker& c) { return c.names->obstacles; })
       .def_property_readonly("dof", [](const PyChecker& c) { return c.checker.robot().numDof(); });
+}
 
+// gpu_available, gpu_description, batch_lanes: what this build and machine run.
+void bindBackends(py::module_& m) {
   m.def(
       "gpu_available", [] { return gpu::gpuAvailable(); },
       "True when this build has the CUDA backend and a usable device.");
@@ -306,7 +313,10 @@ void bindChecker(py::module_& m) {
       },
       "(widths, best, description): the lane widths Checker.check_batch runs on this CPU (1 = one "
       "check per row), the default, and its name (e.g. 'AVX2, 4 lanes').");
+}
 
+// manipcd.GpuChecker.
+void bindGpuChecker(py::module_& m) {
   py::class_<PyGpuChecker>(
       m, "GpuChecker",
       "The C++ gpu::GpuChecker: the points method on the GPU (float kernels: a sample within about "
@@ -352,6 +362,16 @@ void bindChecker(py::module_& m) {
                              [](const PyGpuChecker& c) { return c.names->obstacles; })
       .def_property_readonly(
           "dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });
+}
+
+}  // namespace
+
+void bindChecker(py::module_& m) {
+  bindConstants(m);
+  bindResult(m);
+  bindCpuChecker(m);
+  bindBackends(m);
+  bindGpuChecker(m);
 }
 
 }  // namespace manipcd::python

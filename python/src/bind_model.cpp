@@ -49,9 +49,22 @@ py::array_t<double> jointLimits(const RobotModel& r, bool upper) {
   return a;
 }
 
-}  // namespace
+// Robot.forward_kinematics: X_WL of every link as an (L, 4, 4) array.
+py::array_t<double> linkPoses(const RobotModel& r, const py::handle& q) {
+  const std::vector<double> v = asConfiguration(q, r, "q");
+  const std::vector<Iso3> X_WL = forwardKinematics(r, v);
+  py::array_t<double> out({static_cast<py::ssize_t>(X_WL.size()), py::ssize_t{4}, py::ssize_t{4}});
+  auto o = out.mutable_unchecked<3>();
+  for (std::size_t l = 0; l < X_WL.size(); ++l) {
+    const Mat4 M = X_WL[l].matrix();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) o(static_cast<py::ssize_t>(l), i, j) = M(i, j);
+  }
+  return out;
+}
 
-void bindModel(py::module_& m) {
+// manipcd.Robot.
+void bindRobot(py::module_& m) {
   py::class_<RobotModel>(
       m, "Robot",
       "A robot loaded from URDF (and SRDF): links, joints, link boxes (OBBs) and "
@@ -113,27 +126,16 @@ void bindModel(py::module_& m) {
           py::arg("q"),
           "Returns q as float64 when it has dof finite values within the joint limits (values "
           "within 1e-9 of a limit snapped onto it); raises manipcd.Error otherwise.")
-      .def(
-          "forward_kinematics",
-          [](const RobotModel& r, const py::handle& q) {
-            const std::vector<double> v = asConfiguration(q, r, "q");
-            const std::vector<Iso3> X_WL = forwardKinematics(r, v);
-            py::array_t<double> out(
-                {static_cast<py::ssize_t>(X_WL.size()), py::ssize_t{4}, py::ssize_t{4}});
-            auto o = out.mutable_unchecked<3>();
-            for (std::size_t l = 0; l < X_WL.size(); ++l) {
-              const Mat4 M = X_WL[l].matrix();
-              for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j) o(static_cast<py::ssize_t>(l), i, j) = M(i, j);
-            }
-            return out;
-          },
-          py::arg("q"), "World pose X_WL of every link as an (L, 4, 4) array (link_names order).")
+      .def("forward_kinematics", &linkPoses, py::arg("q"),
+           "World pose X_WL of every link as an (L, 4, 4) array (link_names order).")
       .def("__repr__", [](const RobotModel& r) {
         return "<manipcd.Robot '" + r.name() + "', " + std::to_string(r.numDof()) + " dof, " +
                std::to_string(r.links().size()) + " links>";
       });
+}
 
+// manipcd.Scene.
+void bindScene(py::module_& m) {
   py::class_<Scene>(m, "Scene",
                     "Static obstacles (exact geometry and sample points) and the robot, SRDF and "
                     "trajectory the scene names.")
@@ -168,7 +170,10 @@ void bindModel(py::module_& m) {
         return "<manipcd.Scene '" + s.name + "', " + std::to_string(s.obstacles.size()) +
                " obstacles, " + std::to_string(s.numPoints()) + " points>";
       });
+}
 
+// load_scene, load_scenario, assets_dir.
+void bindLoaders(py::module_& m) {
   m.def(
       "load_scene",
       [](const std::filesystem::path& path_or_builtin) {
@@ -192,6 +197,14 @@ void bindModel(py::module_& m) {
   m.def("assets_dir", &sim::assetsDir,
         "The built-in assets directory ($MANIPCD_ASSETS_DIR, the installed share/manipcd/assets, "
         "or the source tree's assets/).");
+}
+
+}  // namespace
+
+void bindModel(py::module_& m) {
+  bindRobot(m);
+  bindScene(m);
+  bindLoaders(m);
 }
 
 }  // namespace manipcd::python

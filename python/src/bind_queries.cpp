@@ -78,9 +78,39 @@ SweptOptions sweptOptions(double delta, int threads) {
   return o;
 }
 
-}  // namespace
+// plan's start or goal: dof floating-point values (limits and collisions are planPath's to
+// check; its messages name them).
+std::vector<double> planEndpoint(const py::handle& h, int dof, const char* what) {
+  if (py::isinstance<py::array>(h) && py::reinterpret_borrow<py::array>(h).dtype().kind() != 'f')
+    fail(what, "dtype is not a floating-point type; pass float64 values");
+  const auto a = py::array_t<double, py::array::forcecast>::ensure(h);
+  if (!a || a.ndim() != 1 || a.shape(0) != dof)
+    fail(what, "expected " + std::to_string(dof) + " joint values");
+  return std::vector<double>(a.data(), a.data() + dof);
+}
 
-void bindQueries(py::module_& m) {
+// manipcd.plan.
+planning::PlanResult plan(const PyChecker& c, const py::handle& start_obj,
+                          const py::handle& goal_obj, double time_s,
+                          std::optional<std::uint32_t> seed, const std::string& method,
+                          double margin, bool certified, double delta, bool simplify) {
+  planning::PlanOptions o;
+  o.request = makeRequest(method, margin, true, certified);
+  o.swept = sweptOptions(delta, 1);
+  if (!(time_s > 0.0) || !std::isfinite(time_s)) fail("time_s", "must be a finite value > 0");
+  if (seed && *seed == 0) fail("seed", "must be > 0");
+  o.time_s = time_s;
+  o.seed = seed;
+  o.simplify = simplify;
+  const int dof = c.checker.robot().numDof();
+  const std::vector<double> start = planEndpoint(start_obj, dof, "start"),
+                            goal = planEndpoint(goal_obj, dof, "goal");
+  py::gil_scoped_release release;
+  return planning::planPath(c.checker, start, goal, o);
+}
+
+// manipcd.DistanceResult and manipcd.DistanceQuery.
+void bindDistance(py::module_& m) {
   // Structured dtypes of the records (registered with numpy at import).
   PYBIND11_NUMPY_DTYPE(SampleDistanceRecord, link, obstacle, sample, distance, p_W, p_link_W,
                        normal_W);
@@ -129,7 +159,10 @@ void bindQueries(py::module_& m) {
           py::arg("q"), py::kw_only(), py::arg("margin") = 0.0, py::arg("obstacles") = true,
           py::arg("self_collision") = true,
           "Distances for q; margin grows the link boxes (metres, >= 0).");
+}
 
+// manipcd.SweptResult and the swept checks of manipcd.Checker.
+void bindSwept(py::module_& m) {
   py::class_<SweptResult>(m, "SweptResult",
                           "The swept check of one straight joint-space motion "
                           "(include/manipcd/collision/swept.h).")
@@ -146,23 +179,6 @@ void bindQueries(py::module_& m) {
         return std::string("<manipcd.SweptResult ") + (r.colliding ? "colliding" : "free") + ", " +
                std::to_string(r.configurations_checked) + " configurations>";
       });
-
-  py::class_<planning::PlanResult>(m, "PlanResult", "A planned path (OMPL RRTConnect).")
-      .def_readonly("solved", &planning::PlanResult::solved)
-      .def_property_readonly(
-          "path",
-          [](const planning::PlanResult& r) {
-            const int dof = r.path.empty() ? 0 : static_cast<int>(r.path.front().size());
-            return rowsToArray(r.path, dof);
-          },
-          "Waypoints as an (M, dof) array, start to goal; every edge passed the swept check.")
-      .def_readonly("edges", &planning::PlanResult::edges)
-      .def_readonly("delta", &planning::PlanResult::delta)
-      .def_readonly("plan_time_s", &planning::PlanResult::plan_time_s)
-      .def_readonly("simplify_time_s", &planning::PlanResult::simplify_time_s)
-      .def_readonly("states_checked", &planning::PlanResult::states_checked)
-      .def_readonly("motions_checked", &planning::PlanResult::motions_checked)
-      .def("__bool__", [](const planning::PlanResult& r) { return r.solved; });
 
   // The swept check belongs to the Checker class that bind_checker.cpp registered.
   auto checker = py::reinterpret_borrow<py::class_<PyChecker>>(m.attr("Checker"));
@@ -204,42 +220,43 @@ void bindQueries(py::module_& m) {
       py::arg("delta") = 0.0, py::arg("threads") = 0,
       "Swept check of E motions Q_from[e] -> Q_to[e] ((E, dof) arrays, as check_batch takes) in "
       "one batch: a list of E SweptResult, each as check_motion with the same delta.");
+}
 
-  m.def(
-      "plan",
-      [](const PyChecker& c, const py::handle& start_obj, const py::handle& goal_obj, double time_s,
-         std::optional<std::uint32_t> seed, const std::string& method, double margin,
-         bool certified, double delta, bool simplify) {
-        planning::PlanOptions o;
-        o.request = makeRequest(method, margin, true, certified);
-        o.swept = sweptOptions(delta, 1);
-        if (!(time_s > 0.0) || !std::isfinite(time_s)) fail("time_s", "must be a finite value > 0");
-        if (seed && *seed == 0) fail("seed", "must be > 0");
-        o.time_s = time_s;
-        o.seed = seed;
-        o.simplify = simplify;
-        // Limits and collisions of start and goal are planPath's to check (its messages name them).
-        const int dof = c.checker.robot().numDof();
-        auto raw = [&](const py::handle& h, const char* what) {
-          if (py::isinstance<py::array>(h) &&
-              py::reinterpret_borrow<py::array>(h).dtype().kind() != 'f')
-            fail(what, "dtype is not a floating-point type; pass float64 values");
-          const auto a = py::array_t<double, py::array::forcecast>::ensure(h);
-          if (!a || a.ndim() != 1 || a.shape(0) != dof)
-            fail(what, "expected " + std::to_string(dof) + " joint values");
-          return std::vector<double>(a.data(), a.data() + dof);
-        };
-        const std::vector<double> start = raw(start_obj, "start"), goal = raw(goal_obj, "goal");
-        py::gil_scoped_release release;
-        return planning::planPath(c.checker, start, goal, o);
-      },
-      py::arg("checker"), py::arg("start"), py::arg("goal"), py::kw_only(), py::arg("time_s") = 5.0,
-      py::arg("seed") = py::none(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
-      py::arg("certified") = false, py::arg("delta") = 0.0, py::arg("simplify") = true,
-      "Plans a collision-free path from start to goal with OMPL's RRTConnect (every edge checked "
-      "by the swept check). Returns a PlanResult; path is an (M, dof) array. seed: OMPL's global "
-      "seed, settable once per process. Raises manipcd.Error for a start or goal that is "
-      "invalid or colliding.");
+// manipcd.PlanResult and manipcd.plan.
+void bindPlanning(py::module_& m) {
+  py::class_<planning::PlanResult>(m, "PlanResult", "A planned path (OMPL RRTConnect).")
+      .def_readonly("solved", &planning::PlanResult::solved)
+      .def_property_readonly(
+          "path",
+          [](const planning::PlanResult& r) {
+            const int dof = r.path.empty() ? 0 : static_cast<int>(r.path.front().size());
+            return rowsToArray(r.path, dof);
+          },
+          "Waypoints as an (M, dof) array, start to goal; every edge passed the swept check.")
+      .def_readonly("edges", &planning::PlanResult::edges)
+      .def_readonly("delta", &planning::PlanResult::delta)
+      .def_readonly("plan_time_s", &planning::PlanResult::plan_time_s)
+      .def_readonly("simplify_time_s", &planning::PlanResult::simplify_time_s)
+      .def_readonly("states_checked", &planning::PlanResult::states_checked)
+      .def_readonly("motions_checked", &planning::PlanResult::motions_checked)
+      .def("__bool__", [](const planning::PlanResult& r) { return r.solved; });
+
+  m.def("plan", &plan, py::arg("checker"), py::arg("start"), py::arg("goal"), py::kw_only(),
+        py::arg("time_s") = 5.0, py::arg("seed") = py::none(), py::arg("method") = kDefaultMethod,
+        py::arg("margin") = 0.0, py::arg("certified") = false, py::arg("delta") = 0.0,
+        py::arg("simplify") = true,
+        "Plans a collision-free path from start to goal with OMPL's RRTConnect (every edge checked "
+        "by the swept check). Returns a PlanResult; path is an (M, dof) array. seed: OMPL's global "
+        "seed, settable once per process. Raises manipcd.Error for a start or goal that is "
+        "invalid or colliding.");
+}
+
+}  // namespace
+
+void bindQueries(py::module_& m) {
+  bindDistance(m);
+  bindSwept(m);
+  bindPlanning(m);
 }
 
 }  // namespace manipcd::python
