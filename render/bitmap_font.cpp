@@ -3,7 +3,7 @@
 #include <array>
 #include <cctype>
 
-namespace manipcd::render {
+namespace manipcd::render::detail {
 
 namespace {
 
@@ -75,8 +75,8 @@ constexpr Glyph kGlyphs[] = {
     {'\'', {"..#..", "..#..", ".#...", ".....", ".....", ".....", "....."}},
 };
 
-const Glyph& glyphFor(char c) {
-  const char u = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+const Glyph& glyphFor(char32_t c) {
+  const char u = c < 128 ? static_cast<char>(std::toupper(static_cast<int>(c))) : '?';
   for (const Glyph& g : kGlyphs)
     if (g.c == u) return g;
   for (const Glyph& g : kGlyphs)
@@ -86,11 +86,11 @@ const Glyph& glyphFor(char c) {
 
 }  // namespace
 
-int textWidth(std::string_view text, int scale) {
+int bitmapTextWidth(std::u32string_view text, int scale) {
   return text.empty() ? 0 : static_cast<int>(text.size()) * 6 * scale - scale;
 }
 
-void drawText(Image& image, int x, int y, std::string_view text, Rgb8 color, int scale) {
+void drawBitmapText(Image& image, int x, int y, std::u32string_view text, Rgb8 color, int scale) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const Glyph& g = glyphFor(text[i]);
     const int gx = x + static_cast<int>(i) * 6 * scale;
@@ -101,4 +101,4 @@ void drawText(Image& image, int x, int y, std::string_view text, Rgb8 color, int
   }
 }
 
-}  // namespace manipcd::render
+}  // namespace manipcd::render::detail

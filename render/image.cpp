@@ -34,6 +34,20 @@ void Image::set(int x, int y, Rgb8 c) {
   rgb[i + 2] = c.b;
 }
 
+void Image::blend(int x, int y, Rgb8 c, std::uint8_t coverage) {
+  if (coverage == 0 || x < 0 || y < 0 || x >= width || y >= height) return;
+  const std::size_t i = (std::size_t(y) * width + x) * 3;
+  const unsigned a = coverage;
+  // Straight in the sRGB values, no gamma correction: dark ink on a light ground comes out a
+  // little heavier than a linear-light blend would make it, which suits small text.
+  auto mix = [a](std::uint8_t under, std::uint8_t over) {
+    return static_cast<std::uint8_t>((under * (255 - a) + over * a + 127) / 255);
+  };
+  rgb[i] = mix(rgb[i], c.r);
+  rgb[i + 1] = mix(rgb[i + 1], c.g);
+  rgb[i + 2] = mix(rgb[i + 2], c.b);
+}
+
 void Image::fillRect(int x, int y, int w, int h, Rgb8 c) {
   for (int yy = std::max(0, y); yy < std::min(height, y + h); ++yy)
     for (int xx = std::max(0, x); xx < std::min(width, x + w); ++xx) set(xx, yy, c);

@@ -23,6 +23,9 @@ struct Image {
   Image(int w, int h, Rgb8 fill = {});
   Rgb8 at(int x, int y) const;
   void set(int x, int y, Rgb8 c);
+  /// Blends `c` over pixel (x, y) by `coverage` (0: unchanged, 255: c), as anti-aliased text and
+  /// lines need; clipped to the image.
+  void blend(int x, int y, Rgb8 c, std::uint8_t coverage);
   void fillRect(int x, int y, int w, int h, Rgb8 c);  ///< clipped to the image
   bool empty() const { return rgb.empty(); }
 };

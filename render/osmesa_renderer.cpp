@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "manipcd/core/error.h"
-#include "render/bitmap_font.h"
+#include "render/text.h"
 
 namespace manipcd::render {
 

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "manipcd/core/error.h"
-#include "render/bitmap_font.h"
+#include "render/text.h"
 
 namespace manipcd::render {
 
@@ -145,7 +145,7 @@ void appendObbEdges(const Obb& box_W, LineSet& out) {
 
 std::string formatDepthMm(double depth_m) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f MM", -depth_m * 1000.0);
+  std::snprintf(buf, sizeof buf, "%.1f mm", -depth_m * 1000.0);
   return buf;
 }
 
@@ -241,9 +241,9 @@ const Contact* addContacts(const Result& result, SceneView& view) {
   return deepest;
 }
 
-// "COLLIDING: link~obstacle, ..." or "FREE".
+// "colliding: link~obstacle, ..." or "free".
 std::string verdictLine(const FrameContent& f) {
-  if (!f.result->colliding) return "FREE";
+  if (!f.result->colliding) return "free";
   std::string what;
   for (const PairHit& p : f.result->pairs) {
     if (!what.empty()) what += ", ";
@@ -251,15 +251,15 @@ std::string verdictLine(const FrameContent& f) {
             (p.obstacle >= 0 ? f.scene->obstacles[p.obstacle].name
                              : f.robot->links()[p.other_link].name);
   }
-  return "COLLIDING: " + what;
+  return "colliding: " + what;
 }
 
-// "N CONTACTS, DEEPEST D MM" for a colliding step with contacts; empty otherwise.
+// "N contacts, deepest D mm" for a colliding step with contacts; empty otherwise.
 std::string contactLine(const Result& result, const Contact* deepest) {
   if (!result.colliding || result.contacts.empty()) return "";
-  std::string line = std::to_string(result.contacts.size()) + " CONTACT" +
-                     (result.contacts.size() == 1 ? "" : "S");
-  if (deepest) line += ", DEEPEST " + formatDepthMm(deepest->depth);
+  std::string line = std::to_string(result.contacts.size()) + " contact" +
+                     (result.contacts.size() == 1 ? "" : "s");
+  if (deepest) line += ", deepest " + formatDepthMm(deepest->depth);
   return line;
 }
 
@@ -276,7 +276,7 @@ void addCaption(const FrameContent& f, const Contact* deepest, int width, int he
   const int scale = height >= 400 ? 2 : 1;
   const int pad = 4 * scale;
   char line1[96];
-  std::snprintf(line1, sizeof line1, "STEP %ld/%ld  T=%.2f S", f.step, f.num_steps - 1, f.time_s);
+  std::snprintf(line1, sizeof line1, "Step %ld/%ld  t = %.2f s", f.step, f.num_steps - 1, f.time_s);
   view.text.push_back({pad, pad, std::string(line1), kCaptionColor, scale});
   const int max_w = width - 2 * pad;
   const Rgb8 color = f.result->colliding ? kCollidingTextColor : kFreeColor;

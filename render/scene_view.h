@@ -80,7 +80,8 @@ struct PointSet {
   bool on_top = false;
 };
 
-/// A line of text in pixels from the top-left corner (drawn on the image after rendering).
+/// A line of text, its line box's top-left corner in pixels from the image's (drawn on the image
+/// after rendering, by text.h's drawText at `scale`).
 struct TextLine {
   int x = 0, y = 0;
   std::string text;
@@ -120,7 +121,9 @@ struct FrameContent {
 
 /// Builds the frame: robot meshes shaded (links in collision tinted red), each link's OBB as a
 /// wireframe, obstacles translucent with their sample points, contact points as kContactRgb
-/// markers with their normals, a floor grid, and a caption with the step number and verdict.
+/// markers with their normals, a floor grid, and a caption: "Step 7/99  t = 0.70 s", then
+/// "free" or "colliding: link~obstacle, ...", then "3 contacts, deepest 3.0 mm" (lines too wide
+/// for the frame end in "...").
 SceneView buildFrameView(const FrameContent& frame, const Camera& camera, int width, int height);
 
 }  // namespace manipcd::render

@@ -7,7 +7,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libbullet-dev liburdfdom-dev libassimp-dev libyaml-cpp-dev libqhull-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev
-  libosmesa6-dev libpng-dev
+  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libfcl-dev
   libompl-dev
   pybind11-dev python3-dev python3-numpy python3-pytest

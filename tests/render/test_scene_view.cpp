@@ -71,12 +71,12 @@ TEST(FrameView, ShowsWhatTheResultSays) {
   EXPECT_EQ(markers, 3u);
   EXPECT_EQ(v.translucent.size(), w.scene.obstacles.size());
   ASSERT_GE(v.text.size(), 3u);
-  EXPECT_NE(v.text[0].text.find("STEP 7/99"), std::string::npos);
-  EXPECT_NE(v.text[1].text.find("COLLIDING: " + w.robot.links()[link].name + "~" +
+  EXPECT_NE(v.text[0].text.find("Step 7/99  t = 0.70 s"), std::string::npos);
+  EXPECT_NE(v.text[1].text.find("colliding: " + w.robot.links()[link].name + "~" +
                                 w.scene.obstacles[1].name),
             std::string::npos)
       << v.text[1].text;
-  EXPECT_NE(v.text[2].text.find("3 CONTACTS, DEEPEST 3.0 MM"), std::string::npos) << v.text[2].text;
+  EXPECT_NE(v.text[2].text.find("3 contacts, deepest 3.0 mm"), std::string::npos) << v.text[2].text;
 
   const Result free;
   FrameContent g{&w.robot, &meshes, &w.scene, X_WL, &free, 0, 100, 0.0};
@@ -85,7 +85,7 @@ TEST(FrameView, ShowsWhatTheResultSays) {
     if (p.on_top) {
       EXPECT_TRUE(p.points_W.empty());
     }
-  EXPECT_EQ(u.text[1].text, "FREE");
+  EXPECT_EQ(u.text[1].text, "free");
   // One mesh set per link with visuals, and a differently coloured one for the colliding link.
   ASSERT_EQ(u.opaque.size(), v.opaque.size());
   int recoloured = 0;
