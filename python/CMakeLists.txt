@@ -17,10 +17,14 @@ target_include_directories(manipcd_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_compile_definitions(manipcd_python PRIVATE MANIPCD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(manipcd_python PRIVATE manipcd manipcd_sim manipcd_ompl manipcd_render
                       manipcd_warnings)
-# The stubs travel with the module in the build tree, so that editors and mypy see them there too.
-add_custom_command(TARGET manipcd_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/manipcd.pyi
-          ${MANIPCD_PYTHON_BUILD_DIR}/manipcd.pyi
+# The stubs travel with the module in the build tree, so that editors and mypy see them there too
+# (a file dependency: a change to the stubs alone is copied, which a post-build step of the
+# module would miss).
+add_custom_command(OUTPUT ${MANIPCD_PYTHON_BUILD_DIR}/manipcd.pyi
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/manipcd.pyi ${MANIPCD_PYTHON_BUILD_DIR}/manipcd.pyi
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/manipcd.pyi
   VERBATIM)
+add_custom_target(manipcd_python_stubs ALL DEPENDS ${MANIPCD_PYTHON_BUILD_DIR}/manipcd.pyi)
+add_dependencies(manipcd_python manipcd_python_stubs)
 install(TARGETS manipcd_python LIBRARY DESTINATION ${MANIPCD_PYTHON_INSTALL_DIR})
 install(FILES manipcd.pyi DESTINATION ${MANIPCD_PYTHON_INSTALL_DIR})

@@ -32,7 +32,54 @@ void requireFloat(const py::array& a, const std::string& what) {
                    " is not a floating-point type; pass float64 values (radians / metres)");
 }
 
+/// Row i of a batch checked as RobotModel::checkConfiguration checks it (throws Error naming
+/// what[i]); true when the checked values (q) differ from the row's (snapped onto a limit).
+/// Rows inside the limits skip checkConfiguration (and the message it needs).
+template <typename T>
+bool rowChanged(const T* row, std::size_t i, const RobotModel& robot, const std::vector<double>& lower,
+                const std::vector<double>& upper, const std::string& what, std::vector<double>& q) {
+  const std::size_t dof = lower.size();
+  bool plain = true;
+  for (std::size_t j = 0; j < dof; ++j) {
+    const double v = static_cast<double>(row[j]);
+    plain = plain && std::isfinite(v) && v >= lower[j] && v <= upper[j];
+  }
+  if (plain) return false;
+  std::copy(row, row + dof, q.begin());
+  robot.checkConfiguration(q, what + "[" + std::to_string(i) + "]", 0, false);
+  for (std::size_t j = 0; j < dof; ++j)
+    if (q[j] != static_cast<double>(row[j])) return true;
+  return false;
+}
+
+void jointLimits(const RobotModel& robot, std::vector<double>& lower, std::vector<double>& upper) {
+  lower.resize(static_cast<std::size_t>(robot.numDof()));
+  upper.resize(lower.size());
+  for (int j = 0; j < robot.numDof(); ++j) {
+    const Joint& joint = robot.joints()[robot.dofJoints()[j]];
+    lower[j] = joint.lower;
+    upper[j] = joint.upper;
+  }
+}
+
 }  // namespace
+
+std::optional<std::span<const float>> asFloatRowsInPlace(const py::handle& obj, const RobotModel& robot,
+                                                         const std::string& what) {
+  if (!py::isinstance<py::array>(obj)) return std::nullopt;
+  const auto in = py::reinterpret_borrow<py::array>(obj);
+  constexpr int kFloat32CAligned = py::array::c_style | kAligned;
+  if (!py::isinstance<py::array_t<float, kFloat32CAligned>>(in) || (in.flags() & kFloat32CAligned) != kFloat32CAligned ||
+      in.ndim() != 2 || in.shape(1) != robot.numDof())
+    return std::nullopt;
+  const std::size_t rows = static_cast<std::size_t>(in.shape(0)), dof = static_cast<std::size_t>(robot.numDof());
+  const float* data = static_cast<const float*>(in.data());
+  std::vector<double> lower, upper, q(dof);
+  jointLimits(robot, lower, upper);
+  for (std::size_t i = 0; i < rows; ++i)
+    if (rowChanged(data + i * dof, i, robot, lower, upper, what, q)) return std::nullopt;
+  return std::span<const float>(data, rows * dof);
+}
 
 Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string& what) {
   const int dof = robot.numDof();
@@ -51,23 +98,11 @@ Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string&
   if (!arr) throw py::error_already_set();
   b.copied = b.rows > 0 && arr.data() != in.data();
   if (b.copied) ++g_batch_copies;
-  std::vector<double> lower(static_cast<std::size_t>(dof)), upper(lower.size());
-  for (int j = 0; j < dof; ++j) {
-    const Joint& joint = robot.joints()[robot.dofJoints()[j]];
-    lower[j] = joint.lower;
-    upper[j] = joint.upper;
-  }
-  std::vector<double> q(static_cast<std::size_t>(dof));
+  std::vector<double> lower, upper, q(static_cast<std::size_t>(dof));
+  jointLimits(robot, lower, upper);
   for (std::size_t i = 0; i < b.rows; ++i) {
     const double* row = arr.data() + i * static_cast<std::size_t>(dof);
-    // Rows that checkConfiguration would pass unchanged skip it (and the message it needs).
-    bool plain = true;
-    for (int j = 0; j < dof; ++j)
-      plain = plain && std::isfinite(row[j]) && row[j] >= lower[j] && row[j] <= upper[j];
-    if (plain) continue;
-    std::copy(row, row + dof, q.begin());
-    robot.checkConfiguration(q, what + "[" + std::to_string(i) + "]", 0, false);
-    if (!std::equal(q.begin(), q.end(), row)) {
+    if (rowChanged(row, i, robot, lower, upper, what, q)) {
       // Snapped onto a limit: the checked values must be the snapped ones, as in the CLI.
       if (!b.copied) {
         arr = Float64Array(py::array(arr).attr("copy")());

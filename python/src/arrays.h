@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,6 +36,13 @@ struct Batch {
 /// with RobotModel::checkConfiguration (finite, within the joint limits; values within 1e-9 of a
 /// limit are snapped onto it, which costs the copy if none was made).
 Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string& what);
+
+/// A float32, C-contiguous, aligned (N, dof) array read in place as float rows (GpuChecker's
+/// float overload: half the bytes over PCIe), its rows validated as asBatch validates them (an
+/// Error names a bad row); std::nullopt for anything else, and for a batch with a row that
+/// validation would snap onto a limit (the snapped values are doubles): asBatch decides those.
+std::optional<std::span<const float>> asFloatRowsInPlace(const py::handle& obj, const RobotModel& robot,
+                                                         const std::string& what);
 
 /// How many conversion copies asBatch has made in this process (Python's manipcd._batch_copies):
 /// the tests' proof that a float64 C-contiguous batch is read in place and any other costs one.

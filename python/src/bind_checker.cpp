@@ -158,19 +158,29 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
 }
 
 py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::string& method,
-                         double margin, bool self_collision, bool certified, bool return_pairs) {
+                         double margin, bool self_collision, bool certified, bool return_pairs,
+                         bool use_auto) {
   const Request req = makeRequest(method, margin, self_collision, certified);
-  const Batch b = asBatch(Q, c.checker.cpu().robot(), "Q");
-  std::vector<std::uint8_t> v(b.rows, 0);
-  std::vector<gpu::BatchHit> hits(return_pairs ? b.rows : 0);
+  const RobotModel& robot = c.checker.cpu().robot();
+  // float32 rows go to the device as they are (half the bytes); anything else as asBatch has it.
+  // (check_batch_auto: the CPU side takes float64, so float32 rows are converted there.)
+  const std::optional<std::span<const float>> f32 =
+      use_auto ? std::nullopt : asFloatRowsInPlace(Q, robot, "Q");
+  std::optional<Batch> b;
+  if (!f32) b = asBatch(Q, robot, "Q");
+  const std::size_t rows = f32 ? f32->size() / static_cast<std::size_t>(robot.numDof()) : b->rows;
+  std::vector<std::uint8_t> v(rows, 0);
+  std::vector<gpu::BatchHit> hits(return_pairs ? rows : 0);
   {
     py::gil_scoped_release release;
-    c.checker.checkBatch(b.values(), v, req, hits);
+    if (f32) c.checker.checkBatch(*f32, v, req, hits);
+    else if (use_auto) c.checker.checkBatchAuto(b->values(), v, req, hits);
+    else c.checker.checkBatch(b->values(), v, req, hits);
   }
   if (!return_pairs) return verdictArray(v.data(), v.size());
-  py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(b.rows));
+  py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(rows));
   auto pv = pairs.mutable_unchecked<1>();
-  for (std::size_t i = 0; i < b.rows; ++i)
+  for (std::size_t i = 0; i < rows; ++i)
     pv(static_cast<py::ssize_t>(i)) = {hits[i].pair.link, hits[i].pair.obstacle,
                                        hits[i].pair.other_link, hits[i].point};
   return py::make_tuple(verdictArray(v.data(), v.size()), pairs);
@@ -349,14 +359,51 @@ void bindGpuChecker(py::module_& m) {
           py::arg("contacts") = "none",
           "As Checker.check (same default method, the C++ Request's); the GPU answers what its "
           "C++ GpuChecker runs there (method points with contacts='none'), the CPU the rest.")
-      .def("check_batch", &gpuCheckBatch, py::arg("Q"), py::kw_only(),
-           py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
-           py::arg("self_collision") = true, py::arg("certified") = false,
-           py::arg("return_pairs") = false,
-           "As Checker.check_batch (same input rules and default method; no threads argument: one "
-           "device stream). Requests the C++ GpuChecker does not run on the device are answered "
-           "by the CPU, as there. With return_pairs the pairs' sample field holds the deciding "
-           "sample.")
+      .def(
+          "check_batch",
+          [](const PyGpuChecker& c, const py::handle& Q, const std::string& method, double margin,
+             bool self_collision, bool certified, bool return_pairs) {
+            return gpuCheckBatch(c, Q, method, margin, self_collision, certified, return_pairs, false);
+          },
+          py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
+          py::arg("self_collision") = true, py::arg("certified") = false, py::arg("return_pairs") = false,
+          "As Checker.check_batch (same input rules and default method; no threads argument: one "
+          "device stream). Requests the C++ GpuChecker does not run on the device are answered "
+          "by the CPU, as there. With return_pairs the pairs' sample field holds the deciding "
+          "sample. A float32 C-contiguous Q is read in place and sent to the device as float "
+          "(half the bytes; each value widened exactly to float64 there, so the verdicts are those "
+          "of the float values); rows in pinned memory (manipcd.HostPin) skip the staging copy.")
+      .def(
+          "check_batch_auto",
+          [](const PyGpuChecker& c, const py::handle& Q, const std::string& method, double margin,
+             bool self_collision, bool certified, bool return_pairs) {
+            return gpuCheckBatch(c, Q, method, margin, self_collision, certified, return_pairs, true);
+          },
+          py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
+          py::arg("self_collision") = true, py::arg("certified") = false, py::arg("return_pairs") = false,
+          "check_batch on whichever is faster for this many rows (crossover()): the CPU Checker "
+          "below min_batch, the GPU from it; the same answers either way. The first call pays the "
+          "calibration (tens of milliseconds).")
+      .def(
+          "crossover",
+          [](const PyGpuChecker& c) {
+            gpu::GpuChecker::Crossover x;
+            {
+              py::gil_scoped_release release;
+              x = c.checker.crossover();
+            }
+            py::dict d;
+            d["min_batch"] = x.min_batch == SIZE_MAX ? py::object(py::none()) : py::int_(x.min_batch);
+            d["cpu_fixed_us"] = x.cpu_fixed_us;
+            d["cpu_us_per_config"] = x.cpu_us_per_config;
+            d["gpu_fixed_us"] = x.gpu_fixed_us;
+            d["gpu_us_per_config"] = x.gpu_us_per_config;
+            d["how"] = x.how;
+            return d;
+          },
+          "Where check_batch on the GPU overtakes the CPU Checker (exact mode, this robot and "
+          "scene, this machine) as a dict: min_batch (None: never), the fitted lines' fixed and "
+          "per-configuration microseconds, and how it was measured. Calibrated on the first call.")
       .def_property_readonly("link_names", [](const PyGpuChecker& c) { return c.names->links; })
       .def_property_readonly("obstacle_names",
                              [](const PyGpuChecker& c) { return c.names->obstacles; })
@@ -366,12 +413,38 @@ void bindGpuChecker(py::module_& m) {
 
 }  // namespace
 
+/// manipcd.HostPin: keeps the array alive as long as its pages are locked.
+struct PyHostPin {
+  py::object array;
+  std::unique_ptr<gpu::HostPin> pin;
+};
+
+void bindHostPin(py::module_& m) {
+  py::class_<PyHostPin>(m, "HostPin",
+                        "Page-locks a numpy array's memory (cudaHostRegister) while this object lives, so "
+                        "GpuChecker.check_batch moves its rows to the device by DMA without a staging copy. "
+                        "Pin a buffer reused batch after batch (pinning costs about a millisecond per 100 MB). "
+                        "Without a usable GPU, or when the driver refuses, nothing is pinned: pinned is False "
+                        "and why says why.")
+      .def(py::init([](const py::array& a) {
+             if (!(a.flags() & py::array::c_style)) fail("HostPin", "the array must be C-contiguous");
+             auto p = std::make_unique<PyHostPin>();
+             p->array = a;
+             p->pin = std::make_unique<gpu::HostPin>(a.data(), static_cast<std::size_t>(a.nbytes()));
+             return p;
+           }),
+           py::arg("array"))
+      .def_property_readonly("pinned", [](const PyHostPin& p) { return p.pin->pinned(); })
+      .def_property_readonly("why", [](const PyHostPin& p) { return p.pin->why(); });
+}
+
 void bindChecker(py::module_& m) {
   bindConstants(m);
   bindResult(m);
   bindCpuChecker(m);
   bindBackends(m);
   bindGpuChecker(m);
+  bindHostPin(m);
 }
 
 }  // namespace manipcd::python

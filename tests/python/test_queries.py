@@ -115,3 +115,40 @@ def test_gpu_checker_same_batch_call(scenarios, seed, capfd):
     assert capfd.readouterr().err == ""  # one warning in all, at construction
     with pytest.raises(manipcd.Error, match="^Q: dtype int64"):
         gpu.check_batch(np.zeros((2, robot.dof), dtype=np.int64))
+
+
+def test_gpu_checker_float32_rows_auto_and_pinning(scenarios, seed, capfd):
+    robot, scene, checker = scenarios["scene2"]
+    gpu = manipcd.GpuChecker(robot, scene)
+    capfd.readouterr()
+    Q = random_configurations(robot, 400, np.random.default_rng(seed))
+    # float32 rows are read in place and decided as their float64 widening.
+    Q32 = np.ascontiguousarray(Q.astype(np.float32))
+    copies = manipcd._batch_copies()
+    v32, pairs32 = gpu.check_batch(Q32, return_pairs=True)
+    assert manipcd._batch_copies() == copies, "a float32 C-contiguous batch must not be converted"
+    ref_v, ref_pairs = checker.check_batch(Q32.astype(np.float64), return_pairs=True)
+    np.testing.assert_array_equal(v32, ref_v)
+    for f in ("link", "obstacle", "other_link"):
+        np.testing.assert_array_equal(pairs32[f], ref_pairs[f])
+    # A bad float32 row is named, as a float64 one is.
+    bad = Q32.copy()
+    bad[7, 2] = np.nan
+    with pytest.raises(manipcd.Error, match=r"^Q\[7\]"):
+        gpu.check_batch(bad)
+    # check_batch_auto: the same answers as the CPU Checker whichever side the crossover picks.
+    np.testing.assert_array_equal(gpu.check_batch_auto(Q), checker.check_batch(Q))
+    x = gpu.crossover()
+    assert set(x) == {"min_batch", "cpu_fixed_us", "cpu_us_per_config", "gpu_fixed_us", "gpu_us_per_config", "how"}
+    assert x["how"]
+    if not gpu.uses_gpu:
+        assert x["min_batch"] is None
+    # HostPin: pinned rows give the same verdicts; without a device nothing is pinned.
+    buf = np.ascontiguousarray(Q)
+    pin = manipcd.HostPin(buf)
+    assert pin.pinned == gpu.uses_gpu, pin.why
+    if not pin.pinned:
+        assert pin.why
+    np.testing.assert_array_equal(gpu.check_batch(buf), checker.check_batch(Q))
+    with pytest.raises(manipcd.Error, match="C-contiguous"):
+        manipcd.HostPin(Q[:, ::2])
