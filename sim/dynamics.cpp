@@ -10,17 +10,17 @@
 namespace manipcd::sim {
 
 DynamicsStepEngine::DynamicsStepEngine(const RobotModel& robot, const Scene& scene,
-                                       const btManipulatorDynamicsWorldOptions& options)
+                                       const ManipulatorDynamicsWorldOptions& options)
     : robot_(robot),
       scene_(scene),
-      world_(std::make_unique<btManipulatorDynamicsWorld>(robot, scene, options)) {
+      world_(std::make_unique<ManipulatorDynamicsWorld>(robot, scene, options)) {
   for (const Obstacle& ob : scene.obstacles) any_dynamic_ |= ob.mass.has_value();
   no_obstacles_.name = scene.name;
   self_ = std::make_unique<Checker>(robot, no_obstacles_);
 }
 
 std::string DynamicsStepEngine::describe() const {
-  const btManipulatorDynamicsWorldOptions& o = world_->options();
+  const ManipulatorDynamicsWorldOptions& o = world_->options();
   char buf[200];
   std::snprintf(buf, sizeof buf,
                 "bullet dynamics (btMultiBody with joint motors <= %g N m, %g Hz, gravity %g "

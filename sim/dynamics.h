@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "manipcd/bullet/Dynamics/btManipulatorDynamicsWorld.h"
+#include "manipcd/bullet/Dynamics/ManipulatorDynamicsWorld.h"
 #include "sim/replay.h"
 
 namespace manipcd::sim {
@@ -25,7 +25,7 @@ namespace manipcd::sim {
 class DynamicsStepEngine : public StepEngine {
  public:
   DynamicsStepEngine(const RobotModel& robot, const Scene& scene,
-                     const btManipulatorDynamicsWorldOptions& options = {});
+                     const ManipulatorDynamicsWorldOptions& options = {});
   std::string describe() const override;
   StepOutcome step(std::span<const double> q, double time_s) override;
 
@@ -33,14 +33,14 @@ class DynamicsStepEngine : public StepEngine {
   double deepestPenetration() const { return deepest_; }
   /// Physics steps run so far.
   long substeps() const { return substeps_; }
-  btManipulatorDynamicsWorld& world() { return *world_; }
+  ManipulatorDynamicsWorld& world() { return *world_; }
 
  private:
   const RobotModel& robot_;
   const Scene& scene_;
   Scene no_obstacles_;           // the self pairs' checker sees the robot alone
   std::unique_ptr<Checker> self_;
-  std::unique_ptr<btManipulatorDynamicsWorld> world_;
+  std::unique_ptr<ManipulatorDynamicsWorld> world_;
   bool any_dynamic_ = false;
   bool started_ = false;
   double t_prev_ = 0.0;

@@ -12,8 +12,8 @@
 #include <string>
 #include <tuple>
 
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 #include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/core/atomic_file.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/statistics.h"
@@ -70,9 +70,9 @@ Backend resolveBackend(Backend requested, std::string* warning, std::size_t batc
 }
 
 namespace {
-btManipulatorWorldOptions bulletWorldOptions(Backend backend, Method method) {
+ManipulatorWorldOptions bulletWorldOptions(Backend backend, Method method) {
   CheckerStepEngine::defaultRequest(method);  // the same methods as the checker engine
-  btManipulatorWorldOptions o;
+  ManipulatorWorldOptions o;
   o.self_collision = true;
   // The Checker's tests for the method, so that the two engines' verdicts are identical: kPoints
   // decides box-box self pairs by obbsOverlapSat, kExact by the narrow phase's SAT.
@@ -89,8 +89,8 @@ BulletStepEngine::BulletStepEngine(const RobotModel& robot, const Scene& scene, 
     : robot_(robot),
       backend_(backend),
       method_(method),
-      world_(std::make_unique<btManipulatorWorld>(robot, scene,
-                                                  bulletWorldOptions(backend, method))) {}
+      world_(
+          std::make_unique<ManipulatorWorld>(robot, scene, bulletWorldOptions(backend, method))) {}
 
 BulletStepEngine::~BulletStepEngine() = default;
 
@@ -98,7 +98,7 @@ std::string BulletStepEngine::describe() const {
   std::string where = "cpu";
   if (const btGpuCollisionDispatcher* d = world_->gpuDispatcher())
     where = d->usesGpu() ? "gpu: " + d->status() : "cpu, gpu unusable: " + d->status();
-  return std::string("bullet (btManipulatorWorld, ") + methodName(method_) + ", all contacts, " +
+  return std::string("bullet (ManipulatorWorld, ") + methodName(method_) + ", all contacts, " +
          where + ")";
 }
 

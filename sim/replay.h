@@ -16,7 +16,7 @@
 #include "sim/trajectory.h"
 
 namespace manipcd {
-class btManipulatorWorld;
+class ManipulatorWorld;
 }
 namespace manipcd::render {
 struct Camera;
@@ -40,7 +40,7 @@ struct StepOutcome {
 };
 
 /// The seam between replay and collision checking: CheckerStepEngine answers through the Checker
-/// facade, BulletStepEngine through a btManipulatorWorld (our narrow phase inside Bullet's
+/// facade, BulletStepEngine through a ManipulatorWorld (our narrow phase inside Bullet's
 /// pipeline), DynamicsStepEngine (sim/dynamics.h) through a physics simulation; the rest of the
 /// replay (outputs, rendering) is the same for all.
 class StepEngine {
@@ -85,7 +85,7 @@ inline constexpr std::size_t kAutoGpuMinBatch = 1024;
 /// kAutoGpuMinBatch configurations per call on a usable GPU, else kCpu, silently.
 Backend resolveBackend(Backend requested, std::string* warning = nullptr, std::size_t batch = 1);
 
-/// The kinematic replay through Bullet: a btManipulatorWorld (links as kinematic objects with
+/// The kinematic replay through Bullet: a ManipulatorWorld (links as kinematic objects with
 /// btLinkPolyhedronShape, obstacles with btSampledObstacleShape, decided in the Checker's mode
 /// for `method` (kExact or kPoints, self pairs of I as that method decides them) through the same
 /// narrow phase) whose links are moved to the forward kinematics of
@@ -105,7 +105,7 @@ class BulletStepEngine : public StepEngine {
   const RobotModel& robot_;
   Backend backend_;
   Method method_;
-  std::unique_ptr<btManipulatorWorld> world_;
+  std::unique_ptr<ManipulatorWorld> world_;
 };
 
 /// Linear interpolation in joint space between waypoints, sampled at `rate_hz` from the first

@@ -10,8 +10,8 @@ target_sources(manipcd_bullet_ext PRIVATE
   CollisionDispatch/btLinkObstacleCollisionAlgorithm.cpp
   CollisionDispatch/btLinkPairCollisionAlgorithm.cpp
   CollisionDispatch/btManipcdCollisionConfiguration.cpp
-  CollisionDispatch/btManipulatorWorld.cpp
-  Dynamics/btManipulatorDynamicsWorld.cpp
+  CollisionDispatch/ManipulatorWorld.cpp
+  Dynamics/ManipulatorDynamicsWorld.cpp
   CollisionDispatch/btGpuCollisionDispatcher.cpp
   NarrowPhaseCollision/GjkReference.cpp)
 target_link_libraries(manipcd_bullet_ext PUBLIC manipcd_gpu manipcd::bullet

@@ -11,12 +11,15 @@
 #include <memory>
 #include <string>
 #include <tuple>
+#include <type_traits>
 
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 #include "manipcd/bullet/CollisionDispatch/btLinkObstacleCollisionAlgorithm.h"
 #include "manipcd/bullet/CollisionDispatch/btManipcdCollisionConfiguration.h"
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"  // the deprecated path
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
+#include "manipcd/bullet/Dynamics/btManipulatorDynamicsWorld.h"  // the deprecated path
 #include "manipcd/bullet/NarrowPhaseCollision/GjkReference.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
@@ -27,6 +30,16 @@
 
 namespace manipcd {
 namespace {
+
+// The names before issue 14 stay for one release: the old header paths (included above) and the
+// deprecated aliases, which must still name the renamed classes.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+static_assert(std::is_same_v<btManipulatorWorld, ManipulatorWorld>);
+static_assert(std::is_same_v<btManipulatorWorldOptions, ManipulatorWorldOptions>);
+static_assert(std::is_same_v<btManipulatorDynamicsWorld, ManipulatorDynamicsWorld>);
+static_assert(std::is_same_v<btManipulatorDynamicsWorldOptions, ManipulatorDynamicsWorldOptions>);
+#pragma GCC diagnostic pop
 
 using PairKey = std::tuple<int, int, int>;
 
@@ -119,7 +132,7 @@ class WorldOnScene : public ::testing::TestWithParam<const char*> {};
 TEST_P(WorldOnScene, SameVerdictsAsTheCheckerRunDirectly) {
   const test::LoadedScenario& w = test::loadBuiltinScenario(GetParam());
   const Checker checker(w.robot, w.scene);
-  btManipulatorWorld world(w.robot, w.scene);
+  ManipulatorWorld world(w.robot, w.scene);
   test::Random rng(test::testSeed());
   int colliding = 0, self_hits = 0;
   Request req;  // the default (exact), as the world's
@@ -153,7 +166,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, WorldOnScene,
 // seen where it is now (step() refreshes it), and no longer where it was.
 TEST(BulletExtension, WorldSeesAnObstacleMovedByHand) {
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
-  btManipulatorWorld world(w.robot, w.scene);
+  ManipulatorWorld world(w.robot, w.scene);
   test::Random rng(test::testSeed());
   auto hits = [&](int obstacle) {
     int n = 0;
@@ -199,7 +212,7 @@ TEST(BulletExtension, WorldSeesAnObstacleMovedByHand) {
 
 TEST(BulletExtension, WorldTestsOnlyLinkObstacleAndSetIPairs) {
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
-  btManipulatorWorld world(w.robot, w.scene);
+  ManipulatorWorld world(w.robot, w.scene);
   test::Random rng(test::testSeed());
   for (int n = 0; n < 20; ++n) {
     world.setConfiguration(test::randomConfiguration(w.robot, rng));
@@ -208,10 +221,10 @@ TEST(BulletExtension, WorldTestsOnlyLinkObstacleAndSetIPairs) {
     for (int i = 0; i < pairs.size(); ++i) {
       const auto* a = static_cast<btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject);
       const auto* b = static_cast<btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject);
-      ASSERT_FALSE(a->getUserIndex2() == btManipulatorWorld::kObstacleTag &&
-                   b->getUserIndex2() == btManipulatorWorld::kObstacleTag);
-      if (a->getUserIndex2() == btManipulatorWorld::kLinkTag &&
-          b->getUserIndex2() == btManipulatorWorld::kLinkTag) {
+      ASSERT_FALSE(a->getUserIndex2() == ManipulatorWorld::kObstacleTag &&
+                   b->getUserIndex2() == ManipulatorWorld::kObstacleTag);
+      if (a->getUserIndex2() == ManipulatorWorld::kLinkTag &&
+          b->getUserIndex2() == ManipulatorWorld::kLinkTag) {
         const auto key = std::make_pair(std::min(a->getUserIndex(), b->getUserIndex()),
                                         std::max(a->getUserIndex(), b->getUserIndex()));
         const auto& I = w.robot.selfCollisionPairs();
@@ -353,7 +366,7 @@ TEST(BulletExtension, NoStaleContactsAfterALinkMovesAway) {
 
   // The robot world, teleporting between random configurations.
   const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
-  btManipulatorWorld world(w.robot, w.scene);
+  ManipulatorWorld world(w.robot, w.scene);
   const Checker checker(w.robot, w.scene);
   test::Random rng(test::testSeed());
   for (int n = 0; n < 60; ++n) {
@@ -369,7 +382,7 @@ TEST(BulletExtension, NoStaleContactsAfterALinkMovesAway) {
       const btPersistentManifold* m = world.dispatcher().getManifoldByIndexInternal(i);
       if (m->getNumContacts() == 0) continue;
       const int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
-      if (m->getBody1()->getUserIndex2() != btManipulatorWorld::kObstacleTag) continue;
+      if (m->getBody1()->getUserIndex2() != ManipulatorWorld::kObstacleTag) continue;
       bool found = false;
       for (const PairHit& p : r.pairs) found |= p.link == a && p.obstacle == b;
       EXPECT_TRUE(found) << "stale contact, configuration " << n;
@@ -504,7 +517,7 @@ TEST(BulletExtension, GjkCanMissAShallowPenetrationInOneArgumentOrder) {
     const GjkDistance ba = gjkSignedDistance(*hull_O, Iso3::Identity(), *hull_L, X_WL);
     EXPECT_LT(std::min(ab.distance, ba.distance), 0.0);
     // The method-2 world sees it too (samples inside the link).
-    btManipulatorWorld world(w.robot, w.scene);
+    ManipulatorWorld world(w.robot, w.scene);
     world.setConfiguration(qs[k]);
     world.step();
     const std::vector<PairKey> pairs = keys(world.collidingPairs());

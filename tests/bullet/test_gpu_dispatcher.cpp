@@ -9,10 +9,10 @@
 
 #include <iostream>
 
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 #include "manipcd/bullet/CollisionDispatch/btGpuCollisionDispatcher.h"
 #include "manipcd/bullet/CollisionDispatch/btLinkObstacleCollisionAlgorithm.h"
 #include "manipcd/bullet/CollisionDispatch/btManipcdCollisionConfiguration.h"
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
 #include "manipcd/bullet/CollisionShapes/btLinkPolyhedronShape.h"
 #include "manipcd/bullet/CollisionShapes/btSampledObstacleShape.h"
 #include "manipcd/gpu/gpu_checker.h"
@@ -33,7 +33,7 @@ void expectSameContacts(const std::vector<Contact>& a, const std::vector<Contact
 
 /// Manifold contents, order-independent: (body pair, point count, deepest distance).
 std::vector<std::tuple<const void*, const void*, int, double>> manifolds(btCollisionDispatcher& d,
-                                                                          btManipulatorWorld& w) {
+                                                                         ManipulatorWorld& w) {
   std::vector<std::tuple<const void*, const void*, int, double>> out;
   for (int i = 0; i < d.getNumManifolds(); ++i) {
     const btPersistentManifold* m = d.getManifoldByIndexInternal(i);
@@ -57,10 +57,10 @@ class GpuDispatcherOnScene : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(GpuDispatcherOnScene, SameStepResultsAsThePlainDispatcher) {
   const test::LoadedScenario& s = test::loadBuiltinScenario(GetParam());
-  btManipulatorWorld cpu(s.robot, s.scene);
-  btManipulatorWorldOptions opts;
+  ManipulatorWorld cpu(s.robot, s.scene);
+  ManipulatorWorldOptions opts;
   opts.gpu_dispatch = true;
-  btManipulatorWorld gpu(s.robot, s.scene, opts);
+  ManipulatorWorld gpu(s.robot, s.scene, opts);
   ASSERT_NE(gpu.gpuDispatcher(), nullptr);
   EXPECT_EQ(cpu.gpuDispatcher(), nullptr);
   const bool on_gpu = gpu.gpuDispatcher()->usesGpu();
@@ -114,7 +114,7 @@ struct ContactList : btCollisionWorld::ContactResultCallback {
 };
 
 TEST(GpuDispatcher, MovedObstacleAndContactPairTestMatchThePlainDispatcher) {
-  // A user's world (not btManipulatorWorld): an obstacle away from the origin, rotated, so the
+  // A user's world (not ManipulatorWorld): an obstacle away from the origin, rotated, so the
   // link box is sent in the obstacle's frame; contactPairTest goes through the CPU path.
   btManipcdCollisionConfiguration config;
   btCollisionDispatcher plain(&config);

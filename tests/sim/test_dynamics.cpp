@@ -13,8 +13,8 @@
 #include <sstream>
 #include <string>
 
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
-#include "manipcd/bullet/Dynamics/btManipulatorDynamicsWorld.h"
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
+#include "manipcd/bullet/Dynamics/ManipulatorDynamicsWorld.h"
 #include "manipcd/core/error.h"
 #include "manipcd/robot/kinematics.h"
 #include "sim/dynamics.h"
@@ -94,7 +94,7 @@ Sweep sweep(std::vector<double> pose, double j1_end, double seconds) {
 
 TEST(Dynamics, MultiBodyMatchesForwardKinematicsAndUsesOurShapes) {
   const Scene scene = boxScene("fk", Vec3(2, 2, 0.5), 0.1, "");
-  btManipulatorDynamicsWorld world(robot(), scene);
+  ManipulatorDynamicsWorld world(robot(), scene);
   test::Random rng(test::testSeed());
   for (int trial = 0; trial < 50; ++trial) {
     const std::vector<double> q = test::randomConfiguration(robot(), rng);
@@ -127,7 +127,7 @@ TEST(Dynamics, MultiBodyMatchesForwardKinematicsAndUsesOurShapes) {
 
 TEST(Dynamics, HoldsAPoseAgainstGravity) {
   const Scene scene = boxScene("hold", Vec3(2, 2, 0.5), 0.1, "");
-  btManipulatorDynamicsWorld world(robot(), scene);
+  ManipulatorDynamicsWorld world(robot(), scene);
   const std::vector<double> q = {0.3, 0.9, 1.2, 0.0, 0.6, 0.0};
   world.resetConfiguration(q);
   for (int k = 0; k < 480; ++k) world.stepSimulation();
@@ -275,7 +275,7 @@ TEST(Dynamics, BadMassIsAOneLineError) {
 namespace manipcd {
 namespace {
 // The lowest and highest z of obstacle o's corners where the world has moved it.
-std::pair<double, double> zRange(const btManipulatorDynamicsWorld& world, const Scene& scene, int o) {
+std::pair<double, double> zRange(const ManipulatorDynamicsWorld& world, const Scene& scene, int o) {
   double lo = 1e9, hi = -1e9;
   const Iso3 motion = world.obstacleMotion(o);
   for (const Vec3& v : scene.obstacles[o].polyhedron_W.vertices) {
@@ -286,13 +286,13 @@ std::pair<double, double> zRange(const btManipulatorDynamicsWorld& world, const 
 }
 
 // Resting obstacles keep at most two hull margins apart; sinking in is bounded by the solver.
-constexpr double kRestTolerance = 2 * btManipulatorDynamicsWorld::kObstacleHullMargin + 0.003;
+constexpr double kRestTolerance = 2 * ManipulatorDynamicsWorld::kObstacleHullMargin + 0.003;
 
 // A dynamic box dropped onto a static one (far from the robot) comes to rest on its top face
 // instead of falling through to the ground.
 TEST(Dynamics, DynamicBoxComesToRestOnAStaticOne) {
   const Scene scene = boxesScene("table", {{Vec3(2, 2, 0.1), 0.2, ""}, {Vec3(2.01, 1.99, 0.45), 0.1, "1.0"}});
-  btManipulatorDynamicsWorld world(robot(), scene);
+  ManipulatorDynamicsWorld world(robot(), scene);
   for (int k = 0; k < 720; ++k) world.stepSimulation();
   const auto [lo, hi] = zRange(world, scene, 1);
   EXPECT_NEAR(lo, 0.2, kRestTolerance) << "the box should rest on the table top (z = 0.2)";
@@ -310,7 +310,7 @@ TEST(Dynamics, DynamicBoxComesToRestOnAStaticOne) {
 TEST(Dynamics, DynamicBoxesStack) {
   const Scene scene =
       boxesScene("stack", {{Vec3(2, -2, 0.06), 0.1, "1.0"}, {Vec3(2, -2, 0.25), 0.08, "0.5"}});
-  btManipulatorDynamicsWorld world(robot(), scene);
+  ManipulatorDynamicsWorld world(robot(), scene);
   for (int k = 0; k < 720; ++k) world.stepSimulation();
   const auto [lo0, hi0] = zRange(world, scene, 0);
   const auto [lo1, hi1] = zRange(world, scene, 1);
@@ -323,14 +323,16 @@ TEST(Dynamics, DynamicBoxesStack) {
 TEST(Dynamics, StaticObstaclesNeverPairWithEachOther) {
   const Scene scene = boxesScene("overlap", {{Vec3(2, 2, 0.1), 0.2, ""}, {Vec3(2.05, 2, 0.1), 0.2, ""},
                                              {Vec3(-2, 2, 0.3), 0.1, "1.0"}});
-  btManipulatorDynamicsWorld world(robot(), scene);
+  ManipulatorDynamicsWorld world(robot(), scene);
   world.detectCollisions();
   btBroadphasePairArray& pairs = world.world().getPairCache()->getOverlappingPairArray();
   for (int i = 0; i < pairs.size(); ++i) {
     const auto* a = static_cast<const btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject);
     const auto* b = static_cast<const btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject);
-    const bool a_static = a->getUserIndex2() == btManipulatorWorld::kObstacleTag && a->isStaticObject();
-    const bool b_static = b->getUserIndex2() == btManipulatorWorld::kObstacleTag && b->isStaticObject();
+    const bool a_static =
+        a->getUserIndex2() == ManipulatorWorld::kObstacleTag && a->isStaticObject();
+    const bool b_static =
+        b->getUserIndex2() == ManipulatorWorld::kObstacleTag && b->isStaticObject();
     EXPECT_FALSE(a_static && b_static) << "obstacles " << a->getUserIndex() << " and " << b->getUserIndex();
   }
 }

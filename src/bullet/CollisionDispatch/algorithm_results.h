@@ -1,5 +1,5 @@
 // What the manipcd algorithms in a world's pair cache hold after a step: one reading for
-// btManipulatorWorld and btManipulatorDynamicsWorld.
+// ManipulatorWorld and ManipulatorDynamicsWorld.
 #pragma once
 
 #include <BulletCollision/CollisionDispatch/btCollisionWorld.h>

@@ -24,7 +24,7 @@ enum class SelfPairTest {
 };
 
 /// Collision algorithm for (btLinkPolyhedronShape, btLinkPolyhedronShape): self-collision.
-/// Which pairs are tested at all is the broadphase filter's business (btManipulatorWorld passes
+/// Which pairs are tested at all is the broadphase filter's business (ManipulatorWorld passes
 /// only the set I). When the pair intersects, one contact is written (manifold body0 = link A,
 /// body1 = link B): the point is the LP witness (a point inside both solids), depth = t* <= 0
 /// (minus the radius of the largest ball inside both, not a penetration depth), and the normal is

@@ -1,4 +1,4 @@
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 
 #include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 #include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
@@ -13,7 +13,7 @@
 
 namespace manipcd {
 
-struct btManipulatorWorld::Filter : public btOverlapFilterCallback {
+struct ManipulatorWorld::Filter : public btOverlapFilterCallback {
   std::vector<std::vector<bool>> allowed;  // [link][link]: the set I
 
   bool needBroadphaseCollision(btBroadphaseProxy* p0, btBroadphaseProxy* p1) const override {
@@ -28,8 +28,8 @@ struct btManipulatorWorld::Filter : public btOverlapFilterCallback {
   }
 };
 
-btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& scene,
-                                       const btManipulatorWorldOptions& options)
+ManipulatorWorld::ManipulatorWorld(const RobotModel& robot, const Scene& scene,
+                                   const ManipulatorWorldOptions& options)
     : m_robot(robot) {
   m_configuration = std::make_unique<btManipcdCollisionConfiguration>(
       btDefaultCollisionConstructionInfo(), options.self_test, options.obstacle_test);
@@ -84,16 +84,16 @@ btManipulatorWorld::btManipulatorWorld(const RobotModel& robot, const Scene& sce
   }
 }
 
-btManipulatorWorld::~btManipulatorWorld() {
+ManipulatorWorld::~ManipulatorWorld() {
   // Objects leave the world (and their pairs the cache) before shapes and Bullet's parts go.
   for (auto& obj : m_obstacleObjects) m_world->removeCollisionObject(obj.get());
   for (auto& obj : m_linkObjects)
     if (obj) m_world->removeCollisionObject(obj.get());
 }
 
-void btManipulatorWorld::setConfiguration(std::span<const double> q, bool teleport) {
+void ManipulatorWorld::setConfiguration(std::span<const double> q, bool teleport) {
   if (static_cast<int>(q.size()) != m_robot.numDof())
-    fail("btManipulatorWorld::setConfiguration",
+    fail("ManipulatorWorld::setConfiguration",
          "configuration has " + std::to_string(q.size()) + " values, robot has " +
              std::to_string(m_robot.numDof()) + " joints");
   m_X_WL = forwardKinematics(m_robot, q);
@@ -104,7 +104,7 @@ void btManipulatorWorld::setConfiguration(std::span<const double> q, bool telepo
       m_dispatcher->getManifoldByIndexInternal(i)->clearManifold();
 }
 
-void btManipulatorWorld::step() {
+void ManipulatorWorld::step() {
   for (std::size_t o = 0; o < m_obstacleObjects.size(); ++o) {
     btCollisionObject& obj = *m_obstacleObjects[o];
     if (obj.getWorldTransform() == m_obstaclePoses[o]) continue;
@@ -114,18 +114,18 @@ void btManipulatorWorld::step() {
   m_world->performDiscreteCollisionDetection();
 }
 
-std::vector<PairHit> btManipulatorWorld::collidingPairs() const {
+std::vector<PairHit> ManipulatorWorld::collidingPairs() const {
   return detail::collidingPairs(*m_world);
 }
 
-std::vector<Contact> btManipulatorWorld::contacts() const { return detail::contacts(*m_world); }
+std::vector<Contact> ManipulatorWorld::contacts() const { return detail::contacts(*m_world); }
 
-btCollisionObject* btManipulatorWorld::linkObject(int link) const {
+btCollisionObject* ManipulatorWorld::linkObject(int link) const {
   if (link < 0 || link >= static_cast<int>(m_linkObjects.size())) return nullptr;
   return m_linkObjects[link].get();
 }
 
-btCollisionObject* btManipulatorWorld::obstacleObject(int obstacle) const {
+btCollisionObject* ManipulatorWorld::obstacleObject(int obstacle) const {
   if (obstacle < 0 || obstacle >= static_cast<int>(m_obstacleObjects.size())) return nullptr;
   return m_obstacleObjects[obstacle].get();
 }

@@ -1,4 +1,4 @@
-#include "manipcd/bullet/Dynamics/btManipulatorDynamicsWorld.h"
+#include "manipcd/bullet/Dynamics/ManipulatorDynamicsWorld.h"
 
 #include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 #include <BulletCollision/CollisionDispatch/btActivatingCollisionAlgorithm.h>
@@ -19,7 +19,7 @@
 #include "bullet/CollisionDispatch/algorithm_results.h"
 #include "bullet/CollisionDispatch/pool_check.h"
 #include "bullet/convert.h"
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 #include "manipcd/core/error.h"
 
 namespace manipcd {
@@ -201,7 +201,7 @@ MassProperties solidMassProperties(const PolygonMesh& surface_W) {
 
 }  // namespace
 
-struct btManipulatorDynamicsWorld::Configuration : public btManipcdCollisionConfiguration {
+struct ManipulatorDynamicsWorld::Configuration : public btManipcdCollisionConfiguration {
   ObstaclePlaneAlgorithm::CreateFunc obstacle_plane, plane_obstacle;
   ObstacleObstacleAlgorithm::CreateFunc obstacle_obstacle;
   ObstacleObstacleAlgorithm::HullOf hulls;  // obstacle shape -> its physics hull
@@ -228,10 +228,10 @@ struct btManipulatorDynamicsWorld::Configuration : public btManipcdCollisionConf
   }
 };
 
-btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
-    const RobotModel& robot, const Scene& scene, const btManipulatorDynamicsWorldOptions& options)
+ManipulatorDynamicsWorld::ManipulatorDynamicsWorld(const RobotModel& robot, const Scene& scene,
+                                                   const ManipulatorDynamicsWorldOptions& options)
     : m_robot(robot), m_options(options) {
-  const char* where = "btManipulatorDynamicsWorld";
+  const char* where = "ManipulatorDynamicsWorld";
   if (!(options.time_step > 0.0) || !(options.link_density > 0.0) ||
       !(options.max_joint_torque >= 0.0) || !std::isfinite(options.gravity_z))
     fail(where, "time step and link density must be positive, the joint torque not negative");
@@ -319,7 +319,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     col->setCollisionShape(m_linkShapes.back().get());
     col->setFriction(options.friction);
     col->setUserIndex(l);
-    col->setUserIndex2(btManipulatorWorld::kLinkTag);
+    col->setUserIndex2(ManipulatorWorld::kLinkTag);
     m_world->addCollisionObject(col.get(), kLinkGroup, kObstacleGroup);
     m_multiBody->getLink(m).m_collider = col.get();
     m_colliders[l] = std::move(col);
@@ -390,7 +390,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
     info.m_friction = options.friction;
     auto body = std::make_unique<btRigidBody>(info);
     body->setUserIndex(index);
-    body->setUserIndex2(btManipulatorWorld::kObstacleTag);
+    body->setUserIndex2(ManipulatorWorld::kObstacleTag);
     if (ob.mass) {
       body->setActivationState(DISABLE_DEACTIVATION);
       m_world->addRigidBody(body.get(), kObstacleGroup | kDynamicObstacleGroup,
@@ -411,7 +411,7 @@ btManipulatorDynamicsWorld::btManipulatorDynamicsWorld(
   resetConfiguration(std::vector<double>(robot.numDof(), 0.0));
 }
 
-btManipulatorDynamicsWorld::~btManipulatorDynamicsWorld() {
+ManipulatorDynamicsWorld::~ManipulatorDynamicsWorld() {
   // Constraints, bodies and colliders leave the world before their shapes and Bullet's parts go.
   for (auto& motor : m_motors) m_world->removeMultiBodyConstraint(motor.get());
   if (m_ground) m_world->removeRigidBody(m_ground.get());
@@ -421,9 +421,9 @@ btManipulatorDynamicsWorld::~btManipulatorDynamicsWorld() {
   m_world->removeMultiBody(m_multiBody.get());
 }
 
-void btManipulatorDynamicsWorld::resetConfiguration(std::span<const double> q) {
+void ManipulatorDynamicsWorld::resetConfiguration(std::span<const double> q) {
   if (static_cast<int>(q.size()) != m_robot.numDof())
-    fail("btManipulatorDynamicsWorld::resetConfiguration",
+    fail("ManipulatorDynamicsWorld::resetConfiguration",
          "configuration has " + std::to_string(q.size()) + " values, robot has " +
              std::to_string(m_robot.numDof()) + " joints");
   for (std::size_t d = 0; d < q.size(); ++d) {
@@ -437,10 +437,10 @@ void btManipulatorDynamicsWorld::resetConfiguration(std::span<const double> q) {
   m_multiBody->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
 }
 
-void btManipulatorDynamicsWorld::setJointTargets(std::span<const double> q,
-                                                 std::span<const double> qd) {
+void ManipulatorDynamicsWorld::setJointTargets(std::span<const double> q,
+                                               std::span<const double> qd) {
   if (static_cast<int>(q.size()) != m_robot.numDof() || (!qd.empty() && qd.size() != q.size()))
-    fail("btManipulatorDynamicsWorld::setJointTargets",
+    fail("ManipulatorDynamicsWorld::setJointTargets",
          "targets must have one value per joint (" + std::to_string(m_robot.numDof()) + ")");
   for (std::size_t d = 0; d < q.size(); ++d) {
     m_motors[d]->setPositionTarget(q[d], m_options.position_gain);
@@ -448,31 +448,31 @@ void btManipulatorDynamicsWorld::setJointTargets(std::span<const double> q,
   }
 }
 
-void btManipulatorDynamicsWorld::stepSimulation() {
+void ManipulatorDynamicsWorld::stepSimulation() {
   m_world->stepSimulation(m_options.time_step, 1, m_options.time_step);
 }
 
-void btManipulatorDynamicsWorld::detectCollisions() { m_world->performDiscreteCollisionDetection(); }
+void ManipulatorDynamicsWorld::detectCollisions() { m_world->performDiscreteCollisionDetection(); }
 
-std::vector<double> btManipulatorDynamicsWorld::jointPositions() const {
+std::vector<double> ManipulatorDynamicsWorld::jointPositions() const {
   std::vector<double> q(m_mbOfDof.size());
   for (std::size_t d = 0; d < q.size(); ++d) q[d] = m_multiBody->getJointPos(m_mbOfDof[d]);
   return q;
 }
 
-Iso3 btManipulatorDynamicsWorld::obstacleMotion(int obstacle) const {
+Iso3 ManipulatorDynamicsWorld::obstacleMotion(int obstacle) const {
   const btRigidBody* body = obstacleBody(obstacle);
-  if (!body) fail("btManipulatorDynamicsWorld::obstacleMotion", "no obstacle " +
-                                                                    std::to_string(obstacle));
+  if (!body)
+    fail("ManipulatorDynamicsWorld::obstacleMotion", "no obstacle " + std::to_string(obstacle));
   if (body->getInvMass() == 0.0) return Iso3::Identity();
   return detail::toEigen(body->getWorldTransform() * m_obstacleStart[obstacle].inverse());
 }
 
-std::vector<PairHit> btManipulatorDynamicsWorld::collidingPairs() const {
+std::vector<PairHit> ManipulatorDynamicsWorld::collidingPairs() const {
   return detail::collidingPairs(*m_world);
 }
 
-std::vector<Contact> btManipulatorDynamicsWorld::contacts() const {
+std::vector<Contact> ManipulatorDynamicsWorld::contacts() const {
   std::vector<Contact> out = detail::contacts(*m_world);
   std::sort(out.begin(), out.end(), [](const Contact& a, const Contact& b) {
     return std::tie(a.link, a.obstacle, a.point) < std::tie(b.link, b.obstacle, b.point);
@@ -480,12 +480,12 @@ std::vector<Contact> btManipulatorDynamicsWorld::contacts() const {
   return out;
 }
 
-btRigidBody* btManipulatorDynamicsWorld::obstacleBody(int obstacle) const {
+btRigidBody* ManipulatorDynamicsWorld::obstacleBody(int obstacle) const {
   if (obstacle < 0 || obstacle >= static_cast<int>(m_obstacleBodies.size())) return nullptr;
   return m_obstacleBodies[obstacle].get();
 }
 
-btMultiBodyLinkCollider* btManipulatorDynamicsWorld::linkCollider(int link) const {
+btMultiBodyLinkCollider* ManipulatorDynamicsWorld::linkCollider(int link) const {
   if (link < 0 || link >= static_cast<int>(m_colliders.size())) return nullptr;
   return m_colliders[link].get();
 }
