@@ -11,7 +11,9 @@ target_sources(manipcd_bullet_ext PRIVATE
   CollisionDispatch/btLinkPairCollisionAlgorithm.cpp
   CollisionDispatch/btManipcdCollisionConfiguration.cpp
   CollisionDispatch/ManipulatorWorld.cpp
+  CollisionDispatch/obstacle_algorithms.cpp
   Dynamics/ManipulatorDynamicsWorld.cpp
+  Dynamics/mass_properties.cpp
   CollisionDispatch/btGpuCollisionDispatcher.cpp
   NarrowPhaseCollision/GjkReference.cpp)
 target_link_libraries(manipcd_bullet_ext PUBLIC manipcd_gpu manipcd::bullet

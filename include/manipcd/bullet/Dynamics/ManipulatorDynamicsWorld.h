@@ -104,35 +104,44 @@ class ManipulatorDynamicsWorld {
   /// depth < 0), sorted by (link, obstacle, sample).
   std::vector<Contact> contacts() const;
 
-  btMultiBodyDynamicsWorld& world() { return *m_world; }
-  btMultiBody& multiBody() { return *m_multiBody; }
+  btMultiBodyDynamicsWorld& world() { return *world_; }
+  btMultiBody& multiBody() { return *multiBody_; }
   /// The rigid body of obstacle o.
   btRigidBody* obstacleBody(int obstacle) const;
   /// The collider of robot link l, or nullptr for a link without OBB.
   btMultiBodyLinkCollider* linkCollider(int link) const;
-  const ManipulatorDynamicsWorldOptions& options() const { return m_options; }
+  const ManipulatorDynamicsWorldOptions& options() const { return options_; }
 
  private:
   struct Configuration;
-  RobotModel m_robot;
-  ManipulatorDynamicsWorldOptions m_options;
-  std::unique_ptr<Configuration> m_configuration;
-  std::unique_ptr<btCollisionDispatcher> m_dispatcher;
-  std::unique_ptr<btDbvtBroadphase> m_broadphase;
-  std::unique_ptr<btMultiBodyConstraintSolver> m_solver;
-  std::unique_ptr<btMultiBodyDynamicsWorld> m_world;
-  std::unique_ptr<btMultiBody> m_multiBody;
-  std::vector<int> m_linkOfMb;  // multibody link index -> robot link
-  std::vector<int> m_mbOfDof;   // configuration entry -> multibody link index
-  std::vector<std::unique_ptr<btLinkPolyhedronShape>> m_linkShapes;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> m_colliders;  // indexed by robot link
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> m_motors;       // indexed by dof
-  std::vector<std::unique_ptr<btSampledObstacleShape>> m_obstacleShapes;
-  std::vector<std::unique_ptr<btConvexHullShape>> m_obstacleHulls;  // obstacle-obstacle physics
-  std::vector<std::unique_ptr<btRigidBody>> m_obstacleBodies;
-  std::vector<btTransform> m_obstacleStart;  // X_WO at the start (body frame O)
-  std::unique_ptr<btStaticPlaneShape> m_groundShape;
-  std::unique_ptr<btRigidBody> m_ground;
+  // The constructor's stages, in this order (each one uses what the ones before built).
+  void createBulletWorld();
+  void buildMultiBody();
+  void addLinkColliders();
+  void addJointMotors();
+  void addObstacles(const Scene& scene);
+  void addObstacle(const Obstacle& obstacle, int index);
+  void addGroundPlane();
+
+  RobotModel robot_;
+  ManipulatorDynamicsWorldOptions options_;
+  std::unique_ptr<Configuration> configuration_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btDbvtBroadphase> broadphase_;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver_;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world_;
+  std::unique_ptr<btMultiBody> multiBody_;
+  std::vector<int> linkOfMb_;  // multibody link index -> robot link
+  std::vector<int> mbOfDof_;   // configuration entry -> multibody link index
+  std::vector<std::unique_ptr<btLinkPolyhedronShape>> linkShapes_;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;  // indexed by robot link
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors_;       // indexed by dof
+  std::vector<std::unique_ptr<btSampledObstacleShape>> obstacleShapes_;
+  std::vector<std::unique_ptr<btConvexHullShape>> obstacleHulls_;  // obstacle-obstacle physics
+  std::vector<std::unique_ptr<btRigidBody>> obstacleBodies_;
+  std::vector<btTransform> obstacleStart_;  // X_WO at the start (body frame O)
+  std::unique_ptr<btStaticPlaneShape> groundShape_;
+  std::unique_ptr<btRigidBody> ground_;
 };
 
 /// The names before issue 14 (the class owns a Bullet world rather than extending a Bullet class,
