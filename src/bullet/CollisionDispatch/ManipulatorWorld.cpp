@@ -30,104 +30,104 @@ struct ManipulatorWorld::Filter : public btOverlapFilterCallback {
 
 ManipulatorWorld::ManipulatorWorld(const RobotModel& robot, const Scene& scene,
                                    const ManipulatorWorldOptions& options)
-    : m_robot(robot) {
-  m_configuration = std::make_unique<btManipcdCollisionConfiguration>(
+    : robot_(robot) {
+  configuration_ = std::make_unique<btManipcdCollisionConfiguration>(
       btDefaultCollisionConstructionInfo(), options.self_test, options.obstacle_test);
   if (options.gpu_dispatch) {
-    auto gpu = std::make_unique<btGpuCollisionDispatcher>(m_configuration.get());
-    m_gpuDispatcher = gpu.get();
-    m_dispatcher = std::move(gpu);
+    auto gpu = std::make_unique<btGpuCollisionDispatcher>(configuration_.get());
+    gpuDispatcher_ = gpu.get();
+    dispatcher_ = std::move(gpu);
   } else {
-    m_dispatcher = std::make_unique<btCollisionDispatcher>(m_configuration.get());
+    dispatcher_ = std::make_unique<btCollisionDispatcher>(configuration_.get());
   }
-  m_broadphase = std::make_unique<btDbvtBroadphase>();
-  m_filter = std::make_unique<Filter>();
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  filter_ = std::make_unique<Filter>();
   const std::size_t nlinks = robot.links().size();
-  m_filter->allowed.assign(nlinks, std::vector<bool>(nlinks, false));
+  filter_->allowed.assign(nlinks, std::vector<bool>(nlinks, false));
   if (options.self_collision)
     for (const auto& [a, b] : robot.selfCollisionPairs())
-      m_filter->allowed[a][b] = m_filter->allowed[b][a] = true;
-  m_broadphase->getOverlappingPairCache()->setOverlapFilterCallback(m_filter.get());
-  m_world = std::make_unique<btCollisionWorld>(m_dispatcher.get(), m_broadphase.get(),
-                                               m_configuration.get());
+      filter_->allowed[a][b] = filter_->allowed[b][a] = true;
+  broadphase_->getOverlappingPairCache()->setOverlapFilterCallback(filter_.get());
+  world_ = std::make_unique<btCollisionWorld>(dispatcher_.get(), broadphase_.get(),
+                                              configuration_.get());
   // Only active objects get their AABB recomputed each step. Obstacles are static and sleep (a
   // pair needs one active side, and links never deactivate); step() refreshes the AABB of any
   // obstacle moved by hand. Recomputing 30 unchanged obstacle AABBs cost about 2 us a step, half
   // of a free step on scene 2.
-  m_world->setForceUpdateAllAabbs(false);
+  world_->setForceUpdateAllAabbs(false);
 
-  m_linkObjects.resize(nlinks);
+  linkObjects_.resize(nlinks);
   const int link_mask = kObstacleGroup | (options.self_collision ? kLinkGroup : 0);
   for (int l : robot.collisionLinks()) {
-    m_linkShapes.push_back(std::make_unique<btLinkPolyhedronShape>(*robot.links()[l].obb_L, l));
+    linkShapes_.push_back(std::make_unique<btLinkPolyhedronShape>(*robot.links()[l].obb_L, l));
     auto obj = std::make_unique<btCollisionObject>();
-    obj->setCollisionShape(m_linkShapes.back().get());
+    obj->setCollisionShape(linkShapes_.back().get());
     obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
     obj->setActivationState(DISABLE_DEACTIVATION);
     obj->setUserIndex(l);
     obj->setUserIndex2(kLinkTag);
-    m_world->addCollisionObject(obj.get(), kLinkGroup, link_mask);
-    m_linkObjects[l] = std::move(obj);
+    world_->addCollisionObject(obj.get(), kLinkGroup, link_mask);
+    linkObjects_[l] = std::move(obj);
   }
   for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
-    m_obstacleShapes.push_back(
+    obstacleShapes_.push_back(
         btSampledObstacleShape::fromObstacle(scene.obstacles[o], static_cast<int>(o)));
     auto obj = std::make_unique<btCollisionObject>();
-    obj->setCollisionShape(m_obstacleShapes.back().get());
+    obj->setCollisionShape(obstacleShapes_.back().get());
     obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     obj->setUserIndex(static_cast<int>(o));
     obj->setUserIndex2(kObstacleTag);
     obj->setActivationState(ISLAND_SLEEPING);
-    m_world->addCollisionObject(obj.get(), kObstacleGroup, kLinkGroup);
-    m_obstaclePoses.push_back(obj->getWorldTransform());
-    m_obstacleObjects.push_back(std::move(obj));
+    world_->addCollisionObject(obj.get(), kObstacleGroup, kLinkGroup);
+    obstaclePoses_.push_back(obj->getWorldTransform());
+    obstacleObjects_.push_back(std::move(obj));
   }
 }
 
 ManipulatorWorld::~ManipulatorWorld() {
   // Objects leave the world (and their pairs the cache) before shapes and Bullet's parts go.
-  for (auto& obj : m_obstacleObjects) m_world->removeCollisionObject(obj.get());
-  for (auto& obj : m_linkObjects)
-    if (obj) m_world->removeCollisionObject(obj.get());
+  for (auto& obj : obstacleObjects_) world_->removeCollisionObject(obj.get());
+  for (auto& obj : linkObjects_)
+    if (obj) world_->removeCollisionObject(obj.get());
 }
 
 void ManipulatorWorld::setConfiguration(std::span<const double> q, bool teleport) {
-  if (static_cast<int>(q.size()) != m_robot.numDof())
-    fail("ManipulatorWorld::setConfiguration",
-         "configuration has " + std::to_string(q.size()) + " values, robot has " +
-             std::to_string(m_robot.numDof()) + " joints");
-  m_X_WL = forwardKinematics(m_robot, q);
-  for (std::size_t l = 0; l < m_linkObjects.size(); ++l)
-    if (m_linkObjects[l]) m_linkObjects[l]->setWorldTransform(detail::toBt(m_X_WL[l]));
+  if (static_cast<int>(q.size()) != robot_.numDof())
+    fail("ManipulatorWorld::setConfiguration", "configuration has " + std::to_string(q.size()) +
+                                                   " values, robot has " +
+                                                   std::to_string(robot_.numDof()) + " joints");
+  X_WL_ = forwardKinematics(robot_, q);
+  for (std::size_t l = 0; l < linkObjects_.size(); ++l)
+    if (linkObjects_[l]) linkObjects_[l]->setWorldTransform(detail::toBt(X_WL_[l]));
   if (teleport)
-    for (int i = 0; i < m_dispatcher->getNumManifolds(); ++i)
-      m_dispatcher->getManifoldByIndexInternal(i)->clearManifold();
+    for (int i = 0; i < dispatcher_->getNumManifolds(); ++i)
+      dispatcher_->getManifoldByIndexInternal(i)->clearManifold();
 }
 
 void ManipulatorWorld::step() {
-  for (std::size_t o = 0; o < m_obstacleObjects.size(); ++o) {
-    btCollisionObject& obj = *m_obstacleObjects[o];
-    if (obj.getWorldTransform() == m_obstaclePoses[o]) continue;
-    m_world->updateSingleAabb(&obj);
-    m_obstaclePoses[o] = obj.getWorldTransform();
+  for (std::size_t o = 0; o < obstacleObjects_.size(); ++o) {
+    btCollisionObject& obj = *obstacleObjects_[o];
+    if (obj.getWorldTransform() == obstaclePoses_[o]) continue;
+    world_->updateSingleAabb(&obj);
+    obstaclePoses_[o] = obj.getWorldTransform();
   }
-  m_world->performDiscreteCollisionDetection();
+  world_->performDiscreteCollisionDetection();
 }
 
 std::vector<PairHit> ManipulatorWorld::collidingPairs() const {
-  return detail::collidingPairs(*m_world);
+  return detail::collidingPairs(*world_);
 }
 
-std::vector<Contact> ManipulatorWorld::contacts() const { return detail::contacts(*m_world); }
+std::vector<Contact> ManipulatorWorld::contacts() const { return detail::contacts(*world_); }
 
 btCollisionObject* ManipulatorWorld::linkObject(int link) const {
-  if (link < 0 || link >= static_cast<int>(m_linkObjects.size())) return nullptr;
-  return m_linkObjects[link].get();
+  if (link < 0 || link >= static_cast<int>(linkObjects_.size())) return nullptr;
+  return linkObjects_[link].get();
 }
 
 btCollisionObject* ManipulatorWorld::obstacleObject(int obstacle) const {
-  if (obstacle < 0 || obstacle >= static_cast<int>(m_obstacleObjects.size())) return nullptr;
-  return m_obstacleObjects[obstacle].get();
+  if (obstacle < 0 || obstacle >= static_cast<int>(obstacleObjects_.size())) return nullptr;
+  return obstacleObjects_[obstacle].get();
 }
 
 }  // namespace manipcd

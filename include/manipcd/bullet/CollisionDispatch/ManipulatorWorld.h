@@ -20,7 +20,7 @@
 namespace manipcd {
 
 struct ManipulatorWorldOptions {
-  bool self_collision = true;              ///< test the pairs of the robot's set I
+  bool self_collision = true;  ///< test the pairs of the robot's set I
   SelfPairTest self_test = SelfPairTest::kExact;
   /// How link-obstacle pairs are decided (the Checker's modes): exact by default.
   LinkObstacleTest obstacle_test = LinkObstacleTest::kExact;
@@ -57,7 +57,7 @@ class ManipulatorWorld {
   /// every manifold is cleared, so no contact of the previous pose is reported.
   void setConfiguration(std::span<const double> q, bool teleport = true);
   /// The link poses of the last setConfiguration (RobotModel::links order; empty before it).
-  const std::vector<Iso3>& linkTransforms() const { return m_X_WL; }
+  const std::vector<Iso3>& linkTransforms() const { return X_WL_; }
   /// One collision step: AABBs, broadphase, our narrow phase (performDiscreteCollisionDetection).
   /// Obstacles are static, sleeping objects whose AABBs Bullet does not recompute; step() first
   /// refreshes the AABB of any obstacle whose world transform was changed by hand (through
@@ -72,30 +72,30 @@ class ManipulatorWorld {
   /// pair), in the conventions of btLinkObstacleCollisionAlgorithm / btLinkPairCollisionAlgorithm.
   std::vector<Contact> contacts() const;
 
-  btCollisionWorld& world() { return *m_world; }
-  btCollisionDispatcher& dispatcher() { return *m_dispatcher; }
+  btCollisionWorld& world() { return *world_; }
+  btCollisionDispatcher& dispatcher() { return *dispatcher_; }
   /// The dispatcher as btGpuCollisionDispatcher when options.gpu_dispatch, else nullptr.
-  btGpuCollisionDispatcher* gpuDispatcher() const { return m_gpuDispatcher; }
-  btManipcdCollisionConfiguration& configuration() { return *m_configuration; }
+  btGpuCollisionDispatcher* gpuDispatcher() const { return gpuDispatcher_; }
+  btManipcdCollisionConfiguration& configuration() { return *configuration_; }
   /// The object of a robot link (RobotModel::links index), or nullptr for a link without OBB.
   btCollisionObject* linkObject(int link) const;
   btCollisionObject* obstacleObject(int obstacle) const;
 
  private:
   struct Filter;
-  RobotModel m_robot;
-  std::unique_ptr<btManipcdCollisionConfiguration> m_configuration;
-  std::unique_ptr<btCollisionDispatcher> m_dispatcher;
-  btGpuCollisionDispatcher* m_gpuDispatcher = nullptr;  // m_dispatcher, when it is one
-  std::unique_ptr<btDbvtBroadphase> m_broadphase;
-  std::unique_ptr<Filter> m_filter;
-  std::unique_ptr<btCollisionWorld> m_world;
-  std::vector<std::unique_ptr<btLinkPolyhedronShape>> m_linkShapes;
-  std::vector<std::unique_ptr<btSampledObstacleShape>> m_obstacleShapes;
-  std::vector<std::unique_ptr<btCollisionObject>> m_linkObjects;      // indexed by link
-  std::vector<std::unique_ptr<btCollisionObject>> m_obstacleObjects;  // indexed by obstacle
-  std::vector<btTransform> m_obstaclePoses;  // at their last AABB update
-  std::vector<Iso3> m_X_WL;
+  RobotModel robot_;
+  std::unique_ptr<btManipcdCollisionConfiguration> configuration_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  btGpuCollisionDispatcher* gpuDispatcher_ = nullptr;  // dispatcher_, when it is one
+  std::unique_ptr<btDbvtBroadphase> broadphase_;
+  std::unique_ptr<Filter> filter_;
+  std::unique_ptr<btCollisionWorld> world_;
+  std::vector<std::unique_ptr<btLinkPolyhedronShape>> linkShapes_;
+  std::vector<std::unique_ptr<btSampledObstacleShape>> obstacleShapes_;
+  std::vector<std::unique_ptr<btCollisionObject>> linkObjects_;      // indexed by link
+  std::vector<std::unique_ptr<btCollisionObject>> obstacleObjects_;  // indexed by obstacle
+  std::vector<btTransform> obstaclePoses_;                           // at their last AABB update
+  std::vector<Iso3> X_WL_;
 };
 
 /// The names before issue 14 (the class owns a Bullet world rather than extending a Bullet class,
