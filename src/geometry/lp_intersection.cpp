@@ -30,6 +30,184 @@ constexpr double kOptTolRel = 1e-12;
 // Phase 1 declares infeasibility when the artificials sum to more than this times max(1, |f|).
 constexpr double kFeasTolRel = 1e-10;
 
+// The revised simplex on [E | I] w = f with the rows flipped so that f >= 0 (the identity's
+// columns n .. n + r - 1 are the artificials, whose basis starts feasible). Phase 1 maximises
+// minus the artificials' sum, phase 2 c^T w; the basis (at most 4x4) is LU-factored afresh at
+// every iteration, so no round-off accumulates across pivots.
+class Simplex {
+ public:
+  Simplex(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const VecX>& f,
+          const Eigen::Ref<const VecX>& c, const char* source)
+      : E_(E),
+        c_(c),
+        source_(source),
+        r_(static_cast<int>(E.rows())),
+        n_(static_cast<int>(E.cols())),
+        max_iterations_(100 + 50 * (n_ + r_)),
+        is_basic_(static_cast<std::size_t>(n_ + r_), 0),
+        fs_(r_),
+        B_(r_, r_),
+        lu_(r_),
+        wB_(r_),
+        pi_(r_),
+        cB_(r_),
+        col_(r_),
+        u_(r_),
+        row_(r_),
+        unit_(r_) {
+    for (int i = 0; i < r_; ++i) {
+      sign_[i] = f(i) < 0.0 ? -1.0 : 1.0;
+      fs_(i) = sign_[i] * f(i);
+      basis_[i] = n_ + i;
+      is_basic_[n_ + i] = 1;
+    }
+  }
+
+  // Pivots until no column improves the objective; false when it is unbounded. Counts the
+  // iterations of both phases in `iterations`.
+  bool runPhase(int& iterations) {
+    for (;;) {
+      if (++iterations > max_iterations_) {
+        fail(source_, "simplex exceeded " + std::to_string(max_iterations_) + " iterations");
+      }
+      refactor();
+      int enter = -1;
+      int leave = -1;
+      if (!choosePivot(enter, leave)) return false;
+      if (leave < 0) return true;
+      is_basic_[basis_[leave]] = 0;
+      basis_[leave] = enter;
+      is_basic_[enter] = 1;
+    }
+  }
+
+  // After phase 1: whether the artificials still sum to more than round-off, i.e. E w = f,
+  // w >= 0 has no solution.
+  bool infeasible() {
+    refactor();
+    double infeasibility = 0.0;
+    for (int i = 0; i < r_; ++i) {
+      if (basis_[i] >= n_) infeasibility += std::max(wB_(i), 0.0);
+    }
+    return infeasibility > kFeasTolRel * std::max(1.0, fs_.maxCoeff());
+  }
+
+  // Drives the remaining (zero-valued) artificials out by degenerate pivots; one that cannot
+  // leave marks a redundant row and stays basic at zero, never touched by later ratio tests.
+  void driveOutArtificials() {
+    for (int i = 0; i < r_; ++i) {
+      if (basis_[i] < n_) continue;
+      unit_.setZero();
+      unit_(i) = 1.0;
+      row_ = lu_.transpose().solve(unit_);
+      int pick = -1;
+      double pick_value = kPivotTol;
+      for (int j = 0; j < n_; ++j) {
+        if (is_basic_[j]) continue;
+        column(j, col_);
+        double v = 0.0;
+        for (int k = 0; k < r_; ++k) v += row_(k) * col_(k);
+        v = std::abs(v);
+        if (v > pick_value) {
+          pick = j;
+          pick_value = v;
+        }
+      }
+      if (pick >= 0) {
+        is_basic_[basis_[i]] = 0;
+        basis_[i] = pick;
+        is_basic_[pick] = 1;
+        refactor();
+      }
+    }
+  }
+
+  void startPhase2() { phase1_ = false; }
+
+  // The optimum of phase 2: w, the multipliers of the original (unflipped) rows, c^T w.
+  void optimum(StandardLpResult& result) {
+    refactor();
+    result.status = StandardLpResult::Status::kOptimal;
+    result.w = VecX::Zero(n_);
+    for (int i = 0; i < r_; ++i) {
+      if (basis_[i] < n_) result.w(basis_[i]) = std::max(wB_(i), 0.0);
+    }
+    for (int i = 0; i < r_; ++i) result.pi(i) = sign_[i] * pi_(i);
+    result.objective = c_.dot(result.w);
+  }
+
+ private:
+  void column(int j, SmallVec& col) const {
+    col.resize(r_);
+    if (j < n_) {
+      for (int i = 0; i < r_; ++i) col(i) = sign_[i] * E_(i, j);
+    } else {
+      col.setZero();
+      col(j - n_) = 1.0;
+    }
+  }
+
+  double cost(int j) const { return phase1_ ? (j >= n_ ? -1.0 : 0.0) : (j < n_ ? c_(j) : 0.0); }
+
+  // Solves go through the LU factors rather than an explicit inverse: they are backward stable, so
+  // E w = f holds to round-off even when near-parallel planes make the basis ill-conditioned.
+  void refactor() {
+    for (int i = 0; i < r_; ++i) {
+      column(basis_[i], col_);
+      B_.col(i) = col_;
+      cB_(i) = cost(basis_[i]);
+    }
+    lu_.compute(B_);
+    wB_ = lu_.solve(fs_);
+    pi_ = lu_.transpose().solve(cB_);
+  }
+
+  // Bland: the first improving column enters, and the ratio test's first minimum (by basis index
+  // on ties) leaves. leave < 0: no column improves. Returns false when an improving column has no
+  // pivot in phase 2 (unbounded).
+  bool choosePivot(int& enter, int& leave) {
+    const double pi_norm = pi_.cwiseAbs().maxCoeff();
+    const int candidates = phase1_ ? n_ + r_ : n_;
+    for (int j = 0; j < candidates && leave < 0; ++j) {
+      if (is_basic_[j]) continue;
+      column(j, col_);
+      // Round-off in d_j grows with |pi| (large for ill-conditioned bases), so the test is
+      // relative: a column antiparallel to a basic one must not look improving.
+      const double tol = kOptTolRel * (1.0 + std::abs(cost(j)) + pi_norm * col_.cwiseAbs().sum());
+      if (cost(j) - pi_.dot(col_) <= tol) continue;
+      enter = j;
+      u_ = lu_.solve(col_);
+      double best = 0.0;
+      for (int i = 0; i < r_; ++i) {
+        if (u_(i) <= kPivotTol) continue;
+        // Snapping near-zero values to 0 makes degenerate ties exact, which Bland's rule needs.
+        const double ratio = wB_(i) <= kZeroTol ? 0.0 : wB_(i) / u_(i);
+        if (leave < 0 || ratio < best || (ratio == best && basis_[i] < basis_[leave])) {
+          leave = i;
+          best = ratio;
+        }
+      }
+      // Phase 1 is bounded, so a column without a pivot only looked improving through round-off:
+      // skip it.
+      if (leave < 0 && !phase1_) return false;
+    }
+    return true;
+  }
+
+  const Eigen::Ref<const Eigen::MatrixXd>& E_;
+  const Eigen::Ref<const VecX>& c_;
+  const char* source_;
+  const int r_, n_, max_iterations_;
+  bool phase1_ = true;
+  std::array<double, 4> sign_{1.0, 1.0, 1.0, 1.0};
+  std::array<int, 4> basis_{};
+  std::vector<char> is_basic_;
+  SmallVec fs_;
+  SmallMat B_;
+  Eigen::PartialPivLU<SmallMat> lu_;
+  SmallVec wB_, pi_, cB_, col_, u_, row_, unit_;  // basic values, multipliers, scratch
+};
+
 }  // namespace
 
 StandardLpResult solveStandardLp(const Eigen::Ref<const Eigen::MatrixXd>& E,
@@ -41,144 +219,20 @@ StandardLpResult solveStandardLp(const Eigen::Ref<const Eigen::MatrixXd>& E,
     fail(source,
          "internal: LP of unsupported shape " + std::to_string(r) + "x" + std::to_string(n));
   }
-  // Rows are flipped so that f >= 0 and the artificial basis starts feasible.
-  std::array<double, 4> sign{1.0, 1.0, 1.0, 1.0};
-  SmallVec fs(r);
-  for (int i = 0; i < r; ++i) {
-    sign[i] = f(i) < 0.0 ? -1.0 : 1.0;
-    fs(i) = sign[i] * f(i);
-  }
-  auto column = [&](int j, SmallVec& col) {
-    col.resize(r);
-    if (j < n) {
-      for (int i = 0; i < r; ++i) col(i) = sign[i] * E(i, j);
-    } else {
-      col.setZero();
-      col(j - n) = 1.0;
-    }
-  };
-
-  std::array<int, 4> basis{};
-  std::vector<char> is_basic(static_cast<std::size_t>(n + r), 0);
-  for (int i = 0; i < r; ++i) {
-    basis[i] = n + i;
-    is_basic[n + i] = 1;
-  }
-
-  bool phase1 = true;
-  auto cost = [&](int j) { return phase1 ? (j >= n ? -1.0 : 0.0) : (j < n ? c(j) : 0.0); };
-
-  // Solves go through the LU factors rather than an explicit inverse: they are backward stable, so
-  // E w = f holds to round-off even when near-parallel planes make the basis ill-conditioned.
-  SmallMat B(r, r);
-  Eigen::PartialPivLU<SmallMat> lu(r);
-  SmallVec wB(r), pi(r), cB(r), col(r), u(r), row(r), unit(r);
-  auto refactor = [&]() {
-    for (int i = 0; i < r; ++i) {
-      column(basis[i], col);
-      B.col(i) = col;
-      cB(i) = cost(basis[i]);
-    }
-    lu.compute(B);
-    wB = lu.solve(fs);
-    pi = lu.transpose().solve(cB);
-  };
-
-  const int max_iterations = 100 + 50 * (n + r);
+  Simplex simplex(E, f, c, source);
   StandardLpResult result;
-  // Returns false when the objective is unbounded.
-  auto runPhase = [&]() {
-    for (;;) {
-      if (++result.iterations > max_iterations) {
-        fail(source, "simplex exceeded " + std::to_string(max_iterations) + " iterations");
-      }
-      refactor();
-      const double pi_norm = pi.cwiseAbs().maxCoeff();
-      // Bland: the first improving column enters.
-      const int candidates = phase1 ? n + r : n;
-      int enter = -1;
-      int leave = -1;
-      for (int j = 0; j < candidates && leave < 0; ++j) {
-        if (is_basic[j]) continue;
-        column(j, col);
-        // Round-off in d_j grows with |pi| (large for ill-conditioned bases), so the test is
-        // relative: a column antiparallel to a basic one must not look improving.
-        const double tol = kOptTolRel * (1.0 + std::abs(cost(j)) + pi_norm * col.cwiseAbs().sum());
-        if (cost(j) - pi.dot(col) <= tol) continue;
-        enter = j;
-        u = lu.solve(col);
-        double best = 0.0;
-        for (int i = 0; i < r; ++i) {
-          if (u(i) <= kPivotTol) continue;
-          // Snapping near-zero values to 0 makes degenerate ties exact, which Bland's rule needs.
-          const double ratio = wB(i) <= kZeroTol ? 0.0 : wB(i) / u(i);
-          if (leave < 0 || ratio < best || (ratio == best && basis[i] < basis[leave])) {
-            leave = i;
-            best = ratio;
-          }
-        }
-        // Phase 1 is bounded, so a column without a pivot only looked improving through round-off:
-        // skip it.
-        if (leave < 0 && !phase1) return false;
-      }
-      if (leave < 0) return true;
-      is_basic[basis[leave]] = 0;
-      basis[leave] = enter;
-      is_basic[enter] = 1;
-    }
-  };
-
-  runPhase();
-  refactor();
-  double infeasibility = 0.0;
-  for (int i = 0; i < r; ++i) {
-    if (basis[i] >= n) infeasibility += std::max(wB(i), 0.0);
-  }
-  if (infeasibility > kFeasTolRel * std::max(1.0, fs.maxCoeff())) {
+  simplex.runPhase(result.iterations);  // phase 1 is bounded
+  if (simplex.infeasible()) {
     result.status = StandardLpResult::Status::kInfeasible;
     return result;
   }
-  // Drive remaining (zero-valued) artificials out by degenerate pivots; one that cannot leave marks
-  // a redundant row and stays basic at zero, never touched by later ratio tests.
-  for (int i = 0; i < r; ++i) {
-    if (basis[i] < n) continue;
-    unit.setZero();
-    unit(i) = 1.0;
-    row = lu.transpose().solve(unit);
-    int pick = -1;
-    double pick_value = kPivotTol;
-    for (int j = 0; j < n; ++j) {
-      if (is_basic[j]) continue;
-      column(j, col);
-      double v = 0.0;
-      for (int k = 0; k < r; ++k) v += row(k) * col(k);
-      v = std::abs(v);
-      if (v > pick_value) {
-        pick = j;
-        pick_value = v;
-      }
-    }
-    if (pick >= 0) {
-      is_basic[basis[i]] = 0;
-      basis[i] = pick;
-      is_basic[pick] = 1;
-      refactor();
-    }
-  }
-
-  phase1 = false;
-  if (!runPhase()) {
+  simplex.driveOutArtificials();
+  simplex.startPhase2();
+  if (!simplex.runPhase(result.iterations)) {
     result.status = StandardLpResult::Status::kUnbounded;
     return result;
   }
-  refactor();
-  result.status = StandardLpResult::Status::kOptimal;
-  result.w = VecX::Zero(n);
-  for (int i = 0; i < r; ++i) {
-    if (basis[i] < n) result.w(basis[i]) = std::max(wB(i), 0.0);
-  }
-  for (int i = 0; i < r; ++i) result.pi(i) = sign[i] * pi(i);
-  result.objective = c.dot(result.w);
+  simplex.optimum(result);
   return result;
 }
 
