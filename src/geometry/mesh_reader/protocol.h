@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace manipcd::mesh_reader {
@@ -120,85 +121,63 @@ struct Reply {
   std::optional<std::string> error;
 };
 
-/// Decodes `bytes` completely or returns nullopt with `why` set: wrong magic or kind, counts over
-/// the caps, a size that does not match the counts exactly, a non-finite coordinate, an index out
-/// of range. A helper's message is made one printable line.
-inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
-  if (bytes.size() < sizeof kMagic + 1 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
-    why = "reply does not start with the protocol header (a mesh reader of another build?)";
-    return std::nullopt;
+// The decoder's stages, one per reply kind: each gets the bytes after the kind and returns the
+// reply, or nullopt with `why` set.
+inline std::optional<Reply> refuse(std::string& why, std::string reason) {
+  why = std::move(reason);
+  return std::nullopt;
+}
+
+inline std::optional<Reply> decodeErrorReply(std::string_view bytes, std::string& why) {
+  std::uint32_t length = 0;
+  if (bytes.size() < sizeof length) return refuse(why, "truncated error reply");
+  std::memcpy(&length, bytes.data(), sizeof length);
+  bytes.remove_prefix(sizeof length);
+  if (length > kMaxMessageBytes || bytes.size() != length)
+    return refuse(why, "error reply of the wrong length");
+  std::string message(bytes);
+  for (char& c : message) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = ' ';
   }
-  const char kind = bytes[sizeof kMagic];
-  bytes.remove_prefix(sizeof kMagic + 1);
   Reply reply;
-  if (kind == 'E') {
-    std::uint32_t length = 0;
-    if (bytes.size() < sizeof length) {
-      why = "truncated error reply";
-      return std::nullopt;
-    }
-    std::memcpy(&length, bytes.data(), sizeof length);
-    bytes.remove_prefix(sizeof length);
-    if (length > kMaxMessageBytes || bytes.size() != length) {
-      why = "error reply of the wrong length";
-      return std::nullopt;
-    }
-    std::string message(bytes);
-    for (char& c : message) {
-      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = ' ';
-    }
-    reply.error = message.empty() ? std::string("unknown error") : message;
-    return reply;
+  reply.error = message.empty() ? std::string("unknown error") : message;
+  return reply;
+}
+
+inline std::optional<Reply> decodePointsReply(std::string_view bytes, std::string& why) {
+  std::uint64_t count = 0;
+  if (bytes.size() < sizeof count) return refuse(why, "truncated reply");
+  std::memcpy(&count, bytes.data(), sizeof count);
+  bytes.remove_prefix(sizeof count);
+  if (count > kMaxPoints)
+    return refuse(why, "point cloud has more than " + std::to_string(kMaxPoints) + " points");
+  if (bytes.size() != count * 3 * sizeof(double))
+    return refuse(why, "reply size does not match its point count");
+  Reply reply;
+  reply.is_points = true;
+  reply.points.xyz.resize(count * 3);
+  if (count > 0) std::memcpy(reply.points.xyz.data(), bytes.data(), bytes.size());
+  for (std::size_t i = 0; i < reply.points.xyz.size(); ++i) {
+    if (!std::isfinite(reply.points.xyz[i]))
+      return refuse(why, "point " + std::to_string(i / 3) + " is not finite");
   }
-  if (kind == 'P') {
-    std::uint64_t count = 0;
-    if (bytes.size() < sizeof count) {
-      why = "truncated reply";
-      return std::nullopt;
-    }
-    std::memcpy(&count, bytes.data(), sizeof count);
-    bytes.remove_prefix(sizeof count);
-    if (count > kMaxPoints) {
-      why = "point cloud has more than " + std::to_string(kMaxPoints) + " points";
-      return std::nullopt;
-    }
-    if (bytes.size() != count * 3 * sizeof(double)) {
-      why = "reply size does not match its point count";
-      return std::nullopt;
-    }
-    reply.is_points = true;
-    reply.points.xyz.resize(count * 3);
-    if (count > 0) std::memcpy(reply.points.xyz.data(), bytes.data(), bytes.size());
-    for (std::size_t i = 0; i < reply.points.xyz.size(); ++i) {
-      if (!std::isfinite(reply.points.xyz[i])) {
-        why = "point " + std::to_string(i / 3) + " is not finite";
-        return std::nullopt;
-      }
-    }
-    return reply;
-  }
-  if (kind != 'M') {
-    why = "unknown reply kind";
-    return std::nullopt;
-  }
+  return reply;
+}
+
+inline std::optional<Reply> decodeMeshReply(std::string_view bytes, std::string& why) {
   std::uint64_t counts[2];
-  if (bytes.size() < sizeof counts) {
-    why = "truncated reply";
-    return std::nullopt;
-  }
+  if (bytes.size() < sizeof counts) return refuse(why, "truncated reply");
   std::memcpy(counts, bytes.data(), sizeof counts);
   bytes.remove_prefix(sizeof counts);
   if (counts[0] > kMaxVertices || counts[1] > kMaxTriangles) {
-    why = "mesh has more than " + std::to_string(kMaxVertices) + " vertices or " +
-          std::to_string(kMaxTriangles) + " triangles";
-    return std::nullopt;
+    return refuse(why, "mesh has more than " + std::to_string(kMaxVertices) + " vertices or " +
+                           std::to_string(kMaxTriangles) + " triangles");
   }
   const std::size_t xyz_bytes = counts[0] * 3 * sizeof(double);
   const std::size_t index_bytes = counts[1] * 3 * sizeof(std::int32_t);
-  if (bytes.size() != xyz_bytes + index_bytes) {
-    why = "reply size does not match its vertex and triangle counts";
-    return std::nullopt;
-  }
+  if (bytes.size() != xyz_bytes + index_bytes)
+    return refuse(why, "reply size does not match its vertex and triangle counts");
+  Reply reply;
   reply.mesh.xyz.resize(counts[0] * 3);
   reply.mesh.triangles.resize(counts[1] * 3);
   // An empty vector's data() may be null, which memcpy must not get even for 0 bytes (found by
@@ -207,18 +186,28 @@ inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
   if (index_bytes > 0)
     std::memcpy(reply.mesh.triangles.data(), bytes.data() + xyz_bytes, index_bytes);
   for (const double v : reply.mesh.xyz) {
-    if (!std::isfinite(v)) {
-      why = "mesh has a non-finite vertex";
-      return std::nullopt;
-    }
+    if (!std::isfinite(v)) return refuse(why, "mesh has a non-finite vertex");
   }
   for (const std::int32_t i : reply.mesh.triangles) {
-    if (i < 0 || static_cast<std::uint64_t>(i) >= counts[0]) {
-      why = "mesh reader returned a vertex index out of range";
-      return std::nullopt;
-    }
+    if (i < 0 || static_cast<std::uint64_t>(i) >= counts[0])
+      return refuse(why, "mesh reader returned a vertex index out of range");
   }
   return reply;
+}
+
+/// Decodes `bytes` completely or returns nullopt with `why` set: wrong magic or kind, counts over
+/// the caps, a size that does not match the counts exactly, a non-finite coordinate, an index out
+/// of range. A helper's message is made one printable line.
+inline std::optional<Reply> decode(std::string_view bytes, std::string& why) {
+  if (bytes.size() < sizeof kMagic + 1 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    return refuse(
+        why, "reply does not start with the protocol header (a mesh reader of another build?)");
+  const char kind = bytes[sizeof kMagic];
+  bytes.remove_prefix(sizeof kMagic + 1);
+  if (kind == 'E') return decodeErrorReply(bytes, why);
+  if (kind == 'P') return decodePointsReply(bytes, why);
+  if (kind == 'M') return decodeMeshReply(bytes, why);
+  return refuse(why, "unknown reply kind");
 }
 
 }  // namespace manipcd::mesh_reader
