@@ -41,6 +41,79 @@ std::optional<double> parseNumber(const std::string& cell) {
   return v;
 }
 
+// What the header line says of each column: the joint (configuration entry) it holds, or the
+// time, and whether its values are degrees.
+struct CsvColumns {
+  std::vector<int> dof;       // per column, -1 for time
+  std::vector<bool> degrees;  // per column
+  int time = -1;              // the time column, if any
+};
+
+CsvColumns readHeader(const std::vector<std::string>& cells, const RobotModel& robot,
+                      bool file_in_degrees, const std::string& src, int line_no) {
+  CsvColumns columns;
+  std::vector<bool> seen(robot.numDof(), false);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    std::string name = cells[c];
+    bool deg = file_in_degrees;
+    for (const std::string suffix : {"[deg]", "_deg", "(deg)"}) {
+      if (name.size() > suffix.size() && name.ends_with(suffix)) {
+        name = trim(name.substr(0, name.size() - suffix.size()));
+        deg = true;
+      }
+    }
+    if (name == "time" || name == "t") {
+      // A second time column would leave the first one read as a joint with no dof index
+      // (found by fuzz/fuzz_trajectory: q[-1] written, a heap overflow).
+      if (columns.time >= 0)
+        fail(src, line_no, "column '" + cells[c] + "' is a second time column");
+      columns.time = static_cast<int>(c);
+      columns.dof.push_back(-1);
+      columns.degrees.push_back(false);
+      continue;
+    }
+    const int j = robot.jointIndex(name);
+    const int dof = j < 0 ? -1 : robot.joints()[j].dof;
+    if (dof < 0)
+      fail(src, line_no, "column '" + cells[c] + "' is not an actuated joint of " + robot.name());
+    if (seen[dof]) fail(src, line_no, "joint '" + name + "' appears twice in the header");
+    seen[dof] = true;
+    columns.dof.push_back(dof);
+    columns.degrees.push_back(deg);
+  }
+  for (int d = 0; d < robot.numDof(); ++d)
+    if (!seen[d])
+      fail(src, line_no, "header lacks joint '" + robot.joints()[robot.dofJoints()[d]].name + "'");
+  return columns;
+}
+
+// One row: its time (when there is a time column) and its configuration, checked against the
+// joint limits (clamped into them with `clamp`), appended to `traj`.
+void readRow(const std::vector<std::string>& cells, const CsvColumns& columns,
+             const RobotModel& robot, bool clamp, const std::string& src, int line_no,
+             Trajectory& traj) {
+  if (cells.size() != columns.dof.size())
+    fail(src, line_no,
+         "row has " + std::to_string(cells.size()) + " values, header has " +
+             std::to_string(columns.dof.size()));
+  std::vector<double> q(robot.numDof(), 0.0);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const std::optional<double> v = parseNumber(cells[c]);
+    if (!v)
+      fail(src, line_no,
+           "'" + cells[c] + "' in column " + std::to_string(c + 1) + " is not a number");
+    if (static_cast<int>(c) == columns.time) {
+      if (!std::isfinite(*v)) fail(src, line_no, "time is not finite");
+      traj.time.push_back(*v);
+      continue;
+    }
+    q[columns.dof[c]] = columns.degrees[c] ? *v * std::numbers::pi / 180.0 : *v;
+  }
+  robot.checkConfiguration(q, src, line_no, clamp);
+  traj.q.push_back(std::move(q));
+  traj.line.push_back(line_no);
+}
+
 }  // namespace
 
 Trajectory loadTrajectoryCsv(const std::filesystem::path& csv, const RobotModel& robot,
@@ -52,80 +125,26 @@ Trajectory loadTrajectoryCsv(const std::filesystem::path& csv, const RobotModel&
   Trajectory traj;
   traj.source = csv;
   bool file_in_degrees = false;
-  std::vector<int> column_dof;       // dof index per column, -1 for time
-  std::vector<bool> column_degrees;  // per column
-  int time_column = -1;
+  std::optional<CsvColumns> columns;  // once the header is read
   std::string line;
   int line_no = 0;
-  bool have_header = false;
   while (std::getline(in, line)) {
     ++line_no;
     const std::string t = trim(line);
     if (t.empty()) continue;
     if (t[0] == '#') {
-      if (!have_header && t.find("units") != std::string::npos &&
-          t.find("deg") != std::string::npos)
+      // A comment before the header such as "# units: deg" makes every column degrees.
+      if (!columns && t.find("units") != std::string::npos && t.find("deg") != std::string::npos)
         file_in_degrees = true;
       continue;
     }
     const std::vector<std::string> cells = splitCsv(t);
-    if (!have_header) {
-      have_header = true;
-      std::vector<bool> seen(robot.numDof(), false);
-      for (std::size_t c = 0; c < cells.size(); ++c) {
-        std::string name = cells[c];
-        bool deg = file_in_degrees;
-        for (const std::string suffix : {"[deg]", "_deg", "(deg)"}) {
-          if (name.size() > suffix.size() && name.ends_with(suffix)) {
-            name = trim(name.substr(0, name.size() - suffix.size()));
-            deg = true;
-          }
-        }
-        if (name == "time" || name == "t") {
-          // A second time column would leave the first one read as a joint with no dof index
-          // (found by fuzz/fuzz_trajectory: q[-1] written, a heap overflow).
-          if (time_column >= 0)
-            fail(src, line_no, "column '" + cells[c] + "' is a second time column");
-          time_column = static_cast<int>(c);
-          column_dof.push_back(-1);
-          column_degrees.push_back(false);
-          continue;
-        }
-        const int j = robot.jointIndex(name);
-        const int dof = j < 0 ? -1 : robot.joints()[j].dof;
-        if (dof < 0) fail(src, line_no, "column '" + cells[c] + "' is not an actuated joint of " +
-                                            robot.name());
-        if (seen[dof]) fail(src, line_no, "joint '" + name + "' appears twice in the header");
-        seen[dof] = true;
-        column_dof.push_back(dof);
-        column_degrees.push_back(deg);
-      }
-      for (int d = 0; d < robot.numDof(); ++d)
-        if (!seen[d])
-          fail(src, line_no, "header lacks joint '" + robot.joints()[robot.dofJoints()[d]].name +
-                                 "'");
-      continue;
-    }
-    if (cells.size() != column_dof.size())
-      fail(src, line_no, "row has " + std::to_string(cells.size()) + " values, header has " +
-                             std::to_string(column_dof.size()));
-    std::vector<double> q(robot.numDof(), 0.0);
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      const std::optional<double> v = parseNumber(cells[c]);
-      if (!v) fail(src, line_no, "'" + cells[c] + "' in column " + std::to_string(c + 1) +
-                                     " is not a number");
-      if (static_cast<int>(c) == time_column) {
-        if (!std::isfinite(*v)) fail(src, line_no, "time is not finite");
-        traj.time.push_back(*v);
-        continue;
-      }
-      q[column_dof[c]] = column_degrees[c] ? *v * std::numbers::pi / 180.0 : *v;
-    }
-    robot.checkConfiguration(q, src, line_no, clamp);
-    traj.q.push_back(std::move(q));
-    traj.line.push_back(line_no);
+    if (!columns)
+      columns = readHeader(cells, robot, file_in_degrees, src, line_no);
+    else
+      readRow(cells, *columns, robot, clamp, src, line_no, traj);
   }
-  if (!have_header) fail(src, "empty file: expected a header naming the joints");
+  if (!columns) fail(src, "empty file: expected a header naming the joints");
   if (traj.q.empty()) fail(src, "no configurations after the header");
   for (std::size_t i = 1; i < traj.time.size(); ++i)
     if (!(traj.time[i] > traj.time[i - 1]))
