@@ -338,6 +338,139 @@ void checkMeshIsConvex(const Reader& r, const YAML::Node& at, const PolygonMesh&
   }
 }
 
+// Geometry and sampling errors carry only `what`; this prefixes them with the line of `at`.
+template <typename Step>
+auto withLine(const Reader& r, const YAML::Node& at, Step&& step) {
+  try {
+    return step();
+  } catch (const Error& e) {
+    r.error(at, e.what());
+  }
+}
+
+// The file a `file:` key names, relative to the scene's folder; fails unless it exists. `key` is
+// the obstacle's key (pointcloud, mesh), `noun` how the messages call the file.
+fs::path existingFile(const Reader& r, const YAML::Node& file_node, const fs::path& scene_dir,
+                      const std::string& what, const std::string& key, const std::string& noun) {
+  const fs::path file =
+      (scene_dir / r.string(file_node, what + ": " + key + " file")).lexically_normal();
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    r.error(file_node, what + ": " + noun + " file '" + file.string() + "' not found");
+  return file;
+}
+
+// A `pointcloud:` obstacle: the points are the geometry, so there is no surface to sample and no
+// solid to move.
+Obstacle readPointCloudObstacle(const Reader& r, const YAML::Node& node, const std::string& name,
+                                const std::string& what, const Iso3& X_WO,
+                                const fs::path& scene_dir) {
+  if (node["sampling"])
+    r.error(node["sampling"],
+            what + ": sampling does not apply to a pointcloud (its points are the geometry)");
+  if (node["mass"]) r.error(node["mass"], what + ": a pointcloud is static; it cannot have a mass");
+  const YAML::Node cloud = node["pointcloud"];
+  r.checkKeys(cloud, what + ": pointcloud", {"file", "voxel", "radius"});
+  const YAML::Node file_node = r.required(cloud, "file", what + ": pointcloud");
+  const fs::path file = existingFile(r, file_node, scene_dir, what, "pointcloud", "point cloud");
+  double voxel = 0.0, radius = 0.0;
+  if (const YAML::Node v = cloud["voxel"]) voxel = r.positive(v, what + ": pointcloud voxel");
+  if (const YAML::Node v = cloud["radius"]) {
+    radius = r.number(v, what + ": pointcloud radius");
+    if (radius < 0.0) r.error(v, what + ": pointcloud radius must be >= 0, got " + v.Scalar());
+  }
+  PointsSoA points =
+      withLine(r, file_node, [&] { return readPointCloudFile(file, file.string()); });
+  if (points.empty())
+    r.error(file_node, what + ": point cloud file '" + file.string() + "' has no points");
+  withLine(r, file_node, [&] { checkPointCloud(points, file.string()); });
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 p_W = X_WO * points[i];
+    points.x[i] = p_W.x();
+    points.y[i] = p_W.y();
+    points.z[i] = p_W.z();
+  }
+  if (voxel > 0.0) points = voxelFilter(points, voxel);
+  return withLine(r, node, [&] { return makePointCloudObstacle(name, std::move(points), radius); });
+}
+
+// The solid and surface of a `box:` obstacle, in W.
+void readBox(const Reader& r, const YAML::Node& box, const std::string& what, const Iso3& X_WO,
+             Obstacle& obstacle) {
+  r.checkKeys(box, what + ": box", {"size"});
+  const YAML::Node size_node = r.required(box, "size", what + ": box");
+  const Vec3 size = r.vec3(size_node, what + ": box size");
+  if (!(size.minCoeff() > 0.0)) r.error(size_node, what + ": box size must be positive");
+  Obb obb;
+  obb.X_FB = X_WO;
+  obb.half_extents = 0.5 * size;
+  obstacle.polyhedron_W = withLine(r, box, [&] { return Polyhedron::fromObb(obb); });
+  obstacle.surface_W = boxSurface(size).transformed(X_WO);
+}
+
+// The solid and surface of a `convex:` obstacle (the hull of its vertices), in W.
+void readConvex(const Reader& r, const YAML::Node& convex, const std::string& what,
+                const Iso3& X_WO, Obstacle& obstacle) {
+  r.checkKeys(convex, what + ": convex", {"vertices"});
+  const YAML::Node list = r.required(convex, "vertices", what + ": convex");
+  if (!list.IsSequence()) r.error(list, what + ": convex vertices must be a list of [x, y, z]");
+  std::vector<Vec3> points_O;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    points_O.push_back(r.vec3(list[i], what + ": convex vertex " + std::to_string(i)));
+  }
+  checkSolidPointSet(r, list, points_O, what);
+  const Polyhedron hull_O =
+      withLine(r, list, [&] { return Polyhedron::fromConvexHull(points_O, what); });
+  obstacle.polyhedron_W = withLine(r, list, [&] { return hull_O.transformed(X_WO); });
+  obstacle.surface_W =
+      withLine(r, list, [&] { return hullSurface(hull_O, points_O, what); }).transformed(X_WO);
+}
+
+// The surface of a `mesh:` obstacle and its convex hull (the exact solid when the mesh is declared
+// convex), in W.
+void readMesh(const Reader& r, const YAML::Node& mesh, const std::string& what, const Iso3& X_WO,
+              const fs::path& scene_dir, Obstacle& obstacle) {
+  r.checkKeys(mesh, what + ": mesh", {"file", "scale", "convex"});
+  const YAML::Node file_node = r.required(mesh, "file", what + ": mesh");
+  const fs::path file = existingFile(r, file_node, scene_dir, what, "mesh", "mesh");
+  Vec3 scale = Vec3::Ones();
+  if (const YAML::Node s = mesh["scale"]) {
+    scale = s.IsSequence() ? r.vec3(s, what + ": mesh scale")
+                           : Vec3::Constant(r.number(s, what + ": mesh scale"));
+    if (!(scale.minCoeff() > 0.0)) r.error(s, what + ": mesh scale must be positive");
+  }
+  if (mesh["convex"])
+    obstacle.convex = r.boolean(mesh["convex"], what + ": mesh convex");
+  else
+    obstacle.convex = false;
+  const PolygonMesh surface_O = withLine(r, file_node, [&] { return loadMeshFile(file, scale); });
+  if (surface_O.vertices.empty()) r.error(file_node, what + ": mesh file has no vertices");
+  checkSolidPointSet(r, file_node, surface_O.vertices, what);
+  const Polyhedron hull_O =
+      withLine(r, file_node, [&] { return Polyhedron::fromConvexHull(surface_O.vertices, what); });
+  if (obstacle.convex) checkMeshIsConvex(r, file_node, surface_O, hull_O, what);
+  obstacle.polyhedron_W = withLine(r, file_node, [&] { return hull_O.transformed(X_WO); });
+  obstacle.surface_W = surface_O.transformed(X_WO);
+}
+
+// What every solid obstacle gets once its shape is read: the solid validated, the surface
+// sampled (the scene's sampling options, or the obstacle's own), the world AABB.
+void finishSolid(const Reader& r, const YAML::Node& node, const SamplingOptions& defaults,
+                 const std::string& what, Obstacle& obstacle) {
+  withLine(r, node, [&] { obstacle.polyhedron_W.validate(what); });
+  SamplingOptions options = defaults;
+  if (const YAML::Node s = node["sampling"])
+    options = readSampling(r, s, defaults, what + ": sampling");
+  obstacle.samples =
+      withLine(r, node, [&] { return sampleSurface(obstacle.surface_W, options, what); });
+  obstacle.aabb_min_W = obstacle.surface_W.vertices.front();
+  obstacle.aabb_max_W = obstacle.surface_W.vertices.front();
+  for (const Vec3& p_W : obstacle.surface_W.vertices) {
+    obstacle.aabb_min_W = obstacle.aabb_min_W.cwiseMin(p_W);
+    obstacle.aabb_max_W = obstacle.aabb_max_W.cwiseMax(p_W);
+  }
+}
+
 Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOptions& defaults,
                       const fs::path& scene_dir) {
   r.checkKeys(node, "obstacle",
@@ -351,123 +484,15 @@ Obstacle readObstacle(const Reader& r, const YAML::Node& node, const SamplingOpt
   const int shapes = (node["box"] ? 1 : 0) + (node["convex"] ? 1 : 0) + (node["mesh"] ? 1 : 0) +
                      (node["pointcloud"] ? 1 : 0);
   if (shapes != 1) r.error(node, what + ": give exactly one of box, convex, mesh, pointcloud");
-
-  // Geometry and sampling errors carry only `what`; prefix them with this obstacle's line.
-  auto withLine = [&](const YAML::Node& at, auto&& step) {
-    try {
-      return step();
-    } catch (const Error& e) {
-      r.error(at, e.what());
-    }
-  };
-
-  if (const YAML::Node cloud = node["pointcloud"]) {
-    // The points are the geometry: there is no surface to sample and no solid to move.
-    if (node["sampling"])
-      r.error(node["sampling"], what + ": sampling does not apply to a pointcloud (its points are the geometry)");
-    if (node["mass"]) r.error(node["mass"], what + ": a pointcloud is static; it cannot have a mass");
-    r.checkKeys(cloud, what + ": pointcloud", {"file", "voxel", "radius"});
-    const YAML::Node file_node = r.required(cloud, "file", what + ": pointcloud");
-    const fs::path file =
-        (scene_dir / r.string(file_node, what + ": pointcloud file")).lexically_normal();
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      r.error(file_node, what + ": point cloud file '" + file.string() + "' not found");
-    double voxel = 0.0, radius = 0.0;
-    if (const YAML::Node v = cloud["voxel"]) voxel = r.positive(v, what + ": pointcloud voxel");
-    if (const YAML::Node v = cloud["radius"]) {
-      radius = r.number(v, what + ": pointcloud radius");
-      if (radius < 0.0) r.error(v, what + ": pointcloud radius must be >= 0, got " + v.Scalar());
-    }
-    PointsSoA points = withLine(file_node, [&] { return readPointCloudFile(file, file.string()); });
-    if (points.empty())
-      r.error(file_node, what + ": point cloud file '" + file.string() + "' has no points");
-    withLine(file_node, [&] {
-      checkPointCloud(points, file.string());
-      return 0;
-    });
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const Vec3 p_W = X_WO * points[i];
-      points.x[i] = p_W.x();
-      points.y[i] = p_W.y();
-      points.z[i] = p_W.z();
-    }
-    if (voxel > 0.0) points = voxelFilter(points, voxel);
-    return withLine(node, [&] {
-      return makePointCloudObstacle(obstacle.name, std::move(points), radius);
-    });
-  }
-
-  if (const YAML::Node box = node["box"]) {
-    r.checkKeys(box, what + ": box", {"size"});
-    const YAML::Node size_node = r.required(box, "size", what + ": box");
-    const Vec3 size = r.vec3(size_node, what + ": box size");
-    if (!(size.minCoeff() > 0.0)) r.error(size_node, what + ": box size must be positive");
-    Obb obb;
-    obb.X_FB = X_WO;
-    obb.half_extents = 0.5 * size;
-    obstacle.polyhedron_W = withLine(box, [&] { return Polyhedron::fromObb(obb); });
-    obstacle.surface_W = boxSurface(size).transformed(X_WO);
-  } else if (const YAML::Node convex = node["convex"]) {
-    r.checkKeys(convex, what + ": convex", {"vertices"});
-    const YAML::Node list = r.required(convex, "vertices", what + ": convex");
-    if (!list.IsSequence()) r.error(list, what + ": convex vertices must be a list of [x, y, z]");
-    std::vector<Vec3> points_O;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      points_O.push_back(r.vec3(list[i], what + ": convex vertex " + std::to_string(i)));
-    }
-    checkSolidPointSet(r, list, points_O, what);
-    const Polyhedron hull_O =
-        withLine(list, [&] { return Polyhedron::fromConvexHull(points_O, what); });
-    obstacle.polyhedron_W = withLine(list, [&] { return hull_O.transformed(X_WO); });
-    obstacle.surface_W =
-        withLine(list, [&] { return hullSurface(hull_O, points_O, what); }).transformed(X_WO);
-  } else {
-    const YAML::Node mesh = node["mesh"];
-    r.checkKeys(mesh, what + ": mesh", {"file", "scale", "convex"});
-    const YAML::Node file_node = r.required(mesh, "file", what + ": mesh");
-    const fs::path file =
-        (scene_dir / r.string(file_node, what + ": mesh file")).lexically_normal();
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) {
-      r.error(file_node, what + ": mesh file '" + file.string() + "' not found");
-    }
-    Vec3 scale = Vec3::Ones();
-    if (const YAML::Node s = mesh["scale"]) {
-      scale = s.IsSequence() ? r.vec3(s, what + ": mesh scale")
-                             : Vec3::Constant(r.number(s, what + ": mesh scale"));
-      if (!(scale.minCoeff() > 0.0)) r.error(s, what + ": mesh scale must be positive");
-    }
-    if (mesh["convex"])
-      obstacle.convex = r.boolean(mesh["convex"], what + ": mesh convex");
-    else
-      obstacle.convex = false;
-    const PolygonMesh surface_O = withLine(file_node, [&] { return loadMeshFile(file, scale); });
-    if (surface_O.vertices.empty()) r.error(file_node, what + ": mesh file has no vertices");
-    checkSolidPointSet(r, file_node, surface_O.vertices, what);
-    const Polyhedron hull_O =
-        withLine(file_node, [&] { return Polyhedron::fromConvexHull(surface_O.vertices, what); });
-    if (obstacle.convex) checkMeshIsConvex(r, file_node, surface_O, hull_O, what);
-    obstacle.polyhedron_W = withLine(file_node, [&] { return hull_O.transformed(X_WO); });
-    obstacle.surface_W = surface_O.transformed(X_WO);
-  }
-  withLine(node, [&] {
-    obstacle.polyhedron_W.validate(what);
-    return 0;
-  });
-
-  SamplingOptions options = defaults;
-  if (const YAML::Node s = node["sampling"])
-    options = readSampling(r, s, defaults, what + ": sampling");
-  obstacle.samples =
-      withLine(node, [&] { return sampleSurface(obstacle.surface_W, options, what); });
-
-  obstacle.aabb_min_W = obstacle.surface_W.vertices.front();
-  obstacle.aabb_max_W = obstacle.surface_W.vertices.front();
-  for (const Vec3& p_W : obstacle.surface_W.vertices) {
-    obstacle.aabb_min_W = obstacle.aabb_min_W.cwiseMin(p_W);
-    obstacle.aabb_max_W = obstacle.aabb_max_W.cwiseMax(p_W);
-  }
+  if (node["pointcloud"])
+    return readPointCloudObstacle(r, node, obstacle.name, what, X_WO, scene_dir);
+  if (const YAML::Node box = node["box"])
+    readBox(r, box, what, X_WO, obstacle);
+  else if (const YAML::Node convex = node["convex"])
+    readConvex(r, convex, what, X_WO, obstacle);
+  else
+    readMesh(r, node["mesh"], what, X_WO, scene_dir, obstacle);
+  finishSolid(r, node, defaults, what, obstacle);
   return obstacle;
 }
 
