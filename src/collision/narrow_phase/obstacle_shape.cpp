@@ -116,6 +116,82 @@ MANIPCD_MORTON_CLONES void mortonKeys(
   }
 }
 
+namespace {
+
+// The grid of buildPointGrid: 2^bits cells an axis over [lo, hi], and the scale from a
+// coordinate to its cell.
+struct PointGrid {
+  int bits = 1;
+  double inv[3] = {0.0, 0.0, 0.0};  // cells per metre along each axis
+  std::int32_t cells() const { return 1 << bits; }
+};
+
+PointGrid pointGrid(std::size_t n, const double lo[3], const double hi[3]) {
+  PointGrid g;
+  // About four points a cell for a solid, more on a scanned surface; 2^5 cells an axis at most
+  // keep the histogram (128 KiB) in cache: with 2^6 the rebuild of 300,000 points took longer.
+  while (g.bits < 5 && (std::size_t{1} << (3 * g.bits)) < n / 4) ++g.bits;
+  for (int k = 0; k < 3; ++k) {
+    const double extent = hi[k] - lo[k];
+    g.inv[k] = extent > 0.0 ? g.cells() / extent : 0.0;
+    // A subnormal extent would give an infinite scale and NaN cells; one cell along k instead.
+    // Otherwise (v - lo) * inv lies in [0, cells (1 + 1e-15)], safe to convert.
+    if (!std::isfinite(g.inv[k])) g.inv[k] = 0.0;
+  }
+  return g;
+}
+
+// The counting sort of the points by Morton cell: orig[j] is the input index of sorted point j,
+// whose coordinates go to sx, sy, sz. Ties keep the input order.
+void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
+                const double lo[3], const PointGrid& g, std::vector<std::uint32_t>& keys,
+                std::vector<std::uint32_t>& hist, std::vector<std::int64_t>& orig, double* sx,
+                double* sy, double* sz) {
+  keys.resize(n);
+  hist.assign((std::size_t{1} << (3 * g.bits)) + 1, 0u);
+  std::uint32_t* key = keys.data();
+  mortonKeys(x, y, z, n, lo, g.inv, g.cells() - 1, key);
+  for (std::size_t i = 0; i < n; ++i) ++hist[key[i] + 1];
+  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
+  // The permutation first (one small write a point), then the coordinates gathered in order:
+  // scattering all four arrays at once kept four times as many write streams open.
+  for (std::size_t i = 0; i < n; ++i) orig[hist[keys[i]]++] = static_cast<std::int64_t>(i);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = static_cast<std::size_t>(orig[j]);
+    sx[j] = x[i];
+    sy[j] = y[i];
+    sz[j] = z[i];
+  }
+}
+
+// The range of v[b, e) - c (e > b): x - c exactly as toBoxFrame computes it for the identity
+// axes, in two lanes and two chains.
+void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double& lo, double& hi) {
+  const __m128d cc = _mm_set1_pd(c);
+  __m128d lo0 = _mm_set1_pd(v[b] - c), hi0 = lo0, lo1 = lo0, hi1 = lo0;
+  std::size_t i = b;
+  for (; i + 4 <= e; i += 4) {
+    const __m128d u0 = _mm_sub_pd(_mm_loadu_pd(v + i), cc);
+    const __m128d u1 = _mm_sub_pd(_mm_loadu_pd(v + i + 2), cc);
+    lo0 = _mm_min_pd(lo0, u0);
+    hi0 = _mm_max_pd(hi0, u0);
+    lo1 = _mm_min_pd(lo1, u1);
+    hi1 = _mm_max_pd(hi1, u1);
+  }
+  const __m128d lo01 = _mm_min_pd(lo0, lo1), hi01 = _mm_max_pd(hi0, hi1);
+  double mn = std::min(_mm_cvtsd_f64(lo01), _mm_cvtsd_f64(_mm_unpackhi_pd(lo01, lo01)));
+  double mx = std::max(_mm_cvtsd_f64(hi01), _mm_cvtsd_f64(_mm_unpackhi_pd(hi01, hi01)));
+  for (; i < e; ++i) {
+    const double u = v[i] - c;
+    mn = std::min(mn, u);
+    mx = std::max(mx, u);
+  }
+  lo = mn;
+  hi = mx;
+}
+
+}  // namespace
+
 void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                              const double lo[3], const double hi[3], int leaf_size, double slack,
                              std::vector<double>& sx, std::vector<double>& sy,
@@ -134,36 +210,9 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
   sz.resize(n);
   orig.resize(n);
   if (n == 0) return;
-  // About four points a cell for a solid, more on a scanned surface; 2^5 cells an axis at most
-  // keep the histogram (128 KiB) in cache: with 2^6 the rebuild of 300,000 points took longer.
-  int bits = 1;
-  while (bits < 5 && (std::size_t{1} << (3 * bits)) < n / 4) ++bits;
-  const int cells = 1 << bits;
-  double inv[3];
-  for (int k = 0; k < 3; ++k) {
-    const double extent = hi[k] - lo[k];
-    inv[k] = extent > 0.0 ? cells / extent : 0.0;
-    // A subnormal extent would give an infinite scale and NaN cells; one cell along k instead.
-    // Otherwise (v - lo) * inv lies in [0, cells (1 + 1e-15)], safe to convert.
-    if (!std::isfinite(inv[k])) inv[k] = 0.0;
-  }
-  keys.resize(n);
-  hist.assign((std::size_t{1} << (3 * bits)) + 1, 0u);
-  std::uint32_t* key = keys.data();
-  mortonKeys(x, y, z, n, lo, inv, cells - 1, key);
-  for (std::size_t i = 0; i < n; ++i) ++hist[key[i] + 1];
-  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
-  // The permutation first (one small write a point), then the coordinates gathered in order:
-  // scattering all four arrays at once kept four times as many write streams open.
-  for (std::size_t i = 0; i < n; ++i) orig[hist[keys[i]]++] = static_cast<std::int64_t>(i);
-  for (std::size_t j = 0; j < n; ++j) {
-    const std::size_t i = static_cast<std::size_t>(orig[j]);
-    sx[j] = x[i];
-    sy[j] = y[i];
-    sz[j] = z[i];
-  }
-  // Leaves: consecutive runs in Morton order, cells in the frame (x - c, exactly as toBoxFrame
-  // computes it for the identity axes), two lanes and two chains a coordinate.
+  sortByCell(x, y, z, n, lo, pointGrid(n, lo, hi), keys, hist, orig, sx.data(), sy.data(),
+             sz.data());
+  // Leaves: consecutive runs in Morton order, cells in the frame.
   const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
   thread_local std::vector<Node> leaves;
   leaves.resize(num_leaves);
@@ -172,30 +221,7 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
     const std::size_t b = l * static_cast<std::size_t>(leaf_size);
     const std::size_t e = std::min(n, b + static_cast<std::size_t>(leaf_size));
     Node& node = leaves[l];
-    for (int k = 0; k < 3; ++k) {
-      const double* v = s3[k];
-      const __m128d c = _mm_set1_pd(frame_.c[k]);
-      __m128d lo0 = _mm_set1_pd(v[b] - frame_.c[k]), hi0 = lo0, lo1 = lo0, hi1 = lo0;
-      std::size_t i = b;
-      for (; i + 4 <= e; i += 4) {
-        const __m128d u0 = _mm_sub_pd(_mm_loadu_pd(v + i), c);
-        const __m128d u1 = _mm_sub_pd(_mm_loadu_pd(v + i + 2), c);
-        lo0 = _mm_min_pd(lo0, u0);
-        hi0 = _mm_max_pd(hi0, u0);
-        lo1 = _mm_min_pd(lo1, u1);
-        hi1 = _mm_max_pd(hi1, u1);
-      }
-      const __m128d lo01 = _mm_min_pd(lo0, lo1), hi01 = _mm_max_pd(hi0, hi1);
-      double mn = std::min(_mm_cvtsd_f64(lo01), _mm_cvtsd_f64(_mm_unpackhi_pd(lo01, lo01)));
-      double mx = std::max(_mm_cvtsd_f64(hi01), _mm_cvtsd_f64(_mm_unpackhi_pd(hi01, hi01)));
-      for (; i < e; ++i) {
-        const double u = v[i] - frame_.c[k];
-        mn = std::min(mn, u);
-        mx = std::max(mx, u);
-      }
-      node.lo[k] = mn;
-      node.hi[k] = mx;
-    }
+    for (int k = 0; k < 3; ++k) rangeAbout(s3[k], b, e, frame_.c[k], node.lo[k], node.hi[k]);
     node.first = static_cast<int>(b);
     node.count = static_cast<int>(e - b);
   }
