@@ -126,12 +126,16 @@ constexpr std::array<std::array<int, 2>, 12> kEdges = {{{0, 1}, {2, 3}, {4, 5}, 
                                                         {0, 2}, {1, 3}, {4, 6}, {5, 7},
                                                         {0, 4}, {1, 5}, {2, 6}, {3, 7}}};
 
-LinkPairDistance boxBox(const raw::BoxW<double>& A, const raw::BoxW<double>& B) {
-  LinkPairDistance out;
-  const Vec3 cA = centreOf(A), cB = centreOf(B), t = cB - cA;
-  // Separating axes: gap(n) = |n.t| - r_A(n) - r_B(n).
+// The 15 separating axes of two boxes: gap(n) = |n.t| - r_A(n) - r_B(n). The largest gap (> 0:
+// apart) and the least overlap, each with its axis oriented from B toward A.
+struct SeparatingAxes {
   double best_gap = -kInf, least_overlap = kInf;
   Vec3 gap_axis = Vec3::UnitX(), overlap_axis = Vec3::UnitX();
+};
+
+SeparatingAxes separatingAxes(const raw::BoxW<double>& A, const raw::BoxW<double>& B) {
+  SeparatingAxes s;
+  const Vec3 t = centreOf(B) - centreOf(A);
   auto test = [&](Vec3 n) {
     const double len = n.norm();
     if (!(len > 1e-12)) return;  // parallel edges: their plane is a face axis already
@@ -141,45 +145,51 @@ LinkPairDistance boxBox(const raw::BoxW<double>& A, const raw::BoxW<double>& B) 
       r += A.h[k] * std::fabs(axisOf(A, k).dot(n)) + B.h[k] * std::fabs(axisOf(B, k).dot(n));
     const double tn = n.dot(t);
     const double gap = std::fabs(tn) - r;
-    // Oriented from B toward A.
     const Vec3 n_BA = tn > 0 ? Vec3(-n) : n;
-    if (gap > best_gap) {
-      best_gap = gap;
-      gap_axis = n_BA;
+    if (gap > s.best_gap) {
+      s.best_gap = gap;
+      s.gap_axis = n_BA;
     }
-    if (-gap < least_overlap) {
-      least_overlap = -gap;
-      overlap_axis = n_BA;
+    if (-gap < s.least_overlap) {
+      s.least_overlap = -gap;
+      s.overlap_axis = n_BA;
     }
   };
   for (int k = 0; k < 3; ++k) test(axisOf(A, k));
   for (int k = 0; k < 3; ++k) test(axisOf(B, k));
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) test(axisOf(A, i).cross(axisOf(B, j)));
+  return s;
+}
 
+// Overlapping boxes: A translated by `overlap` along n (from B toward A) separates them; the
+// point on B is the centroid of B's corners that reach furthest along n.
+LinkPairDistance overlapDistance(const raw::BoxW<double>& B, const Vec3& n, double overlap) {
+  const std::array<Vec3, 8> vB = cornersOf(B);
+  double top = -kInf;
+  for (const Vec3& v : vB) top = std::max(top, n.dot(v));
+  const double tol = 1e-9 * (1.0 + Vec3(B.h[0], B.h[1], B.h[2]).norm());
+  Vec3 sum = Vec3::Zero();
+  int count = 0;
+  for (const Vec3& v : vB)
+    if (n.dot(v) >= top - tol) {
+      sum += v;
+      ++count;
+    }
+  LinkPairDistance out;
+  out.distance = -overlap;
+  out.normal_W = n;
+  out.p_W = sum / count;
+  out.p_link_W = out.p_W + n * out.distance;
+  return out;
+}
+
+// Separated boxes: the closest pair of points (pa on A, pb on B) is a corner of one against the
+// other box, or a point on an edge of each.
+void closestPoints(const raw::BoxW<double>& A, const raw::BoxW<double>& B, Vec3& pa, Vec3& pb) {
   const std::array<Vec3, 8> vA = cornersOf(A), vB = cornersOf(B);
-  if (best_gap <= 0) {
-    // Overlapping: translate A by least_overlap along the axis to separate them.
-    const Vec3 n = overlap_axis;
-    double top = -kInf;
-    for (const Vec3& v : vB) top = std::max(top, n.dot(v));
-    const double tol = 1e-9 * (1.0 + Vec3(B.h[0], B.h[1], B.h[2]).norm());
-    Vec3 sum = Vec3::Zero();
-    int count = 0;
-    for (const Vec3& v : vB)
-      if (n.dot(v) >= top - tol) {
-        sum += v;
-        ++count;
-      }
-    out.distance = -least_overlap;
-    out.normal_W = n;
-    out.p_W = sum / count;
-    out.p_link_W = out.p_W + n * out.distance;
-    return out;
-  }
   double best = kInf;
-  Vec3 pa = Vec3::Zero(), pb = Vec3::Zero();
-  // Each box's corners against the other box; pa stays on A, pb on B.
+  pa = pb = Vec3::Zero();
   auto corners = [&](const auto& verts, const raw::BoxW<double>& other, bool on_a) {
     for (const Vec3& v : verts) {
       Vec3 c;
@@ -204,12 +214,20 @@ LinkPairDistance boxBox(const raw::BoxW<double>& A, const raw::BoxW<double>& B) 
         pb = c2;
       }
     }
+}
+
+LinkPairDistance boxBox(const raw::BoxW<double>& A, const raw::BoxW<double>& B) {
+  const SeparatingAxes axes = separatingAxes(A, B);
+  if (axes.best_gap <= 0) return overlapDistance(B, axes.overlap_axis, axes.least_overlap);
+  Vec3 pa, pb;
+  closestPoints(A, B, pa, pb);
+  LinkPairDistance out;
   out.distance = (pa - pb).norm();
   out.p_W = pb;
   out.p_link_W = pa;
   // Touching within round-off: the difference has no direction left; the best separating axis
   // does.
-  out.normal_W = out.distance > 1e-12 ? Vec3((pa - pb) / out.distance) : gap_axis;
+  out.normal_W = out.distance > 1e-12 ? Vec3((pa - pb) / out.distance) : axes.gap_axis;
   return out;
 }
 
