@@ -96,6 +96,55 @@ void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radiu
   buildCloud(static_cast<std::size_t>(obstacle), points, radius, slack_, bounds);
 }
 
+namespace {
+
+// What a solid obstacle's bound must hold: every sample and every surface vertex, hence the
+// polyhedron (their hull).
+std::vector<Vec3> boundedPoints(const Obstacle& o) {
+  const PointsSoA& pts = o.samples.points;
+  std::vector<Vec3> cloud;
+  cloud.reserve(pts.size() + o.surface_W.vertices.size() + o.polyhedron_W.vertices.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) cloud.push_back(pts[i]);
+  cloud.insert(cloud.end(), o.surface_W.vertices.begin(), o.surface_W.vertices.end());
+  cloud.insert(cloud.end(), o.polyhedron_W.vertices.begin(), o.polyhedron_W.vertices.end());
+  return cloud;
+}
+
+// The tightest OBB of the points (fitEnclosingObb), or their AABB where it cannot be fitted
+// (fewer than 4 points, flat or degenerate).
+raw::BoxW<double> boundingBox(const std::vector<Vec3>& cloud, const std::string& name) {
+  Obb obb;
+  if (cloud.size() >= 4) {
+    try {
+      obb = fitEnclosingObb(cloud, "obstacle '" + name + "'").obb;
+    } catch (const std::exception&) {
+      obb = Obb{};  // flat or degenerate: fall back to the AABB below
+    }
+  }
+  if (obb.volume() <= 0.0) {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Vec3& p : cloud) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    if (cloud.empty()) lo = hi = Vec3::Zero();
+    obb.X_FB = Iso3::Identity();
+    obb.X_FB.translation() = 0.5 * (lo + hi);
+    obb.half_extents = 0.5 * (hi - lo);
+  }
+  raw::BoxW<double> box{};
+  const Vec3 c = obb.X_FB.translation();
+  const Mat3 R = obb.X_FB.linear();
+  for (int k = 0; k < 3; ++k) {
+    box.c[k] = c[k];
+    box.h[k] = obb.half_extents[k];
+    for (int j = 0; j < 3; ++j) box.axis[k][j] = R(j, k);
+  }
+  return box;
+}
+
+}  // namespace
+
 PointIndex::PointIndex(const Scene& scene) {
   const std::size_t no = scene.obstacles.size();
   // Scene size for the round-off slack.
@@ -108,42 +157,10 @@ PointIndex::PointIndex(const Scene& scene) {
   for (std::size_t oi = 0; oi < no; ++oi) {
     const Obstacle& o = scene.obstacles[oi];
     if (o.cloud_radius) continue;  // buildCloud below
-    const PointsSoA& pts = o.samples.points;
-    // The bound holds every sample and every surface vertex, hence the polyhedron (their hull).
-    std::vector<Vec3> cloud;
-    cloud.reserve(pts.size() + o.surface_W.vertices.size() + o.polyhedron_W.vertices.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) cloud.push_back(pts[i]);
-    cloud.insert(cloud.end(), o.surface_W.vertices.begin(), o.surface_W.vertices.end());
-    cloud.insert(cloud.end(), o.polyhedron_W.vertices.begin(), o.polyhedron_W.vertices.end());
+    const std::vector<Vec3> cloud = boundedPoints(o);
     for (const Vec3& p : cloud)
       extent = std::max({extent, std::fabs(p.x()), std::fabs(p.y()), std::fabs(p.z())});
-    Obb obb;
-    if (cloud.size() >= 4) {
-      try {
-        obb = fitEnclosingObb(cloud, "obstacle '" + o.name + "'").obb;
-      } catch (const std::exception&) {
-        obb = Obb{};  // flat or degenerate: fall back to the AABB below
-      }
-    }
-    if (obb.volume() <= 0.0) {
-      Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-      for (const Vec3& p : cloud) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-      if (cloud.empty()) lo = hi = Vec3::Zero();
-      obb.X_FB = Iso3::Identity();
-      obb.X_FB.translation() = 0.5 * (lo + hi);
-      obb.half_extents = 0.5 * (hi - lo);
-    }
-    ObstacleBound& b = bounds[oi];
-    const Vec3 c = obb.X_FB.translation();
-    const Mat3 R = obb.X_FB.linear();
-    for (int k = 0; k < 3; ++k) {
-      b.obb_W.c[k] = c[k];
-      b.obb_W.h[k] = obb.half_extents[k];
-      for (int j = 0; j < 3; ++j) b.obb_W.axis[k][j] = R(j, k);
-    }
+    bounds[oi].obb_W = boundingBox(cloud, o.name);
   }
   slack_ = 1e-9 + 1e-12 * extent;
   for (ObstacleBound& b : bounds) b.slack = slack_;
@@ -161,23 +178,27 @@ PointIndex::PointIndex(const Scene& scene) {
     const PointsSoA& pts = o.samples.points;
     if (o.cloud_radius) {
       buildCloud(oi, pts, *o.cloud_radius, slack_, checkPointCloud(pts, "obstacle '" + o.name + "'"));
-      continue;
+    } else {
+      setAabb(oi, obstacles_[oi]);
+      buildSampleTree(oi, pts);
     }
-    setAabb(oi, obstacles_[oi]);
-    std::vector<double> corners(3 * pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      corners[3 * i] = pts.x[i];
-      corners[3 * i + 1] = pts.y[i];
-      corners[3 * i + 2] = pts.z[i];
-    }
-    trees_[oi] = narrow::BoxTree(obstacles_[oi].obb_W, corners, 1, kLeafSize, slack_);
-    Sorted& s = sorted_[oi];
-    for (int i : trees_[oi].order()) {
-      s.x.push_back(pts.x[i]);
-      s.y.push_back(pts.y[i]);
-      s.z.push_back(pts.z[i]);
-      s.orig.push_back(i);
-    }
+  }
+}
+
+void PointIndex::buildSampleTree(std::size_t o, const PointsSoA& pts) {
+  std::vector<double> corners(3 * pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    corners[3 * i] = pts.x[i];
+    corners[3 * i + 1] = pts.y[i];
+    corners[3 * i + 2] = pts.z[i];
+  }
+  trees_[o] = narrow::BoxTree(obstacles_[o].obb_W, corners, 1, kLeafSize, slack_);
+  Sorted& s = sorted_[o];
+  for (int i : trees_[o].order()) {
+    s.x.push_back(pts.x[i]);
+    s.y.push_back(pts.y[i]);
+    s.z.push_back(pts.z[i]);
+    s.orig.push_back(i);
   }
 }
 

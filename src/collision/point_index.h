@@ -117,6 +117,8 @@ class PointIndex {
   void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack,
                   const CloudBounds& bounds);
   void setAabb(std::size_t o, const ObstacleBound& b);
+  /// Stage 3 of a solid obstacle: the median-split tree over its samples and their sorted copy.
+  void buildSampleTree(std::size_t o, const PointsSoA& points);
 
   double slack_ = 1e-9;
   std::vector<ObstacleBound> obstacles_;
