@@ -37,7 +37,7 @@
 #include "manipcd/collision/checker.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/parallel.h"
-#include "manipcd/bullet/CollisionDispatch/btManipulatorWorld.h"
+#include "manipcd/bullet/CollisionDispatch/ManipulatorWorld.h"
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/trajectory.h"
@@ -962,12 +962,12 @@ class SceneRows {
             " colliding (CPU confirms those)");
   }
 
-  /// Bullet: one collision step of btManipulatorWorld, plain vs batched GPU dispatcher.
+  /// Bullet: one collision step of ManipulatorWorld, plain vs batched GPU dispatcher.
   void bulletRow() {
-    btManipulatorWorld w_cpu(sc_.robot, sc_.scene);
-    btManipulatorWorldOptions o;
+    ManipulatorWorld w_cpu(sc_.robot, sc_.scene);
+    ManipulatorWorldOptions o;
     o.gpu_dispatch = true;
-    btManipulatorWorld w_gpu(sc_.robot, sc_.scene, o);
+    ManipulatorWorld w_gpu(sc_.robot, sc_.scene, o);
     std::vector<double> tc, tg;
     int same = 0, steps = 0;
     std::size_t pairs = 0;
@@ -990,7 +990,7 @@ class SceneRows {
       same += w_cpu.contacts().size() == w_gpu.contacts().size() && w_cpu.collidingPairs().size() == w_gpu.collidingPairs().size();
     }
     if (same != steps) rc_ = 1;
-    row(name_ + " btManipulatorWorld::step(), btGpuCollisionDispatcher (one launch per step)",
+    row(name_ + " ManipulatorWorld::step(), btGpuCollisionDispatcher (one launch per step)",
         fmt(median(tg), 3) + " us median",
         "plain dispatcher " + fmt(median(tc), 3) + " us (" + fmt(median(tc) / median(tg), 3) + "x); " +
             fmt(static_cast<double>(pairs) / steps, 3) + " pairs/step on the GPU; contacts equal " + std::to_string(same) +
