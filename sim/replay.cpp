@@ -19,7 +19,7 @@
 #include "manipcd/core/statistics.h"
 #include "manipcd/gpu/gpu_checker.h"
 #include "manipcd/robot/kinematics.h"
-#include "render/bitmap_font.h"
+#include "render/text.h"
 #include "render/image.h"
 #include "render/osmesa_renderer.h"
 #include "render/scene_view.h"
@@ -292,8 +292,8 @@ std::vector<KeyFrame> pickKeyFrames(std::size_t steps, long first, long deepest)
       if (k.step == s) return;
     keys.push_back({s, label});
   };
-  if (first >= 0) add(std::size_t(first), "FIRST CONTACT");
-  if (deepest >= 0) add(std::size_t(deepest), "DEEPEST CONTACT");
+  if (first >= 0) add(std::size_t(first), "First contact");
+  if (deepest >= 0) add(std::size_t(deepest), "Deepest contact");
   const std::size_t want = std::min<std::size_t>(8, steps);
   for (std::size_t i = 0; keys.size() < want && i < want; ++i)
     add(want == 1 ? 0 : i * (steps - 1) / (want - 1), "");
@@ -316,7 +316,7 @@ render::Image contactSheet(const std::vector<std::pair<KeyFrame, render::Image>>
   for (std::size_t i = 0; i < thumbs.size(); ++i) {
     const int c = static_cast<int>(i) % cols, r = static_cast<int>(i) / cols;
     const int x = gap + c * (tw + gap), y = title_h + r * (th + label_h + gap);
-    std::string label = "STEP " + std::to_string(thumbs[i].first.step);
+    std::string label = "Step " + std::to_string(thumbs[i].first.step);
     if (!thumbs[i].first.label.empty()) label += "  " + thumbs[i].first.label;
     render::drawText(sheet, x, y + 4, label, Rgb8{30, 30, 30}, 1);
     render::blit(sheet, thumbs[i].second, x, y + label_h);
@@ -473,9 +473,9 @@ void writeContactSheet(StepPainter& paint, const Scenario& world, const ReplayRe
             [](const auto& a, const auto& b) { return a.first.step < b.first.step; });
   char title[160];
   std::snprintf(
-      title, sizeof title, "%s: %zu STEPS, %zu COLLIDING, FIRST CONTACT %s",
+      title, sizeof title, "%s: %zu steps, %zu colliding, first contact %s",
       world.scene.name.c_str(), rep.steps, rep.colliding_steps,
-      rep.first_contact_step < 0 ? "NONE" : std::to_string(rep.first_contact_step).c_str());
+      rep.first_contact_step < 0 ? "none" : std::to_string(rep.first_contact_step).c_str());
   render::writePngAtomic(o.out_dir / "contact_sheet.png", contactSheet(thumbs, title));
 }
 
