@@ -326,6 +326,23 @@ void bindBackends(py::module_& m) {
 }
 
 // manipcd.GpuChecker.
+// GpuChecker.crossover(): the calibration (without the GIL) as a dict.
+py::dict crossoverDict(const PyGpuChecker& c) {
+  gpu::GpuChecker::Crossover x;
+  {
+    py::gil_scoped_release release;
+    x = c.checker.crossover();
+  }
+  py::dict d;
+  d["min_batch"] = x.min_batch == SIZE_MAX ? py::object(py::none()) : py::int_(x.min_batch);
+  d["cpu_fixed_us"] = x.cpu_fixed_us;
+  d["cpu_us_per_config"] = x.cpu_us_per_config;
+  d["gpu_fixed_us"] = x.gpu_fixed_us;
+  d["gpu_us_per_config"] = x.gpu_us_per_config;
+  d["how"] = x.how;
+  return d;
+}
+
 void bindGpuChecker(py::module_& m) {
   py::class_<PyGpuChecker>(
       m, "GpuChecker",
@@ -385,22 +402,7 @@ void bindGpuChecker(py::module_& m) {
           "below min_batch, the GPU from it; the same answers either way. The first call pays the "
           "calibration (tens of milliseconds).")
       .def(
-          "crossover",
-          [](const PyGpuChecker& c) {
-            gpu::GpuChecker::Crossover x;
-            {
-              py::gil_scoped_release release;
-              x = c.checker.crossover();
-            }
-            py::dict d;
-            d["min_batch"] = x.min_batch == SIZE_MAX ? py::object(py::none()) : py::int_(x.min_batch);
-            d["cpu_fixed_us"] = x.cpu_fixed_us;
-            d["cpu_us_per_config"] = x.cpu_us_per_config;
-            d["gpu_fixed_us"] = x.gpu_fixed_us;
-            d["gpu_us_per_config"] = x.gpu_us_per_config;
-            d["how"] = x.how;
-            return d;
-          },
+          "crossover", &crossoverDict,
           "Where check_batch on the GPU overtakes the CPU Checker (exact mode, this robot and "
           "scene, this machine) as a dict: min_batch (None: never), the fitted lines' fixed and "
           "per-configuration microseconds, and how it was measured. Calibrated on the first call.")

@@ -56,6 +56,48 @@ double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+// The swept check tests obstacles with margin + delta at the ends of every motion too, so the
+// start and the goal must pass that (self pairs get only their relative growth, step 4): delta
+// halved until they do.
+double endpointDelta(const Checker& checker, const std::vector<double>& start, const std::vector<double>& goal,
+                     const Request& req, double delta) {
+  Request grown = req;
+  grown.self_collision = false;
+  for (int i = 0;; ++i) {
+    grown.margin = req.margin + delta;
+    const bool start_ok = !checker.check(start, grown).colliding;
+    const bool goal_ok = !checker.check(goal, grown).colliding;
+    if (start_ok && goal_ok) return delta;
+    if (i == kMaxDeltaHalvings)
+      fail(start_ok ? "goal" : "start",
+           "configuration is free but within " + std::to_string(delta) +
+               " m of a collision; the swept check cannot leave it (use a smaller margin)");
+    delta *= 0.5;
+  }
+}
+
+// The planner's path without repeated states, from exactly the start to exactly the goal, and
+// every edge swept once more, as it will be written out (a colliding edge is refused).
+template <class Validator>
+void takeSolutionPath(const og::PathGeometric& path, const std::vector<double>& start, const std::vector<double>& goal,
+                      int dof, Validator& motion, PlanResult& result) {
+  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
+    std::vector<double> q = toConfiguration(path.getState(i), dof);
+    if (!result.path.empty() && q == result.path.back()) continue;
+    result.path.push_back(std::move(q));
+  }
+  if (result.path.empty() || result.path.front() != start || result.path.back() != goal)
+    fail("planPath", "the planner's path does not run exactly from the start to the goal");
+  if (result.path.size() == 1) result.path.push_back(goal);
+  for (std::size_t i = 0; i + 1 < result.path.size(); ++i) {
+    result.edges.push_back(motion.sweep(result.path[i], result.path[i + 1]));
+    if (result.edges.back().colliding)
+      fail("planPath", "edge " + std::to_string(i) + " of the final path fails the swept check "
+                       "(first colliding t = " + std::to_string(result.edges.back().first_colliding_t) +
+                       "); refusing to return it");
+  }
+}
+
 }  // namespace
 
 PlanResult planPath(const Checker& checker, const std::vector<double>& start_in,
@@ -75,21 +117,7 @@ PlanResult planPath(const Checker& checker, const std::vector<double>& start_in,
   SweptOptions swept = options.swept;
   double delta = swept.delta > 0.0 ? swept.delta : defaultSweptDelta(checker.scene());
   if (!std::isfinite(delta)) fail("planPath", "swept-check delta must be finite");
-  // The swept check tests obstacles with margin + delta at the ends of every motion too, so the
-  // start and the goal must pass that (self pairs get only their relative growth, step 4).
-  Request grown = req;
-  grown.self_collision = false;
-  for (int i = 0;; ++i) {
-    grown.margin = req.margin + delta;
-    const bool start_ok = !checker.check(start, grown).colliding;
-    const bool goal_ok = !checker.check(goal, grown).colliding;
-    if (start_ok && goal_ok) break;
-    if (i == kMaxDeltaHalvings)
-      fail(start_ok ? "goal" : "start",
-           "configuration is free but within " + std::to_string(delta) +
-               " m of a collision; the swept check cannot leave it (use a smaller margin)");
-    delta *= 0.5;
-  }
+  delta = endpointDelta(checker, start, goal, req, delta);
   swept.delta = delta;
   result.delta = delta;
 
@@ -117,23 +145,7 @@ PlanResult planPath(const Checker& checker, const std::vector<double>& start_in,
       ss.simplifySolution(options.time_s);
       result.simplify_time_s = seconds(t1);
     }
-    const og::PathGeometric& path = ss.getSolutionPath();
-    for (std::size_t i = 0; i < path.getStateCount(); ++i) {
-      std::vector<double> q = toConfiguration(path.getState(i), dof);
-      if (!result.path.empty() && q == result.path.back()) continue;
-      result.path.push_back(std::move(q));
-    }
-    if (result.path.empty() || result.path.front() != start || result.path.back() != goal)
-      fail("planPath", "the planner's path does not run exactly from the start to the goal");
-    if (result.path.size() == 1) result.path.push_back(goal);
-    // Every edge once more, as it will be written out.
-    for (std::size_t i = 0; i + 1 < result.path.size(); ++i) {
-      result.edges.push_back(motion->sweep(result.path[i], result.path[i + 1]));
-      if (result.edges.back().colliding)
-        fail("planPath", "edge " + std::to_string(i) + " of the final path fails the swept check "
-                         "(first colliding t = " + std::to_string(result.edges.back().first_colliding_t) +
-                         "); refusing to return it");
-    }
+    takeSolutionPath(ss.getSolutionPath(), start, goal, dof, *motion, result);
   }
   result.states_checked = validity->checks();
   result.motions_checked = motion->motionsChecked();

@@ -218,6 +218,35 @@ fs::path findHelper(const std::string& what) {
 
 namespace {
 
+// How the helper ended, when that was not a clean exit: a one-line error naming the file (a
+// signal: CPU time, memory or a crash on a malformed file; a non-zero exit status).
+void failOnExitStatus(int status, const std::string& what, const std::string& cannot, const Limits& limits) {
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    if (sig == SIGXCPU) {
+      fail(what, cannot + ": the mesh reader ran out of CPU time (" +
+                     std::to_string(limits.cpu_seconds) +
+                     " s; the file is malformed or too large)");
+    }
+    if (sig == SIGKILL) fail(what, cannot + ": the mesh reader was killed (out of memory?)");
+    fail(what, cannot + ": the mesh reader crashed on this file (" + signalName(sig) +
+                   "; the file is malformed)");
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+#ifdef MANIPCD_CLIENT_SANITIZED
+    // Exit status 1 is the sanitizers' (the helper itself exits 0 with an error reply): a report
+    // in our own helper code is a bug, to be seen as one (a fuzzer records it), not a bad file.
+    if (WEXITSTATUS(status) == 1) {
+      std::fprintf(stderr, "manipcd: the mesh reader reported a sanitizer error on %s\n",
+                   what.c_str());
+      std::abort();
+    }
+#endif
+    fail(what, cannot + ": the mesh reader failed (exit status " +
+                   std::to_string(WEXITSTATUS(status)) + ")");
+  }
+}
+
 // One run of the helper on one file: its decoded reply (a mesh, or a cloud when `points`), or
 // Error "<what>: <cannot>: <problem>".
 Reply runHelper(const fs::path& file, const std::string& what, const fs::path& helper,
@@ -269,30 +298,7 @@ Reply runHelper(const fs::path& file, const std::string& what, const fs::path& h
   }
   const std::optional<int> status = child.waitUntil(deadline);
   if (!status && child.running()) fail(what, timed_out);
-  if (status && WIFSIGNALED(*status)) {
-    const int sig = WTERMSIG(*status);
-    if (sig == SIGXCPU) {
-      fail(what, cannot + ": the mesh reader ran out of CPU time (" +
-                     std::to_string(limits.cpu_seconds) +
-                     " s; the file is malformed or too large)");
-    }
-    if (sig == SIGKILL) fail(what, cannot + ": the mesh reader was killed (out of memory?)");
-    fail(what, cannot + ": the mesh reader crashed on this file (" + signalName(sig) +
-                   "; the file is malformed)");
-  }
-  if (status && WIFEXITED(*status) && WEXITSTATUS(*status) != 0) {
-#ifdef MANIPCD_CLIENT_SANITIZED
-    // Exit status 1 is the sanitizers' (the helper itself exits 0 with an error reply): a report
-    // in our own helper code is a bug, to be seen as one (a fuzzer records it), not a bad file.
-    if (WEXITSTATUS(*status) == 1) {
-      std::fprintf(stderr, "manipcd: the mesh reader reported a sanitizer error on %s\n",
-                   what.c_str());
-      std::abort();
-    }
-#endif
-    fail(what, cannot + ": the mesh reader failed (exit status " +
-                   std::to_string(WEXITSTATUS(*status)) + ")");
-  }
+  if (status) failOnExitStatus(*status, what, cannot, limits);
   std::optional<Reply> decoded = decode(reply, why);
   if (!decoded) fail(what, cannot + ": " + why);
   if (decoded->error) fail(what, *decoded->error);
