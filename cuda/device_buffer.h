@@ -51,6 +51,16 @@ class DeviceBuffer {
   std::size_t n_ = 0;
 };
 
+/// Copies src into dst (synchronously), first growing dst to src.size() + slack when it is
+/// smaller (a grown buffer's old contents are lost: they are overwritten here anyway). The one
+/// upload of a host vector for the checkers, the distance query and the benchmark.
+template <typename T, typename V>
+void uploadVector(DeviceBuffer<T>& dst, const V& src, std::size_t slack = 0) {
+  if (dst.size() < src.size()) dst.resize(src.size() + slack);
+  if (!src.empty())
+    MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), src.size() * sizeof(T), cudaMemcpyHostToDevice));
+}
+
 /// Page-locked host memory, mapped into the device address space so kernels can write results
 /// straight into it (no copy back for small outputs).
 template <typename T>

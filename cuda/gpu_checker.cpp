@@ -295,11 +295,7 @@ struct DeviceState {
   /// on cudaFree) only while it grows. Captured graphs name the old sizes: they are dropped.
   void uploadPoints(const detail::HostPoints& pts, int num_obstacles) {
     stopResident();
-    auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {
-      if (dst.size() < src.size()) dst.resize(src.size() + src.size() / 4);
-      if (!src.empty())
-        MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), src.size() * sizeof(T), cudaMemcpyHostToDevice));
-    };
+    auto upload = [](auto& dst, const auto& src) { detail::uploadVector(dst, src, src.size() / 4); };
     upload(x, pts.x);
     upload(y, pts.y);
     upload(z, pts.z);
@@ -740,14 +736,10 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
       throw GpuError(cudaErrorMemoryAllocation, "cudaMalloc failed: out of memory (injected by MANIPCD_GPU_FAULT)");
     d->model.resize(1);
     MANIPCD_CUDA_CHECK(cudaMemcpy(d->model.get(), &m.chain, sizeof(m.chain), cudaMemcpyHostToDevice));
-    auto upload = []<typename T>(detail::DeviceBuffer<T>& dst, const std::vector<T>& src) {
-      dst.resize(src.size());
-      if (!src.empty()) MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
-    };
     d->uploadPoints(pts, m.num_obstacles);
-    upload(d->exact_obstacles, m.exact_shapes.obstacles);
-    upload(d->exact_f, m.exact_shapes.data_f);
-    upload(d->exact_d, m.exact_shapes.data_d);
+    detail::uploadVector(d->exact_obstacles, m.exact_shapes.obstacles);
+    detail::uploadVector(d->exact_f, m.exact_shapes.data_f);
+    detail::uploadVector(d->exact_d, m.exact_shapes.data_d);
     d->exact_scene = {d->exact_obstacles.get(), static_cast<int>(m.exact_shapes.obstacles.size()),
                       {d->exact_f.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne},
                       {d->exact_d.get(), m.exact_shapes.nv, m.exact_shapes.nf, m.exact_shapes.ne}};

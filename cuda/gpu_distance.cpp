@@ -135,13 +135,9 @@ GpuDistance::GpuDistance(const RobotModel& robot, const Scene& scene)
     MANIPCD_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
     d->model.resize(1);
     MANIPCD_CUDA_CHECK(cudaMemcpy(d->model.get(), &m.chain, sizeof(m.chain), cudaMemcpyHostToDevice));
-    auto upload = [](detail::DeviceBuffer<float>& dst, const std::vector<float>& src) {
-      dst.resize(src.size());
-      MANIPCD_CUDA_CHECK(cudaMemcpy(dst.get(), src.data(), dst.bytes(), cudaMemcpyHostToDevice));
-    };
-    upload(d->x, pts.x);
-    upload(d->y, pts.y);
-    upload(d->z, pts.z);
+    detail::uploadVector(d->x, pts.x);
+    detail::uploadVector(d->y, pts.y);
+    detail::uploadVector(d->z, pts.z);
     d->num_points = pts.num_points;
     d->num_tiles = pts.num_tiles;
     m.status = std::string(prop.name) + ", sm_" + std::to_string(prop.major) + std::to_string(prop.minor);

@@ -118,16 +118,12 @@ class BenchDevice {
     tuning_ = detail::tuningFor(prop);
     model_.resize(1);
     MANIPCD_CUDA_CHECK(cudaMemcpy(model_.get(), &chain_, sizeof chain_, cudaMemcpyHostToDevice));
-    auto up = []<typename T>(DeviceBuffer<T>& d, const std::vector<T>& s) {
-      d.resize(s.size());
-      MANIPCD_CUDA_CHECK(cudaMemcpy(d.get(), s.data(), d.bytes(), cudaMemcpyHostToDevice));
-    };
-    up(x_, pts.x);
-    up(y_, pts.y);
-    up(z_, pts.z);
-    up(wb_, pts.warp_bounds);
-    up(ob_, pts.obstacle_begin);
-    up(obb_, pts.obstacle_bounds);
+    detail::uploadVector(x_, pts.x);
+    detail::uploadVector(y_, pts.y);
+    detail::uploadVector(z_, pts.z);
+    detail::uploadVector(wb_, pts.warp_bounds);
+    detail::uploadVector(ob_, pts.obstacle_begin);
+    detail::uploadVector(obb_, pts.obstacle_bounds);
     scene_ = {x_.get(), y_.get(), z_.get(), wb_.get(), ob_.get(), obb_.get(), num_obstacles, pts.num_points,
               pts.num_tiles};
     detail::reserveKernelStack();
@@ -138,8 +134,7 @@ class BenchDevice {
 
   void upload(const std::vector<double>& q) {
     n_ = static_cast<int>(q.size() / std::max(1, chain_.num_dof));
-    q_.resize(q.size());
-    MANIPCD_CUDA_CHECK(cudaMemcpy(q_.get(), q.data(), q_.bytes(), cudaMemcpyHostToDevice));
+    detail::uploadVector(q_, q);
     keys_.resize(n_);
   }
 
@@ -447,13 +442,9 @@ class ExactBenchDevice {
   ExactBenchDevice(const ChainModel& chain, const Scene& scene) : chain_(chain), ex_(detail::flattenExactScene(scene)) {
     model_.resize(1);
     MANIPCD_CUDA_CHECK(cudaMemcpy(model_.get(), &chain_, sizeof chain_, cudaMemcpyHostToDevice));
-    auto up = []<typename T>(DeviceBuffer<T>& d, const std::vector<T>& v) {
-      d.resize(v.size());
-      if (!v.empty()) MANIPCD_CUDA_CHECK(cudaMemcpy(d.get(), v.data(), d.bytes(), cudaMemcpyHostToDevice));
-    };
-    up(obstacles_, ex_.obstacles);
-    up(f_, ex_.data_f);
-    up(d_, ex_.data_d);
+    detail::uploadVector(obstacles_, ex_.obstacles);
+    detail::uploadVector(f_, ex_.data_f);
+    detail::uploadVector(d_, ex_.data_d);
     scene_ = {obstacles_.get(), static_cast<int>(ex_.obstacles.size()), {f_.get(), ex_.nv, ex_.nf, ex_.ne},
               {d_.get(), ex_.nv, ex_.nf, ex_.ne}};
     count_.resize(1);
@@ -462,8 +453,7 @@ class ExactBenchDevice {
 
   void upload(const std::vector<double>& q) {
     n_ = static_cast<int>(q.size() / std::max(1, chain_.num_dof));
-    q_.resize(q.size());
-    MANIPCD_CUDA_CHECK(cudaMemcpy(q_.get(), q.data(), q_.bytes(), cudaMemcpyHostToDevice));
+    detail::uploadVector(q_, q);
     keys_.resize(n_);
   }
   /// Median kernel time (ms) over `reps` launches after one warm-up; the counter is zeroed outside
