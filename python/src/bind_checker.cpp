@@ -400,7 +400,7 @@ void bindGpuChecker(py::module_& m) {
           py::arg("self_collision") = true, py::arg("certified") = false, py::arg("return_pairs") = false,
           "check_batch on whichever is faster for this many rows (crossover()): the CPU Checker "
           "below min_batch, the GPU from it; the same answers either way. The first call pays the "
-          "calibration (tens of milliseconds).")
+          "calibration (twelve batches of up to 16,384 configurations).")
       .def(
           "crossover", &crossoverDict,
           "Where check_batch on the GPU overtakes the CPU Checker (exact mode, this robot and "
@@ -425,7 +425,7 @@ void bindHostPin(py::module_& m) {
   py::class_<PyHostPin>(m, "HostPin",
                         "Page-locks a numpy array's memory (cudaHostRegister) while this object lives, so "
                         "GpuChecker.check_batch moves its rows to the device by DMA without a staging copy. "
-                        "Pin a buffer reused batch after batch (pinning costs about a millisecond per 100 MB). "
+                        "Pin a buffer reused batch after batch (pinning takes time in proportion to the size). "
                         "Without a usable GPU, or when the driver refuses, nothing is pinned: pinned is False "
                         "and why says why.")
       .def(py::init([](const py::array& a) {

@@ -35,7 +35,7 @@ struct BatchHit {
 
 /// Page-locks the caller's memory [data, data + bytes) while it lives (cudaHostRegister), so
 /// that GpuChecker::checkBatch moves joint values out of it, or verdicts into it, by DMA with no
-/// staging copy. Registering costs about a millisecond per 100 MB (the pages are locked one by
+/// staging copy. Registering takes time in proportion to the size (the pages are locked one by
 /// one): pin a buffer that is reused batch after batch, not each batch. Without a usable device,
 /// or when the driver refuses (the range is already pinned, the process's locked-memory limit),
 /// nothing is pinned: pinned() is false and why() says why; checkBatch still works, with staging.
@@ -127,7 +127,7 @@ class GpuChecker {
   /// lanes) in exact mode, for this robot and scene on this machine: each side is timed on
   /// batches of 256 and 16,384 random configurations (best of three), and t(n) = fixed + n x
   /// per_config fitted through them; the GPU wins from min_batch = the n where the two lines
-  /// cross. Measured on the first call (tens of milliseconds), then cached.
+  /// cross. Measured on the first call (twelve batches of up to 16,384 configurations), then cached.
   struct Crossover {
     /// Smallest batch the GPU answers sooner; SIZE_MAX where it never does (no device in use,
     /// or the CPU is faster per configuration as well).
