@@ -229,9 +229,9 @@ struct DeviceState {
   // The exact batch's pipeline (runExact): chunks alternate between two lanes, each a stream
   // with its own pinned staging and device copy of a chunk's joint values, so that the host's
   // staging copy of one chunk, the DMA of the previous one and the kernel of the one before
-  // overlap. Lane 0 runs on `stream`, which every other path uses, so the batch ends there.
+  // overlap. Lane 0 runs on `stream`, which every other path uses, so the batch ends there;
+  // lane 1 on stream2 (laneStream).
   struct ExactLane {
-    cudaStream_t stream = nullptr;
     detail::Event staged{cudaEventDisableTiming};  // the last copy out of this lane's staging
     detail::PinnedBuffer<std::uint8_t> q_host;
     detail::DeviceBuffer<std::uint8_t> q_dev;
@@ -239,6 +239,7 @@ struct DeviceState {
   detail::Stream stream2;
   ExactLane exact_lanes[2];
   detail::Event exact_begin{cudaEventDisableTiming}, exact_end{cudaEventDisableTiming};
+  cudaStream_t laneStream(std::size_t lane) const { return lane == 0 ? stream.get() : stream2.get(); }
   std::uint64_t* keys_host_dev = nullptr;
   double* q_host_dev = nullptr;
   // Resident mode (setResident): the kernel on its own stream, so the other paths' syncs never
@@ -634,8 +635,6 @@ GpuChecker::Impl::ExactOutputs GpuChecker::Impl::prepareExact(const detail::QRow
     if (lane.q_dev.size() < lane_bytes) lane.q_dev.resize(lane_bytes);
     if (!o.q_pinned && lane.q_host.size() < lane_bytes) lane.q_host.resize(lane_bytes);
   }
-  d.exact_lanes[0].stream = d.stream.get();
-  d.exact_lanes[1].stream = d.stream2.get();
   const std::size_t cap = std::max<std::size_t>(n, 1024);
   if (verdicts) {
     if (d.exact_verdicts.size() < n) d.exact_verdicts.resize(cap);
@@ -658,6 +657,7 @@ void GpuChecker::Impl::enqueueExactChunk(const detail::QRows& q, std::size_t k, 
                                          detail::ExactLaunch& a) const {
   DeviceState& d = *dev;
   DeviceState::ExactLane& lane = d.exact_lanes[k % 2];
+  const cudaStream_t stream = d.laneStream(k % 2);
   const std::size_t lo = k * o.chunk, m = std::min(o.chunk, n - lo), bytes = m * o.row_bytes;
   const void* src = q.bytes(lo, o.row_bytes);
   if (!o.q_pinned) {
@@ -666,19 +666,19 @@ void GpuChecker::Impl::enqueueExactChunk(const detail::QRows& q, std::size_t k, 
     stageCopy(lane.q_host.get(), src, bytes);
     src = lane.q_host.get();
   }
-  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(lane.q_dev.get(), src, bytes, cudaMemcpyHostToDevice, lane.stream));
-  if (!o.q_pinned) MANIPCD_CUDA_CHECK(cudaEventRecord(lane.staged.get(), lane.stream));
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(lane.q_dev.get(), src, bytes, cudaMemcpyHostToDevice, stream));
+  if (!o.q_pinned) MANIPCD_CUDA_CHECK(cudaEventRecord(lane.staged.get(), stream));
   a.q = q.f32 ? nullptr : reinterpret_cast<const double*>(lane.q_dev.get());
   a.q_f32 = q.f32 ? reinterpret_cast<const float*>(lane.q_dev.get()) : nullptr;
   a.num_configs = static_cast<int>(m);
   a.keys = o.keys ? d.exact_keys.get() + lo : nullptr;
   a.verdicts = o.verdicts ? d.exact_verdicts.get() + lo : nullptr;
-  detail::launchExactBatch(a, d.exact_scene, lane.stream);
+  detail::launchExactBatch(a, d.exact_scene, stream);
   if (o.keys)
     MANIPCD_CUDA_CHECK(cudaMemcpyAsync(o.keys + lo, a.keys, m * sizeof(std::uint64_t), cudaMemcpyDeviceToHost,
-                                       lane.stream));
+                                       stream));
   else
-    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(o.verdicts + lo, a.verdicts, m, cudaMemcpyDeviceToHost, lane.stream));
+    MANIPCD_CUDA_CHECK(cudaMemcpyAsync(o.verdicts + lo, a.verdicts, m, cudaMemcpyDeviceToHost, stream));
 }
 
 const std::uint64_t* GpuChecker::Impl::runExact(const detail::QRows& q, std::size_t n, const Request& r,
