@@ -157,15 +157,16 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
   return py::make_tuple(verdictArray(v.data(), v.size()), pairs);
 }
 
+// GpuChecker.check_batch (kAuto false) and check_batch_auto (true).
+template <bool kAuto>
 py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::string& method,
-                         double margin, bool self_collision, bool certified, bool return_pairs,
-                         bool use_auto) {
+                         double margin, bool self_collision, bool certified, bool return_pairs) {
   const Request req = makeRequest(method, margin, self_collision, certified);
   const RobotModel& robot = c.checker.cpu().robot();
   // float32 rows go to the device as they are (half the bytes); anything else as asBatch has it.
   // (check_batch_auto: the CPU side takes float64, so float32 rows are converted there.)
   const std::optional<std::span<const float>> f32 =
-      use_auto ? std::nullopt : asFloatRowsInPlace(Q, robot, "Q");
+      kAuto ? std::nullopt : asFloatRowsInPlace(Q, robot, "Q");
   std::optional<Batch> b;
   if (!f32) b = asBatch(Q, robot, "Q");
   const std::size_t rows = f32 ? f32->size() / static_cast<std::size_t>(robot.numDof()) : b->rows;
@@ -174,7 +175,7 @@ py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::
   {
     py::gil_scoped_release release;
     if (f32) c.checker.checkBatch(*f32, v, req, hits);
-    else if (use_auto) c.checker.checkBatchAuto(b->values(), v, req, hits);
+    else if (kAuto) c.checker.checkBatchAuto(b->values(), v, req, hits);
     else c.checker.checkBatch(b->values(), v, req, hits);
   }
   if (!return_pairs) return verdictArray(v.data(), v.size());
@@ -377,13 +378,9 @@ void bindGpuChecker(py::module_& m) {
           "As Checker.check (same default method, the C++ Request's); the GPU answers what its "
           "C++ GpuChecker runs there (method points with contacts='none'), the CPU the rest.")
       .def(
-          "check_batch",
-          [](const PyGpuChecker& c, const py::handle& Q, const std::string& method, double margin,
-             bool self_collision, bool certified, bool return_pairs) {
-            return gpuCheckBatch(c, Q, method, margin, self_collision, certified, return_pairs, false);
-          },
-          py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
-          py::arg("self_collision") = true, py::arg("certified") = false, py::arg("return_pairs") = false,
+          "check_batch", &gpuCheckBatch<false>, py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod,
+          py::arg("margin") = 0.0, py::arg("self_collision") = true, py::arg("certified") = false,
+          py::arg("return_pairs") = false,
           "As Checker.check_batch (same input rules and default method; no threads argument: one "
           "device stream). Requests the C++ GpuChecker does not run on the device are answered "
           "by the CPU, as there. With return_pairs the pairs' sample field holds the deciding "
@@ -391,13 +388,9 @@ void bindGpuChecker(py::module_& m) {
           "(half the bytes; each value widened exactly to float64 there, so the verdicts are those "
           "of the float values); rows in pinned memory (manipcd.HostPin) skip the staging copy.")
       .def(
-          "check_batch_auto",
-          [](const PyGpuChecker& c, const py::handle& Q, const std::string& method, double margin,
-             bool self_collision, bool certified, bool return_pairs) {
-            return gpuCheckBatch(c, Q, method, margin, self_collision, certified, return_pairs, true);
-          },
-          py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
-          py::arg("self_collision") = true, py::arg("certified") = false, py::arg("return_pairs") = false,
+          "check_batch_auto", &gpuCheckBatch<true>, py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod,
+          py::arg("margin") = 0.0, py::arg("self_collision") = true, py::arg("certified") = false,
+          py::arg("return_pairs") = false,
           "check_batch on whichever is faster for this many rows (crossover()): the CPU Checker "
           "below min_batch, the GPU from it; the same answers either way. The first call pays the "
           "calibration (twelve batches of up to 16,384 configurations).")
