@@ -1009,7 +1009,7 @@ nlohmann::json batchStudy(const BenchOptions& o, std::vector<std::string>& failu
   struct Row {
     int lanes, threads;
     double us = std::numeric_limits<double>::infinity();
-    std::vector<std::uint8_t> v;
+    std::vector<std::uint8_t> v{};  // initialised here: {lanes, threads} below leaves it out
   };
   std::vector<Row> table;
   for (int w : lanes.widths) table.push_back({w, 1});
