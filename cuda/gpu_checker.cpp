@@ -329,7 +329,8 @@ struct DeviceState {
 };
 
 struct GpuChecker::Impl {
-  Checker cpu;
+  // Mutable for cpuFresh(), which brings a replaced cloud's index up to date on first use.
+  mutable Checker cpu;
   RobotModel robot;
   int num_obstacles = 0;
   std::size_t num_points = 0;
@@ -348,6 +349,48 @@ struct GpuChecker::Impl {
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
   double max_radius = 0.0;            // largest point-cloud ball radius (0: none or bare points)
   detail::HostPoints host_points;     // updatePointCloud's staging, kept between frames
+  // Clouds replaced by updatePointCloud whose CPU index (index) or point-set copy (sets) is not
+  // rebuilt yet. The fused kernels read the device's points, uploaded at once; the CPU
+  // checker's index (about 2 ms for 300,000 points) and the contact path's point sets are
+  // brought up to date by the first request that needs them, so a camera loop that the device
+  // answers never waits for them. The scene's points themselves are always current.
+  struct StaleCloud {
+    int obstacle;
+    CloudBounds bounds;
+    bool index, sets;
+  };
+  mutable std::vector<StaleCloud> stale_clouds;
+  void markStale(int obstacle, const CloudBounds& b) {
+    for (StaleCloud& s : stale_clouds)
+      if (s.obstacle == obstacle) {
+        s = {obstacle, b, true, true};
+        return;
+      }
+    stale_clouds.push_back({obstacle, b, true, true});
+  }
+  /// The CPU checker, its index current (mu held: every CPU-answered request goes through here).
+  const Checker& cpuFresh() const {
+    for (StaleCloud& s : stale_clouds)
+      if (s.index) {
+        manipcd::detail::CandidateAccess::rebuildCloud(cpu, s.obstacle, s.bounds);
+        s.index = false;
+      }
+    std::erase_if(stale_clouds, [](const StaleCloud& s) { return !s.sets; });
+    return cpu;
+  }
+  /// The contact path's point sets, current (mu held; throws GpuError as PointSetQuery does).
+  void setsFresh() const {
+    for (StaleCloud& s : stale_clouds)
+      if (s.sets) {
+        sets->replacePointSet(s.obstacle, cpu.scene().obstacles[static_cast<std::size_t>(s.obstacle)].samples.points);
+        s.sets = false;
+      }
+    std::erase_if(stale_clouds, [](const StaleCloud& s) { return !s.index; });
+  }
+  void setObstacleAabb(std::size_t o, const CloudBounds& b) {
+    std::copy(b.lo, b.lo + 3, obstacle_aabb.begin() + static_cast<long>(6 * o));
+    std::copy(b.hi, b.hi + 3, obstacle_aabb.begin() + static_cast<long>(6 * o + 3));
+  }
   void setObstacleAabb(std::size_t o, const PointsSoA& p) {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -775,18 +818,16 @@ GpuChecker::GpuChecker(const RobotModel& robot, const Scene& scene)
 void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mu);
-  m.cpu.updatePointCloud(obstacle, points_W);  // validates, throws before any change
-  const Scene& scene = m.cpu.scene();
-  const PointsSoA& p = scene.obstacles[static_cast<std::size_t>(obstacle)].samples.points;
-  m.setObstacleAabb(static_cast<std::size_t>(obstacle), p);
+  // Checks and copies (throws before any change); the CPU index waits for its first use.
+  const CloudBounds b = manipcd::detail::CandidateAccess::replaceCloudPoints(m.cpu, obstacle, points_W);
+  m.markStale(obstacle, b);
+  m.setObstacleAabb(static_cast<std::size_t>(obstacle), b);
   if (!m.dev) return;
   try {
     detail::HostPoints& pts = m.host_points;
-    detail::flattenScene(scene, detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints, pts);
+    detail::flattenScene(m.cpu.scene(), detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints, pts);
     m.num_points = static_cast<std::size_t>(pts.num_points);
     m.dev->uploadPoints(pts, m.num_obstacles);
-    m.sets->replacePointSet(obstacle, p);
-    if (!m.sets->usesGpu()) throw GpuError(cudaErrorUnknown, m.sets->status());
   } catch (const GpuError& e) {
     m.disable(e.what());
   }
@@ -794,6 +835,7 @@ void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
 
 Result GpuChecker::Impl::checkCandidates(std::span<const double> q, const Request& r) const {
   dev->stopResident();  // PointSetQuery may free pinned memory, which waits for every kernel
+  setsFresh();  // the completion below reads the points, not the CPU's index: no cpuFresh()
   thread_local std::vector<raw::BoxW<double>> boxes;
   manipcd::detail::CandidateAccess::rawBoxes(cpu, q, boxes);
   const std::size_t O = obstacle_aabb.size() / 6;
@@ -871,11 +913,19 @@ std::uint64_t GpuChecker::lastDoublePasses() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   return impl_->last_double_passes;
 }
-const Checker& GpuChecker::cpu() const { return impl_->cpu; }
+const Checker& GpuChecker::cpu() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->cpuFresh();
+}
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {
   const Impl& m = *impl_;
   std::unique_lock<std::mutex> lock(m.mu);
+  auto onCpu = [&] {  // the CPU's answer, computed outside the lock
+    const Checker& c = m.cpuFresh();
+    lock.unlock();
+    return c.check(q, request);
+  };
   if (request.method == Method::kExact) m.last_double_passes = 0;
   if (m.exactPath(request)) {
     m.checkSize(q.size(), "GpuChecker::check");
@@ -885,8 +935,7 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
       key = *m.runExact(detail::QRows{q.data(), false}, 1, request, nullptr);
     } catch (const GpuError& e) {
       m.disable(e.what());
-      lock.unlock();
-      return m.cpu.check(q, request);
+      return onCpu();
     }
     Result out;
     out.tests = static_cast<std::uint64_t>(m.chain.num_boxes) * static_cast<std::uint64_t>(m.num_obstacles) +
@@ -906,8 +955,7 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
         m.disable(e.what());
       }
     }
-    lock.unlock();
-    return m.cpu.check(q, request);
+    return onCpu();
   }
   m.checkSize(q.size(), "GpuChecker::check");
   Impl::checkMargin(request, "GpuChecker::check");
@@ -928,8 +976,7 @@ Result GpuChecker::check(std::span<const double> q, const Request& request) cons
     }
   } catch (const GpuError& e) {
     m.disable(e.what());
-    lock.unlock();
-    return m.cpu.check(q, request);
+    return onCpu();
   }
   Result out;
   out.tests = static_cast<std::uint64_t>(m.chain.num_boxes) * m.num_points +
@@ -998,8 +1045,9 @@ void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::sp
     } catch (const GpuError& e) {
       disable(e.what());
     }
+    const Checker& fresh = cpuFresh();  // the flagged rows are the CPU's
     lock.unlock();
-    if (keys.empty()) return detail::cpuBatch(cpu, qd, verdicts, request, first_hits);
+    if (keys.empty()) return detail::cpuBatch(fresh, qd, verdicts, request, first_hits);
     Request r = request;
     r.contacts = ContactMode::kNone;
     for (std::size_t i = 0; i < n; ++i) {
@@ -1007,9 +1055,9 @@ void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::sp
       verdicts[i] = 0;
       if (!first_hits.empty()) first_hits[i] = BatchHit{};
       if (keys[i] == detail::kNoHit &&
-          !(request.certified && manipcd::detail::CandidateAccess::anyCentreContained(cpu, qi)))
+          !(request.certified && manipcd::detail::CandidateAccess::anyCentreContained(fresh, qi)))
         continue;
-      const Result res = cpu.check(qi, r);
+      const Result res = fresh.check(qi, r);
       verdicts[i] = res.colliding ? 1 : 0;
       if (!first_hits.empty() && !res.pairs.empty()) first_hits[i].pair = res.pairs.front();
     }
@@ -1027,8 +1075,9 @@ void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::sp
       disable(e.what());
     }
   }
+  const Checker& fresh = cpuFresh();
   lock.unlock();
-  detail::cpuBatch(cpu, qd, verdicts, request, first_hits);
+  detail::cpuBatch(fresh, qd, verdicts, request, first_hits);
 }
 
 namespace {
@@ -1066,8 +1115,9 @@ const GpuChecker::Crossover& GpuChecker::crossover() const {
     *per = std::max(0.0, (t_large - t_small) / static_cast<double>(kLarge - kSmall));
     *fixed = std::max(0.0, t_small - *per * static_cast<double>(kSmall));
   };
+  const Checker& fresh = cpu();
   auto cpuUs = [&](std::size_t n) {
-    return bestOfThreeUs([&] { (void)m.cpu.checkBatch(std::span<const double>(q).first(n * dof), req); });
+    return bestOfThreeUs([&] { (void)fresh.checkBatch(std::span<const double>(q).first(n * dof), req); });
   };
   auto gpuUs = [&](std::size_t n) {
     return bestOfThreeUs([&] {
@@ -1101,7 +1151,7 @@ void GpuChecker::checkBatchAuto(std::span<const double> q_rowmajor, std::span<st
   if (verdicts.size() >= crossover().min_batch) return checkBatch(q_rowmajor, verdicts, request, first_hits);
   detail::checkBatchArgs(q_rowmajor.size(), verdicts.size(), static_cast<std::size_t>(impl_->robot.numDof()),
                          first_hits.size(), request);
-  if (!verdicts.empty()) detail::cpuBatch(impl_->cpu, q_rowmajor, verdicts, request, first_hits);
+  if (!verdicts.empty()) detail::cpuBatch(cpu(), q_rowmajor, verdicts, request, first_hits);
 }
 
 HostPin::HostPin(const void* data, std::size_t bytes) {

@@ -1062,8 +1062,9 @@ class SceneRows {
 
 /// GpuChecker::updatePointCloud (issue 15: goal <= 1 ms for 300,000 points including the
 /// upload): scene 2 plus a 300,000-point cloud on a table top, two frames alternating so every
-/// update moves every point; the CPU Checker's own update (the part GpuChecker shares, for its
-/// CPU-answered requests) in the same run; verdicts after the update against a fresh checker.
+/// update moves every point; in the same run the CPU Checker's own update and the deferred CPU
+/// index rebuild that the first CPU-answered request after an update pays (cpu() here);
+/// verdicts after the update against a fresh checker.
 int cloudUpdateRow(bool quick) {
   const Loaded sc = loadBuiltin("scene2");
   std::mt19937_64 rng(15);
@@ -1084,15 +1085,19 @@ int cloudUpdateRow(bool quick) {
   GpuChecker gpu(sc.robot, scene);
   Checker cpu(sc.robot, scene);
   const int reps = quick ? 10 : 50;
-  std::vector<double> tg, tc;
+  std::vector<double> tg, tc, tl;
   for (int r = 0; r < reps + 2; ++r) {
     auto t0 = Clock::now();
     gpu.updatePointCloud(cloud, frames[r % 2]);
     const double ug = usSince(t0);
     t0 = Clock::now();
+    (void)gpu.cpu();  // the deferred index rebuild
+    const double ul = usSince(t0);
+    t0 = Clock::now();
     cpu.updatePointCloud(cloud, frames[r % 2]);
     if (r >= 2) {  // the first two grow the buffers
       tg.push_back(ug);
+      tl.push_back(ul);
       tc.push_back(usSince(t0));
     }
   }
@@ -1108,8 +1113,9 @@ int cloudUpdateRow(bool quick) {
   int same = 0;
   for (int i = 0; i < 1000; ++i) same += v[i] == ref[i];
   row("GpuChecker::updatePointCloud, scene 2 + 300,000 points", fmt(median(tg) / 1e3, 4) + " ms median",
-      "p90 " + fmt(percentile(tg, 0.9) / 1e3, 4) + " ms; of which the CPU Checker's own update (index rebuild) " +
-          fmt(median(tc) / 1e3, 4) + " ms median on one host core; points-method verdicts after it equal a fresh "
+      "p90 " + fmt(percentile(tg, 0.9) / 1e3, 4) + " ms; not included, paid by the first CPU-answered request "
+          "after it: the CPU index rebuild " + fmt(median(tl) / 1e3, 4) + " ms median (Checker::updatePointCloud " +
+          fmt(median(tc) / 1e3, 4) + " ms) on one host core; points-method verdicts after it equal a fresh "
           "checker's " + std::to_string(same) + "/1000 (float kernel band); goal <= 1 ms; " + gpu.status());
   return gpu.usesGpu() ? 0 : 1;
 }

@@ -10,6 +10,7 @@
 
 #include "collision/point_box_kernel.h"
 #include "manipcd/collision/checker.h"
+#include "scene/point_cloud.h"
 
 namespace manipcd::detail {
 
@@ -43,6 +44,14 @@ struct CandidateAccess {
                                                    int threads = 1,
                                                    std::size_t* in_lanes = nullptr,
                                                    std::span<PairHit> first = {});
+
+  /// Checker::updatePointCloud in its two steps, for a caller that answers from the points
+  /// alone until the index is needed (the GPU checker): replaceCloudPoints checks and copies
+  /// the points (throwing, the checker unchanged, for what updatePointCloud rejects); until
+  /// rebuildCloud(c, obstacle, the bounds it returned) runs, only rawBoxes, reach,
+  /// completePoints and validate may be called on c (they read the points, not the index).
+  static CloudBounds replaceCloudPoints(Checker& c, int obstacle, const PointsSoA& points_W);
+  static void rebuildCloud(Checker& c, int obstacle, const CloudBounds& bounds);
 
   /// Certified mode's containment test (b) alone: true when some link centre lies in some
   /// obstacle's polyhedron, which no sample near the link reveals.

@@ -119,7 +119,9 @@ struct Checker::Impl {
                   const Checker& self) const;
   void checkLinkPoints(const std::vector<Iso3>& X_WL, const Request& req, Result& out) const;
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
-  /// After obstacle `obstacle`'s points changed: its part of the index and its AABB.
+  /// updatePointCloud's two steps: the checks and the copy (nothing changes when they throw),
+  /// then the cloud's part of the index and its AABB.
+  CloudBounds replaceCloudPoints(int obstacle, const PointsSoA& points_W);
   void rebuildCloud(int obstacle, const CloudBounds& bounds);
 };
 
@@ -366,17 +368,20 @@ Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, 
 }
 }  // namespace
 
-void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
+// Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
+CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& points_W) {
   CloudBounds bounds;
-  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
-  // Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
-  PointsSoA& p = o.samples.points;
+  PointsSoA& p = cloudToReplace(scene, obstacle, points_W, bounds).samples.points;
   if (&p != &points_W) {  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
     p.x.assign(points_W.x.begin(), points_W.x.end());
     p.y.assign(points_W.y.begin(), points_W.y.end());
     p.z.assign(points_W.z.begin(), points_W.z.end());
   }
-  impl_->rebuildCloud(obstacle, bounds);
+  return bounds;
+}
+
+void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
+  impl_->rebuildCloud(obstacle, impl_->replaceCloudPoints(obstacle, points_W));
 }
 
 void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
@@ -710,6 +715,14 @@ bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const doubl
         return true;  // a cloud has no inside: its balls are found by their reach
   }
   return false;
+}
+
+CloudBounds CandidateAccess::replaceCloudPoints(Checker& c, int obstacle, const PointsSoA& points_W) {
+  return c.impl_->replaceCloudPoints(obstacle, points_W);
+}
+
+void CandidateAccess::rebuildCloud(Checker& c, int obstacle, const CloudBounds& bounds) {
+  c.impl_->rebuildCloud(obstacle, bounds);
 }
 
 Result CandidateAccess::completePoints(const Checker& c, std::span<const double> q,

@@ -121,6 +121,9 @@ TEST(GpuPointCloud, UpdatesEqualAFreshCpuChecker) {
       PointsSoA pts = randomCloud(rng, n);
       if (frame == 4)
         for (double& x : pts.x) x += 5.0;
+      // Frame 2 replaces the cloud twice before any request: the deferred CPU index and
+      // point sets must answer for the second.
+      if (frame == 2) gpu.updatePointCloud(cloud, randomCloud(rng, 2 * n + 7));
       gpu.updatePointCloud(cloud, pts);
       ASSERT_TRUE(gpu.usesGpu()) << gpu.status();
       const Checker cpu(w.robot, withCloud(w.scene, pts, radius));
@@ -153,6 +156,69 @@ TEST(GpuPointCloud, UpdateOnTheFallbackEqualsTheCpuAndRefusesBadClouds) {
   EXPECT_THROW(gpu.updatePointCloud(cloud, nan), Error);
   EXPECT_THROW(gpu.updatePointCloud(0, pts), Error);  // a box, not a cloud
   EXPECT_EQ(gpu.cpu().scene().obstacles.back().samples.points.size(), pts.size());
+}
+
+// updatePointCloud leaves the CPU checker's index of the cloud for the first request that
+// needs it. Frames replaced twice before any request (of other sizes and bounds: a stale index
+// would name points that moved or no longer exist), a refused frame in between, and each kind of
+// CPU-answered request coming first: every answer, and the obstacle's public AABB, must be
+// those of a checker built from the last frame. Runs on every machine (without a device every
+// request is the CPU's).
+TEST(GpuPointCloud, DeferredIndexRebuildAnswersForTheLastFrame) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  test::Random rng(test::testSeed());
+  for (double radius : {0.0, 0.004}) {
+    GpuChecker gpu(w.robot, withCloud(w.scene, randomCloud(rng, 300), radius));
+    const int cloud = static_cast<int>(w.scene.obstacles.size());
+    for (int round = 0; round < 4; ++round) {
+      const std::string what = "radius " + std::to_string(radius) + " round " + std::to_string(round);
+      gpu.updatePointCloud(cloud, randomCloud(rng, rng.uniformInt(1, 6000)));
+      PointsSoA last = randomCloud(rng, rng.uniformInt(1, 3000));
+      for (double& x : last.x) x -= 0.1 * round;
+      gpu.updatePointCloud(cloud, last);
+      PointsSoA bad = last;
+      bad.z[bad.size() / 2] = std::nan("");
+      EXPECT_THROW(gpu.updatePointCloud(cloud, bad), Error) << what;
+      const Checker ref(w.robot, withCloud(w.scene, last, radius));
+      std::vector<double> rows;
+      for (int i = 0; i < 300; ++i) {
+        const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+        rows.insert(rows.end(), q.begin(), q.end());
+      }
+      Request exact, points, contacts;
+      points.method = contacts.method = Method::kPoints;
+      contacts.contacts = ContactMode::kAll;
+      std::vector<std::uint8_t> v(300);
+      if (round % 2 == 0) {  // a batch the CPU answers first (exact mode: clouds are the CPU's)
+        gpu.checkBatch(rows, v, exact);
+        EXPECT_EQ(v, ref.checkBatch(rows, exact, 1)) << what;
+      }
+      const Obstacle& o = gpu.cpu().scene().obstacles.back();
+      const Obstacle& r = ref.scene().obstacles.back();
+      // The rebuilt index's bound (centre and half extent) rounds unlike a fresh build's.
+      EXPECT_LE((o.aabb_min_W - r.aabb_min_W).cwiseAbs().maxCoeff(), 1e-12) << what;
+      EXPECT_LE((o.aabb_max_W - r.aabb_max_W).cwiseAbs().maxCoeff(), 1e-12) << what;
+      EXPECT_EQ(o.samples.points.x, last.x) << what;
+      const int dof = w.robot.numDof();
+      for (int i = 0; i < 300; ++i) {
+        const std::span<const double> q(rows.data() + i * dof, static_cast<std::size_t>(dof));
+        ASSERT_EQ(gpu.check(q, exact).colliding, ref.check(q, exact).colliding) << what << " config " << i;
+        const Result a = gpu.check(q, contacts), b = ref.check(q, contacts);
+        ASSERT_EQ(a.colliding, b.colliding) << what << " config " << i;
+        ASSERT_EQ(a.contacts.size(), b.contacts.size()) << what << " config " << i;
+        for (std::size_t k = 0; k < a.contacts.size(); ++k) {
+          EXPECT_EQ(a.contacts[k].point, b.contacts[k].point) << what;
+          EXPECT_EQ(a.contacts[k].p_W, b.contacts[k].p_W) << what;
+        }
+        // The float kernel may flip a point within kBand of a face; balls and the CPU are exact.
+        if (radius > 0.0 || !gpu.usesGpu()) {
+          ASSERT_EQ(gpu.check(q, points).colliding, ref.check(q, points).colliding) << what << " config " << i;
+        }
+      }
+      gpu.checkBatch(rows, v, exact);
+      EXPECT_EQ(v, ref.checkBatch(rows, exact, 1)) << what;
+    }
+  }
 }
 
 }  // namespace

@@ -174,10 +174,15 @@ class GpuChecker {
   /// are not tested, so not counted); 0 when the CPU answered.
   std::uint64_t lastDoublePasses() const;
 
-  /// Checker::updatePointCloud on the CPU checker (same checks, same errors), then the device's
-  /// copy of the samples is re-uploaded, so every later call answers for the new cloud as a
-  /// GpuChecker built from that scene would. Goal: 1 ms for 300,000 points including the upload
-  /// (to be measured on the GPU machine). Scenes with a point cloud answer exact-mode requests on
+  /// Replaces a point cloud's points as Checker::updatePointCloud does (same checks, same
+  /// errors, the checker unchanged when it throws) and uploads them to the device, so every later
+  /// call answers for the new cloud as a GpuChecker built from that scene would. The CPU
+  /// checker's index of the cloud (about 2 ms for 300,000 points on one core) and the contact
+  /// path's copy are rebuilt by the first request that needs them (one the CPU answers, cpu(),
+  /// contacts or balls), not here: a loop that the device answers (method kPoints, plain
+  /// verdicts, bare points) never waits for them. Goal: 1 ms for 300,000 points including the
+  /// upload (measured by manipcd_gpu_bench: docs/benchmarks.md). Not safe concurrently with
+  /// other calls of this checker. Scenes with a point cloud answer exact-mode requests on
   /// the CPU (exactOnGpu() false); with balls of radius > 0, method kPoints takes the candidate
   /// path (check) or a grown filter confirmed by the CPU (checkBatch), so verdicts equal the
   /// CPU's.
