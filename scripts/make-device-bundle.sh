@@ -25,6 +25,9 @@ if [ ! -f "$build/build.ninja" ]; then
 fi
 # Every GPU test binary (tests/*/test_gpu*) and the benchmark; targets this tree lacks are skipped.
 read -r -a wanted <<< "${MANIPCD_BUNDLE_TARGETS:-manipcd_gpu_bench test_gpu test_gpu_exact test_gpu_contacts test_gpu_dispatcher test_gpu_distance test_gpu_cloud test_swept}"
+# Every mesh file is read by the helper program (src/geometry/mesh_reader), which the library
+# looks for beside the running program: without it no mesh, robot or cloud file loads.
+wanted+=(manipcd_mesh_reader)
 known=$(ninja -C "$build" -t targets all 2>/dev/null | cut -d: -f1)
 targets=()
 for t in "${wanted[@]}"; do
@@ -37,6 +40,7 @@ mkdir -p "$bundle/bin" "$bundle/lib" "$bundle/lib-fallback"
 for t in "${targets[@]}"; do
   f=$(find "$build" -type f -name "$t" -perm -u+x | head -1)
   [ "$t" = manipcd_cli ] && f="$build/sim/manipcd"
+  [ "$t" = manipcd_mesh_reader ] && f="$build/src/geometry/manipcd-mesh-reader"
   [ -n "$f" ] && [ -f "$f" ] && cp "$f" "$bundle/bin/"
 done
 
