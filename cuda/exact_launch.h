@@ -32,7 +32,9 @@ inline constexpr int kExactWarps = 8;
 /// - warp_chain: the forward kinematics' chain step (each link's pose = parent's pose x its own
 ///   transform) by 12 lanes, one entry of the 3x4 result each, instead of lane 0 alone.
 inline constexpr int kExactMinBlocksVariants[] = {1, 3, 4};
-inline constexpr int kExactDefaultMinBlocks = 1;
+// 4w: the fastest on every built-in scene of the H100 run of 2026-12-22 (scene 2: 341 M
+// configurations/s against 232 for 1w; docs/gpu-notes.md), spills and all.
+inline constexpr int kExactDefaultMinBlocks = 4;
 inline constexpr bool kExactDefaultWarpChain = true;
 
 struct ExactLaunch {
