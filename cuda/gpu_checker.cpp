@@ -96,17 +96,17 @@ constexpr std::size_t kExactChunk = 65536;
 /// cudaMemcpyAsync moves by DMA without a staging copy. Both ends are asked: a range that runs
 /// past a registration is staged (a wrong "no" costs only the copy; a wrong "yes" would not be
 /// wrong either, cudaMemcpyAsync copies pageable memory correctly, only synchronously).
+bool pageLockedByte(const void* x) {
+  cudaPointerAttributes at{};
+  if (cudaPointerGetAttributes(&at, x) != cudaSuccess) {
+    (void)cudaGetLastError();
+    return false;
+  }
+  return at.type == cudaMemoryTypeHost;
+}
 bool pageLocked(const void* p, std::size_t bytes) {
   if (!p || bytes == 0) return false;
-  auto host = [](const void* x) {
-    cudaPointerAttributes at{};
-    if (cudaPointerGetAttributes(&at, x) != cudaSuccess) {
-      (void)cudaGetLastError();
-      return false;
-    }
-    return at.type == cudaMemoryTypeHost;
-  };
-  return host(p) && host(static_cast<const std::uint8_t*>(p) + bytes - 1);
+  return pageLockedByte(p) && pageLockedByte(static_cast<const std::uint8_t*>(p) + bytes - 1);
 }
 
 /// memcpy into pinned staging, over several host threads for large chunks: one thread copies
@@ -1096,6 +1096,21 @@ double bestOfThreeUs(F&& f) {
 
 }  // namespace
 
+// The smallest batch from which the GPU is faster at every measured size: between the last
+// size the CPU won and the first the GPU won, where the straight line through the two
+// differences crosses zero. The CPU's cost is not one line (a small batch runs on one thread, a
+// large one on the pool), so the sizes are measured, not extrapolated.
+std::size_t crossingBatch(std::span<const std::size_t> sizes, std::span<const double> cpu_us,
+                          std::span<const double> gpu_us) {
+  std::size_t j = sizes.size();
+  while (j > 0 && gpu_us[j - 1] < cpu_us[j - 1]) --j;
+  if (j == sizes.size()) return SIZE_MAX;  // the CPU wins the largest batch measured
+  if (j == 0) return 1;
+  const double d0 = cpu_us[j - 1] - gpu_us[j - 1], d1 = cpu_us[j] - gpu_us[j];  // d0 <= 0 < d1
+  const double s0 = static_cast<double>(sizes[j - 1]), s1 = static_cast<double>(sizes[j]);
+  return static_cast<std::size_t>(std::ceil(s0 + (s1 - s0) * (-d0) / (d1 - d0)));
+}
+
 const GpuChecker::Crossover& GpuChecker::crossover() const {
   const Impl& m = *impl_;
   std::lock_guard<std::mutex> calibrating(m.calibration_mu);
@@ -1107,42 +1122,31 @@ const GpuChecker::Crossover& GpuChecker::crossover() const {
     c.how = "no crossover: exact mode runs on the CPU here (" + m.status + ")";
     return *(m.calibrated = c);
   }
-  constexpr std::size_t kSmall = 256, kLarge = 16384;
-  const std::vector<double> q = randomConfigurations(m.robot, kLarge, 0x5eed);
+  c.sizes = {1, 4, 16, 64, 256, 1024, 4096, 16384};
+  const std::vector<double> q = randomConfigurations(m.robot, c.sizes.back(), 0x5eed);
   const std::size_t dof = static_cast<std::size_t>(m.robot.numDof());
-  std::vector<std::uint8_t> v(kLarge);
-  auto line = [](double t_small, double t_large, double* fixed, double* per) {
-    *per = std::max(0.0, (t_large - t_small) / static_cast<double>(kLarge - kSmall));
-    *fixed = std::max(0.0, t_small - *per * static_cast<double>(kSmall));
-  };
+  std::vector<std::uint8_t> v(c.sizes.back());
   const Checker& fresh = cpu();
-  auto cpuUs = [&](std::size_t n) {
-    return bestOfThreeUs([&] { (void)fresh.checkBatch(std::span<const double>(q).first(n * dof), req); });
-  };
-  auto gpuUs = [&](std::size_t n) {
-    return bestOfThreeUs([&] {
-      checkBatch(std::span<const double>(q).first(n * dof), std::span<std::uint8_t>(v).first(n), req);
-    });
-  };
-  (void)gpuUs(kSmall);  // the first batch allocates the pipeline's buffers
-  line(cpuUs(kSmall), cpuUs(kLarge), &c.cpu_fixed_us, &c.cpu_us_per_config);
-  line(gpuUs(kSmall), gpuUs(kLarge), &c.gpu_fixed_us, &c.gpu_us_per_config);
+  (void)checkBatch(std::span<const double>(q).first(c.sizes.back() * dof), std::span<std::uint8_t>(v), req);
+  for (std::size_t n : c.sizes) {  // the warm-up above allocated the pipeline's buffers
+    const std::span<const double> rows = std::span<const double>(q).first(n * dof);
+    c.cpu_us.push_back(bestOfThreeUs([&] { (void)fresh.checkBatch(rows, req); }));
+    c.gpu_us.push_back(bestOfThreeUs([&] { checkBatch(rows, std::span<std::uint8_t>(v).first(n), req); }));
+  }
   if (!usesGpu()) {
     c = Crossover{};
     c.how = "no crossover: the GPU failed while calibrating (" + m.status + ")";
     return *(m.calibrated = c);
   }
-  if (c.cpu_us_per_config > c.gpu_us_per_config) {
-    const double n = (c.gpu_fixed_us - c.cpu_fixed_us) / (c.cpu_us_per_config - c.gpu_us_per_config);
-    c.min_batch = n <= 1.0 ? 1 : static_cast<std::size_t>(std::ceil(n));
+  c.min_batch = crossingBatch(c.sizes, c.cpu_us, c.gpu_us);
+  std::string how = "exact mode, random configurations, best of 3, CPU on " + std::to_string(hardwareThreads()) +
+                    " threads / GPU (us):";
+  char buf[64];
+  for (std::size_t i = 0; i < c.sizes.size(); ++i) {
+    std::snprintf(buf, sizeof buf, " B=%zu %.3g/%.3g", c.sizes[i], c.cpu_us[i], c.gpu_us[i]);
+    how += buf;
   }
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "calibrated on %zu and %zu random configurations, exact mode, best of 3: CPU %.1f us + %.4f us/config "
-                "on %zu threads, GPU %.1f us + %.5f us/config",
-                kSmall, kLarge, c.cpu_fixed_us, c.cpu_us_per_config, hardwareThreads(), c.gpu_fixed_us,
-                c.gpu_us_per_config);
-  c.how = buf;
+  c.how = how;
   return *(m.calibrated = c);
 }
 
@@ -1160,6 +1164,13 @@ HostPin::HostPin(const void* data, std::size_t bytes) {
     return;
   }
   if (!gpuAvailable(&why_)) return;
+  // Asked first, so that the usual refusal is no failed CUDA call (which compute-sanitizer and
+  // CUDA error hooks report); a range that overlaps a pinned one only inside still gets the
+  // driver's refusal below.
+  if (pageLocked(data, 1) || pageLocked(static_cast<const std::uint8_t*>(data) + bytes - 1, 1)) {
+    why_ = "already page-locked (pinned or registered elsewhere): nothing to do";
+    return;
+  }
   const cudaError_t e = cudaHostRegister(const_cast<void*>(data), bytes, cudaHostRegisterDefault);
   if (e != cudaSuccess) {
     (void)cudaGetLastError();

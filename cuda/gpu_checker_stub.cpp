@@ -68,7 +68,7 @@ void GpuChecker::checkBatch(std::span<const float> q_rowmajor, std::span<std::ui
 }
 
 const GpuChecker::Crossover& GpuChecker::crossover() const {
-  static const Crossover none{SIZE_MAX, 0, 0, 0, 0, std::string("no crossover: ") + kNoCuda};
+  static const Crossover none{SIZE_MAX, {}, {}, {}, std::string("no crossover: ") + kNoCuda};
   return none;
 }
 

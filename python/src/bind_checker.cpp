@@ -336,10 +336,9 @@ py::dict crossoverDict(const PyGpuChecker& c) {
   }
   py::dict d;
   d["min_batch"] = x.min_batch == SIZE_MAX ? py::object(py::none()) : py::int_(x.min_batch);
-  d["cpu_fixed_us"] = x.cpu_fixed_us;
-  d["cpu_us_per_config"] = x.cpu_us_per_config;
-  d["gpu_fixed_us"] = x.gpu_fixed_us;
-  d["gpu_us_per_config"] = x.gpu_us_per_config;
+  d["sizes"] = x.sizes;
+  d["cpu_us"] = x.cpu_us;
+  d["gpu_us"] = x.gpu_us;
   d["how"] = x.how;
   return d;
 }
@@ -393,12 +392,13 @@ void bindGpuChecker(py::module_& m) {
           py::arg("return_pairs") = false,
           "check_batch on whichever is faster for this many rows (crossover()): the CPU Checker "
           "below min_batch, the GPU from it; the same answers either way. The first call pays the "
-          "calibration (twelve batches of up to 16,384 configurations).")
+          "calibration (48 timed batches of up to 16,384 configurations).")
       .def(
           "crossover", &crossoverDict,
           "Where check_batch on the GPU overtakes the CPU Checker (exact mode, this robot and "
-          "scene, this machine) as a dict: min_batch (None: never), the fitted lines' fixed and "
-          "per-configuration microseconds, and how it was measured. Calibrated on the first call.")
+          "scene, this machine) as a dict: min_batch (None: never), the batch sizes measured and the "
+          "CPU's and GPU's microseconds for each (lists), and how it was measured. Calibrated on the "
+          "first call.")
       .def_property_readonly("link_names", [](const PyGpuChecker& c) { return c.names->links; })
       .def_property_readonly("obstacle_names",
                              [](const PyGpuChecker& c) { return c.names->obstacles; })

@@ -507,13 +507,16 @@ TEST(GpuExact, ChunkedFloatAndPinnedBatchesEqualCpu) {
   g.checkBatch(qp, v, req, hits);
   expectEqual(v, ref, "pinned double rows, first hits");
   expectPairs(hits, first, "pinned double rows");
-  // The crossover: a finite one means the GPU is cheaper per configuration; checkBatchAuto
-  // answers as the CPU on both sides of it.
+  // The crossover: a finite one means the GPU won the largest measured batch, and from
+  // min_batch on every measured size; checkBatchAuto answers as the CPU on both sides of it.
   const GpuChecker::Crossover& c = g.crossover();
   std::cout << "[ crossover] scene2: " << (c.min_batch == SIZE_MAX ? std::string("never") : std::to_string(c.min_batch))
             << " (" << c.how << ")\n";
   if (c.min_batch != SIZE_MAX) {
-    EXPECT_LT(c.gpu_us_per_config, c.cpu_us_per_config) << c.how;
+    ASSERT_EQ(c.sizes.size(), c.gpu_us.size());
+    ASSERT_EQ(c.sizes.size(), c.cpu_us.size());
+    for (std::size_t i = 0; i < c.sizes.size(); ++i)
+      if (c.sizes[i] >= c.min_batch) EXPECT_LT(c.gpu_us[i], c.cpu_us[i]) << "B=" << c.sizes[i] << ": " << c.how;
     for (std::size_t m : {c.min_batch > 1 ? c.min_batch - 1 : 1, c.min_batch}) {
       if (m > n) continue;
       const std::vector<double> qm(q.begin(), q.begin() + static_cast<long>(m) * dof);

@@ -139,10 +139,11 @@ def test_gpu_checker_float32_rows_auto_and_pinning(scenarios, seed, capfd):
     # check_batch_auto: the same answers as the CPU Checker whichever side the crossover picks.
     np.testing.assert_array_equal(gpu.check_batch_auto(Q), checker.check_batch(Q))
     x = gpu.crossover()
-    assert set(x) == {"min_batch", "cpu_fixed_us", "cpu_us_per_config", "gpu_fixed_us", "gpu_us_per_config", "how"}
+    assert set(x) == {"min_batch", "sizes", "cpu_us", "gpu_us", "how"}
     assert x["how"]
+    assert len(x["sizes"]) == len(x["cpu_us"]) == len(x["gpu_us"])
     if not gpu.uses_gpu:
-        assert x["min_batch"] is None
+        assert x["min_batch"] is None and x["sizes"] == []
     # HostPin: pinned rows give the same verdicts; without a device nothing is pinned.
     buf = np.ascontiguousarray(Q)
     pin = manipcd.HostPin(buf)

@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "manipcd/collision/checker.h"
 #include "manipcd/robot/robot_model.h"
@@ -124,16 +125,19 @@ class GpuChecker {
                   const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
 
   /// Where this GpuChecker's checkBatch overtakes the CPU Checker's (all host threads, SIMD
-  /// lanes) in exact mode, for this robot and scene on this machine: each side is timed on
-  /// batches of 256 and 16,384 random configurations (best of three), and t(n) = fixed + n x
-  /// per_config fitted through them; the GPU wins from min_batch = the n where the two lines
-  /// cross. Measured on the first call (twelve batches of up to 16,384 configurations), then cached.
+  /// lanes) in exact mode, for this robot and scene on this machine: both are timed (best of
+  /// three) on batches of 1, 4, 16, ..., 16,384 random configurations, and the GPU wins from
+  /// min_batch, the smallest batch from which it is faster at every measured size (between the
+  /// last size the CPU won and the first the GPU won, where the difference crosses zero on the
+  /// straight line through them). Measured, not extrapolated: the CPU runs a small batch on one
+  /// thread and a large one on every thread, so its cost is no single line. Measured on the first
+  /// call (48 timed batches of up to 16,384 configurations), then cached.
   struct Crossover {
     /// Smallest batch the GPU answers sooner; SIZE_MAX where it never does (no device in use,
-    /// or the CPU is faster per configuration as well).
+    /// exact mode on the CPU, or the CPU faster at the largest size measured).
     std::size_t min_batch = SIZE_MAX;
-    double cpu_fixed_us = 0.0, cpu_us_per_config = 0.0;
-    double gpu_fixed_us = 0.0, gpu_us_per_config = 0.0;
+    std::vector<std::size_t> sizes;      ///< batch sizes measured (empty without a calibration)
+    std::vector<double> cpu_us, gpu_us;  ///< wall time of each, microseconds
     std::string how;  ///< one line: what was measured, or why there is no crossover
   };
   const Crossover& crossover() const;
