@@ -80,7 +80,7 @@ if [ ${#tests[@]} -gt 0 ] && [ -z "${SKIP_TESTS:-}" ]; then
   if [ -x "$bundle/bin/test_gpu_exact" ] && [ -z "${SKIP_VARIANTS:-}" ]; then
     # The exact kernel's other variants (cuda/exact_launch.h; the default ran above): the
     # near-contact and single checks and two batch sizes on every scene.
-    for v in ${EXACT_VARIANTS:-1s 3s 3w 4s 4w}; do
+    for v in ${EXACT_VARIANTS:-1s 1w 3s 3w 4s}; do
       MANIPCD_GPU_EXACT_VARIANT=$v timeout "${T_TESTS:-150}" "$bundle/bin/test_gpu_exact" \
         --gtest_filter='GpuExact.*:*GpuExactBatch*B33*:*GpuExactBatch*B1000' > "$out/test_gpu_exact-$v.log" 2>&1
       rc=$?
