@@ -26,6 +26,7 @@
 #include "exact_launch.h"
 #include "manipcd/core/error.h"
 #include "manipcd/core/parallel.h"
+#include "manipcd/core/statistics.h"
 #include "manipcd/gpu/point_set_query.h"
 
 namespace manipcd::gpu {
@@ -1082,16 +1083,18 @@ void GpuChecker::Impl::batch(const detail::QRows& q, std::size_t values, std::sp
 
 namespace {
 
-/// Best of three wall-clock microseconds of f().
+/// Median of five wall-clock microseconds of f(): the typical cost, which checkBatchAuto meets
+/// (a best of three caught a CPU batch while the pool's threads were still awake: 6 us for a cost
+/// whose median was 43 us).
 template <class F>
-double bestOfThreeUs(F&& f) {
-  double best = INFINITY;
-  for (int r = 0; r < 3; ++r) {
+double medianOfFiveUs(F&& f) {
+  std::vector<double> us;
+  for (int r = 0; r < 5; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    best = std::min(best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
-  return best;
+  return percentile(us, 0.5);
 }
 
 }  // namespace
@@ -1130,8 +1133,8 @@ const GpuChecker::Crossover& GpuChecker::crossover() const {
   (void)checkBatch(std::span<const double>(q).first(c.sizes.back() * dof), std::span<std::uint8_t>(v), req);
   for (std::size_t n : c.sizes) {  // the warm-up above allocated the pipeline's buffers
     const std::span<const double> rows = std::span<const double>(q).first(n * dof);
-    c.cpu_us.push_back(bestOfThreeUs([&] { (void)fresh.checkBatch(rows, req); }));
-    c.gpu_us.push_back(bestOfThreeUs([&] { checkBatch(rows, std::span<std::uint8_t>(v).first(n), req); }));
+    c.cpu_us.push_back(medianOfFiveUs([&] { (void)fresh.checkBatch(rows, req); }));
+    c.gpu_us.push_back(medianOfFiveUs([&] { checkBatch(rows, std::span<std::uint8_t>(v).first(n), req); }));
   }
   if (!usesGpu()) {
     c = Crossover{};
@@ -1139,7 +1142,7 @@ const GpuChecker::Crossover& GpuChecker::crossover() const {
     return *(m.calibrated = c);
   }
   c.min_batch = crossingBatch(c.sizes, c.cpu_us, c.gpu_us);
-  std::string how = "exact mode, random configurations, best of 3, CPU on " + std::to_string(hardwareThreads()) +
+  std::string how = "exact mode, random configurations, median of 5, CPU on " + std::to_string(hardwareThreads()) +
                     " threads / GPU (us):";
   char buf[64];
   for (std::size_t i = 0; i < c.sizes.size(); ++i) {

@@ -392,7 +392,7 @@ void bindGpuChecker(py::module_& m) {
           py::arg("return_pairs") = false,
           "check_batch on whichever is faster for this many rows (crossover()): the CPU Checker "
           "below min_batch, the GPU from it; the same answers either way. The first call pays the "
-          "calibration (48 timed batches of up to 16,384 configurations).")
+          "calibration (80 timed batches of up to 16,384 configurations).")
       .def(
           "crossover", &crossoverDict,
           "Where check_batch on the GPU overtakes the CPU Checker (exact mode, this robot and "

@@ -540,10 +540,17 @@ std::vector<std::uint8_t> Checker::Impl::batch(const Checker& self,
                             verdicts, first, self);
   };
 
-  // Chunks of whole lane groups, so that no group straddles two threads.
+  // Chunks of whole lane groups, so that no group straddles two threads, and of at least
+  // kMinRowsPerThread rows: waking a pool thread cost 40-60 us on the GPU machine's 16-core host
+  // (a batch of 64 took 65 us on 16 threads, 16 rows 6 us on one), more than a few hundred rows
+  // take on one core.
+  constexpr std::size_t kMinRowsPerThread = 256;
   const std::size_t w = static_cast<std::size_t>(std::max(1, kernel.width));
   const std::size_t groups = (rows + w - 1) / w;
-  parallelChunks(groups, threads, [&](std::size_t lo, std::size_t hi) {
+  const std::size_t most = std::max<std::size_t>(1, rows / kMinRowsPerThread);
+  const int parts = static_cast<int>(
+      std::min<std::size_t>(most, threads > 0 ? static_cast<std::size_t>(threads) : hardwareThreads()));
+  parallelChunks(groups, parts, [&](std::size_t lo, std::size_t hi) {
     work(lo * w, std::min(rows, hi * w));
   });
   if (in_lanes) *in_lanes = decided;

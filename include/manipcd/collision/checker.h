@@ -142,8 +142,10 @@ class Checker {
   /// Verdicts of B configurations stored row-major (q_rowmajor.size() == B * numDof(), rows
   /// validated by the caller as for check()): out[i] = 1 when row i collides, else 0, equal to
   /// check(row, request).colliding (request.contacts is treated as kNone). `threads` <= 0 uses
-  /// std::thread::hardware_concurrency(); rows are split in contiguous chunks, one std::thread
-  /// per chunk (none for threads == 1). Throws Error on a size that is not a multiple of numDof().
+  /// std::thread::hardware_concurrency(); rows are split in contiguous chunks of at least 256
+  /// rows, one per thread of a persistent pool (manipcd/core/parallel.h), so a batch of fewer
+  /// than 512 rows runs on the calling thread alone. Throws Error on a size that is not a
+  /// multiple of numDof().
   ///
   /// Method kExact runs `lanes` configurations at a time in SIMD lanes (forward kinematics, the
   /// AABB cull and the box SAT, computed by the same templates as check(), so every verdict is

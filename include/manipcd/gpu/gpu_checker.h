@@ -125,13 +125,13 @@ class GpuChecker {
                   const Request& request = {}, std::span<BatchHit> first_hits = {}) const;
 
   /// Where this GpuChecker's checkBatch overtakes the CPU Checker's (all host threads, SIMD
-  /// lanes) in exact mode, for this robot and scene on this machine: both are timed (best of
-  /// three) on batches of 1, 4, 16, ..., 16,384 random configurations, and the GPU wins from
+  /// lanes) in exact mode, for this robot and scene on this machine: both are timed (median of
+  /// five) on batches of 1, 4, 16, ..., 16,384 random configurations, and the GPU wins from
   /// min_batch, the smallest batch from which it is faster at every measured size (between the
   /// last size the CPU won and the first the GPU won, where the difference crosses zero on the
   /// straight line through them). Measured, not extrapolated: the CPU runs a small batch on one
   /// thread and a large one on every thread, so its cost is no single line. Measured on the first
-  /// call (48 timed batches of up to 16,384 configurations), then cached.
+  /// call (80 timed batches of up to 16,384 configurations), then cached.
   struct Crossover {
     /// Smallest batch the GPU answers sooner; SIZE_MAX where it never does (no device in use,
     /// exact mode on the CPU, or the CPU faster at the largest size measured).
