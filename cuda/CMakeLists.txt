@@ -13,7 +13,7 @@ if(MANIPCD_HAVE_CUDA)
     check_kernels.cu
     gpu_distance.cpp
     distance_kernels.cu
-    pair_kernels.cu
+    contact_kernels.cu
     exact_model.cpp
     exact_kernels.cu)
   target_include_directories(manipcd_gpu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -20,6 +20,7 @@
 #include "batch_args.h"
 #include "check_launch.h"
 #include "collision/candidate_check.h"
+#include "contact_select.h"
 #include "cuda_check.h"
 #include "device_buffer.h"
 #include "device_model.h"
@@ -835,45 +836,24 @@ void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
 
 Result GpuChecker::Impl::checkCandidates(std::span<const double> q, const Request& r) const {
   dev->stopResident();  // PointSetQuery may free pinned memory, which waits for every kernel
+  manipcd::detail::CandidateAccess::validate(cpu, q, r);  // before q is read
   setsFresh();  // the completion below reads the points, not the CPU's index: no cpuFresh()
   thread_local std::vector<raw::BoxW<double>> boxes;
   manipcd::detail::CandidateAccess::rawBoxes(cpu, q, boxes);
-  const std::size_t O = obstacle_aabb.size() / 6;
-  std::vector<BoxQuery> queries;
-  std::vector<int> slot_query(boxes.size() * O, -1);
-  for (std::size_t li = 0; li < boxes.size(); ++li) {
-    const raw::BoxW<double>& b = boxes[li];
-    for (std::size_t o = 0; o < O; ++o) {
-      const double reach = manipcd::detail::CandidateAccess::reach(cpu, static_cast<int>(o), r.certified);
-      // World bounds of the box grown by margin and reach against the samples' bounds: a pair
-      // apart has no candidate (certified containment is decided by the CPU for every pair).
-      bool apart = false;
-      for (int j = 0; j < 3 && !apart; ++j) {
-        double e = PointSetQuery::kPad;
-        for (int k = 0; k < 3; ++k) e += std::fabs(b.axis[k][j]) * (b.h[k] + r.margin + reach);
-        apart = b.c[j] + e < obstacle_aabb[6 * o + j] || b.c[j] - e > obstacle_aabb[6 * o + 3 + j];
-      }
-      if (apart) continue;
-      BoxQuery bq;
-      for (int k = 0; k < 3; ++k) {
-        bq.c[k] = b.c[k];
-        bq.h[k] = b.h[k] + r.margin;
-        for (int j = 0; j < 3; ++j) bq.axis[k][j] = b.axis[k][j];
-      }
-      bq.reach = reach;
-      bq.set = static_cast<int>(o);
-      slot_query[li * O + o] = static_cast<int>(queries.size());
-      queries.push_back(bq);
-    }
-  }
-  thread_local std::vector<std::vector<std::int64_t>> lists;
-  sets->candidates(queries, lists);
+  // One classification of every (link box, obstacle) pair's samples on the device, the records
+  // back in one transfer; the CPU decides the candidates the contact mode needs, in double.
+  thread_local detail::ContactQueries queries;
+  thread_local PointClassification classes;
+  thread_local detail::ContactCandidates picked;
+  queries.build(cpu, boxes, obstacle_aabb, r, PointSetQuery::kPad);
+  sets->classify(queries.queries, classes);
   if (!sets->usesGpu()) throw GpuError(cudaErrorUnknown, sets->status());
+  picked.select(classes, r.contacts);
   Result out = manipcd::detail::CandidateAccess::completePoints(
       cpu, q, r, [&](std::size_t slot, int obstacle) -> std::span<const std::int64_t> {
-        const int k = slot_query[slot * O + static_cast<std::size_t>(obstacle)];
+        const int k = queries.query(slot, obstacle);
         if (k < 0) return {};
-        return lists[static_cast<std::size_t>(k)];
+        return picked(static_cast<std::size_t>(k));
       });
   out.tests += sets->lastTests();
   return out;

@@ -10,7 +10,8 @@ target_link_options(test_gpu PRIVATE -Wl,--as-needed)
 # Contact and certified paths (exact equality with the CPU) and the candidate completion, which
 # runs on the CPU too.
 manipcd_add_test(test_gpu_contacts test_gpu_contacts.cpp)
-target_include_directories(test_gpu_contacts PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# cuda/: the classification's float math and the contact path's host side, run on the CPU too.
+target_include_directories(test_gpu_contacts PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/cuda)
 target_link_options(test_gpu_contacts PRIVATE -Wl,--as-needed)
 
 # Batched distances (issue 8) against the CPU DistanceQuery; device tests skip without a GPU.
