@@ -758,6 +758,46 @@ TEST_P(GpuContacts, ResidentModeGivesTheLaunchedKernelsAnswers) {
   EXPECT_FALSE(g.resident());
 }
 
+TEST(GpuContactsCloud, DenseCloudEqualsCpuPerPairAndAll) {
+  // The contact path's speed goal is for clouds of >= 1e5 points: 1e5 and 2e5 points, bare and
+  // as balls, colliding configurations, kPerPair and kAll (plain and certified, margins 0 and
+  // 1 cm; kNone too for balls, which take this path for verdicts), every field equal.
+  SKIP_WITHOUT_GPU();
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const std::uint64_t seed = test::testSeed();
+  for (auto [n, radius] : {std::pair{std::size_t{100000}, 0.0}, std::pair{std::size_t{200000}, 0.0},
+                           std::pair{std::size_t{100000}, 0.01}}) {
+    const Scene scene = withDenseCloud(w.scene, n, radius, seed + n);
+    const Checker cpu(w.robot, scene);
+    const gpu::GpuChecker g(w.robot, scene);
+    ASSERT_TRUE(g.usesGpu()) << g.status();
+    test::Random rng(seed + 1);
+    int found = 0;
+    std::size_t contacts = 0;
+    for (int tries = 0; tries < 600 && found < 12; ++tries) {
+      const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+      Request probe;
+      probe.method = Method::kPoints;
+      probe.self_collision = false;
+      if (!cpu.check(q, probe).colliding) continue;
+      ++found;
+      for (Request req : contactRequests()) {
+        if (req.contacts == ContactMode::kNone && radius == 0.0 && !req.certified) continue;  // the float kernel
+        if (req.margin > 0.0) req.margin = 0.01;
+        req.self_collision = found % 2 == 0;
+        const Result a = g.check(q, req), b = cpu.check(q, req);
+        expectSameResult(a, b, std::to_string(n) + " points r=" + std::to_string(radius) + " config " +
+                                   std::to_string(found) + " " + requestText(req));
+        if (HasFatalFailure()) return;
+        contacts += b.contacts.size();
+      }
+    }
+    ASSERT_EQ(found, 12) << "too few colliding configurations";
+    ASSERT_TRUE(g.usesGpu()) << "the GPU path fell back during the test: " << g.status();
+    std::cout << "[ contacts ] cloud of " << n << " points r=" << radius << ": " << contacts << " contacts compared\n";
+  }
+}
+
 class GpuFaults : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(GpuFaults, EachIsReportedOnceAndTheCpuAnswersUnchanged) {
