@@ -72,7 +72,8 @@ enum PointClass : int { kOutside = 0, kBand = 1, kSure = 2 };
 /// slack estimate min_k (h_k - |v_k|) when the point is not outside. fmaf is correctly rounded on
 /// both sides (device instruction, C library), the rest is plain IEEE float: host and device
 /// give the same bits.
-MANIPCD_HD inline int classifyPoint(const ClassifyBox& b, float qx, float qy, float qz, float* slack) {
+MANIPCD_HD inline int classifyPoint(const ClassifyBox& b, float qx, float qy, float qz,
+                                    float* slack) {
   float a[3];
   for (int k = 0; k < 3; ++k)
     a[k] = fabsf(fmaf(b.row[k][0], qx, fmaf(b.row[k][1], qy, fmaf(b.row[k][2], qz, b.row[k][3]))));
@@ -93,7 +94,8 @@ inline float toFloat(double v) {
 inline float roundUp(double v) {
   float f = toFloat(v);
   if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-  return std::nextafter(f, std::numeric_limits<float>::infinity());  // one more: v itself was rounded
+  return std::nextafter(f,
+                        std::numeric_limits<float>::infinity());  // one more: v itself was rounded
 }
 inline float roundDown(double v) {
   float f = toFloat(v);
@@ -125,10 +127,10 @@ inline float roundDown(double v) {
 ///    least twice the sum.
 /// Thresholds are rounded outward to float (roundUp/roundDown step one float further, for the
 /// double rounding of h + reach + E itself).
-inline ClassifyBox packClassifyBox(const double c[3], const double axis[3][3], const double h[3], double reach,
-                                   const SetFrame& f, double* slack_tol) {
+inline ClassifyBox packClassifyBox(const double c[3], const double axis[3][3], const double h[3],
+                                   double reach, const SetFrame& f, double* slack_tol) {
   using namespace classify_detail;
-  constexpr double kEps = 1.0 / 16777216.0;  // 2^-24
+  constexpr double kEps = 1.0 / 16777216.0;               // 2^-24
   constexpr double kUp = 1.0 + 1.0 / 1125899906842624.0;  // 1 + 2^-50: rounding of L and C
   double C = 0.0;
   for (int j = 0; j < 3; ++j) C = std::fmax(C, std::fabs(c[j] - f.origin[j]));

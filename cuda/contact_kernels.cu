@@ -22,22 +22,25 @@ __device__ __forceinline__ int itemOfTile(const int* first_tile, int num_items, 
   int lo = 0, hi = num_items - 1;
   while (lo < hi) {
     const int mid = (lo + hi + 1) >> 1;
-    if (__ldg(first_tile + mid) <= tile) lo = mid;
-    else hi = mid - 1;
+    if (__ldg(first_tile + mid) <= tile)
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   return lo;
 }
 
 // Point `local` of the item (k-th pass of this thread over its tile), classified; kOutside past
 // the item's end.
-__device__ __forceinline__ int classifyAt(const ClassifyLaunch& a, const ClassifyBox& box, int begin, int count,
-                                          int local, float* slack) {
+__device__ __forceinline__ int classifyAt(const ClassifyLaunch& a, const ClassifyBox& box,
+                                          int begin, int count, int local, float* slack) {
   if (local >= count) return kOutside;
   const int p = begin + local;
   return classifyPoint(box, __ldg(a.x + p), __ldg(a.y + p), __ldg(a.z + p), slack);
 }
 
-__global__ void __launch_bounds__(T::kThreads) classifyCountKernel(const __grid_constant__ ClassifyLaunch a) {
+__global__ void __launch_bounds__(T::kThreads)
+    classifyCountKernel(const __grid_constant__ ClassifyLaunch a) {
   const int tile = static_cast<int>(blockIdx.x);
   const int item = itemOfTile(a.item_first_tile, a.num_items, tile);
   const ClassifyItem& it = a.items[item];
@@ -64,7 +67,8 @@ __global__ void __launch_bounds__(T::kThreads) classifyCountKernel(const __grid_
 // Records in point order: pass k covers points [k * kThreads, (k + 1) * kThreads) of the tile,
 // one per thread in thread order, so the rank of a kept point is the kept points of earlier
 // passes, earlier warps of this pass and earlier lanes of its warp.
-__global__ void __launch_bounds__(T::kThreads) classifyWriteKernel(const __grid_constant__ ClassifyLaunch a) {
+__global__ void __launch_bounds__(T::kThreads)
+    classifyWriteKernel(const __grid_constant__ ClassifyLaunch a) {
   const int tile = static_cast<int>(blockIdx.x);
   const int item = itemOfTile(a.item_first_tile, a.num_items, tile);
   const ClassifyItem& it = a.items[item];
@@ -103,7 +107,8 @@ __global__ void __launch_bounds__(T::kThreads) classifyWriteKernel(const __grid_
       // One 8-byte store of RawRecord {bits, slack}.
       if (idx < a.capacity)
         reinterpret_cast<uint2*>(a.out)[idx] =
-            make_uint2(static_cast<std::uint32_t>(local) | (cls == kBand ? kBandBit : 0u), __float_as_uint(slack));
+            make_uint2(static_cast<std::uint32_t>(local) | (cls == kBand ? kBandBit : 0u),
+                       __float_as_uint(slack));
     }
     base += pass_total;
     __syncthreads();  // warp_kept is rewritten by the next pass
@@ -111,17 +116,21 @@ __global__ void __launch_bounds__(T::kThreads) classifyWriteKernel(const __grid_
 }
 
 void checkArgs(const ClassifyLaunch& a, const char* what) {
-  auto bad = [&](const std::string& why) { throw GpuError(cudaErrorInvalidValue, std::string(what) + ": " + why); };
+  auto bad = [&](const std::string& why) {
+    throw GpuError(cudaErrorInvalidValue, std::string(what) + ": " + why);
+  };
   if (a.num_items <= 0 || a.num_tiles <= 0) bad("nothing to classify");
-  if (!a.items || !a.item_first_tile || !a.x || !a.y || !a.z || !a.tile_count || !a.tile_offset) bad("null array");
+  if (!a.items || !a.item_first_tile || !a.x || !a.y || !a.z || !a.tile_count || !a.tile_offset)
+    bad("null array");
 }
 
 }  // namespace
 
 std::size_t classifyScanBytes(int num_tiles) {
   std::size_t bytes = 0;
-  MANIPCD_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<const std::uint32_t*>(nullptr),
-                                                   static_cast<std::uint32_t*>(nullptr), num_tiles));
+  MANIPCD_CUDA_CHECK(
+      cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<const std::uint32_t*>(nullptr),
+                                    static_cast<std::uint32_t*>(nullptr), num_tiles));
   return bytes;
 }
 
@@ -132,12 +141,14 @@ void launchClassifyCount(const ClassifyLaunch& a, cudaStream_t stream) {
   classifyCountKernel<<<static_cast<unsigned>(a.num_tiles), T::kThreads, 0, stream>>>(a);
   MANIPCD_CUDA_CHECK(cudaGetLastError());
   std::size_t bytes = a.scan_temp_bytes;
-  MANIPCD_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(a.scan_temp, bytes, a.tile_count, a.tile_offset, a.num_tiles, stream));
+  MANIPCD_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(a.scan_temp, bytes, a.tile_count, a.tile_offset,
+                                                   a.num_tiles, stream));
 }
 
 void launchClassifyWrite(const ClassifyLaunch& a, cudaStream_t stream) {
   checkArgs(a, "launchClassifyWrite");
-  if (!a.header || (!a.out && a.capacity > 0)) throw GpuError(cudaErrorInvalidValue, "launchClassifyWrite: null output");
+  if (!a.header || (!a.out && a.capacity > 0))
+    throw GpuError(cudaErrorInvalidValue, "launchClassifyWrite: null output");
   classifyWriteKernel<<<static_cast<unsigned>(a.num_tiles), T::kThreads, 0, stream>>>(a);
   MANIPCD_CUDA_CHECK(cudaGetLastError());
 }

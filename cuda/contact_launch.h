@@ -40,10 +40,10 @@ struct ClassifyItem {
 };
 
 struct ClassifyLaunch {
-  const ClassifyItem* items = nullptr;  ///< device, num_items
+  const ClassifyItem* items = nullptr;   ///< device, num_items
   const int* item_first_tile = nullptr;  ///< device, num_items: items[i].first_tile, ascending
   int num_items = 0;
-  int num_tiles = 0;  ///< sum over items of ceil(count / kTilePoints)
+  int num_tiles = 0;         ///< sum over items of ceil(count / kTilePoints)
   const float* x = nullptr;  ///< device, concatenated sets, each in its own frame (SetFrame)
   const float* y = nullptr;
   const float* z = nullptr;

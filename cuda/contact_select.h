@@ -30,20 +30,22 @@ struct ContactQueries {
   std::size_t num_obstacles = 0;
 
   /// boxes: CandidateAccess::rawBoxes; obstacle_aabb: 6 per obstacle (lo xyz, hi xyz).
-  void build(const Checker& cpu, std::span<const raw::BoxW<double>> boxes, std::span<const double> obstacle_aabb,
-             const Request& r, double pad) {
+  void build(const Checker& cpu, std::span<const raw::BoxW<double>> boxes,
+             std::span<const double> obstacle_aabb, const Request& r, double pad) {
     num_obstacles = obstacle_aabb.size() / 6;
     queries.clear();
     slot_query.assign(boxes.size() * num_obstacles, -1);
     for (std::size_t li = 0; li < boxes.size(); ++li) {
       const raw::BoxW<double>& b = boxes[li];
       for (std::size_t o = 0; o < num_obstacles; ++o) {
-        const double reach = manipcd::detail::CandidateAccess::reach(cpu, static_cast<int>(o), r.certified);
+        const double reach =
+            manipcd::detail::CandidateAccess::reach(cpu, static_cast<int>(o), r.certified);
         bool apart = false;
         for (int j = 0; j < 3 && !apart; ++j) {
           double e = pad;
           for (int k = 0; k < 3; ++k) e += std::fabs(b.axis[k][j]) * (b.h[k] + r.margin + reach);
-          apart = b.c[j] + e < obstacle_aabb[6 * o + j] || b.c[j] - e > obstacle_aabb[6 * o + 3 + j];
+          apart =
+              b.c[j] + e < obstacle_aabb[6 * o + j] || b.c[j] - e > obstacle_aabb[6 * o + 3 + j];
         }
         if (apart) continue;
         BoxQuery q;

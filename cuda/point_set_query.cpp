@@ -25,7 +25,8 @@
 namespace manipcd::gpu {
 
 // The kernels write RawRecord, the caller reads PointRecord: the same bytes.
-static_assert(sizeof(PointRecord) == sizeof(detail::RawRecord) && alignof(PointRecord) == alignof(detail::RawRecord));
+static_assert(sizeof(PointRecord) == sizeof(detail::RawRecord) &&
+              alignof(PointRecord) == alignof(detail::RawRecord));
 static_assert(offsetof(PointRecord, bits) == offsetof(detail::RawRecord, bits) &&
               offsetof(PointRecord, slack) == offsetof(detail::RawRecord, slack));
 
@@ -63,7 +64,9 @@ void requireFinite(const PointsSoA& points) {
       fail("PointSetQuery", "point " + std::to_string(i) + " of the new set is not finite");
 }
 
-detail::SetFrame frameOf(const PointsSoA& p) { return detail::frameOf(p.x.data(), p.y.data(), p.z.data(), p.size()); }
+detail::SetFrame frameOf(const PointsSoA& p) {
+  return detail::frameOf(p.x.data(), p.y.data(), p.z.data(), p.size());
+}
 
 // The float form of the set in frame f, into [dst, dst + n) of each coordinate array.
 void convert(const PointsSoA& p, const detail::SetFrame& f, float* x, float* y, float* z) {
@@ -105,7 +108,8 @@ struct PointSetQuery::Impl {
     for (auto [dst, src] : {std::pair{&d.x, &x}, std::pair{&d.y, &y}, std::pair{&d.z, &z}}) {
       dst->resize(std::max<std::size_t>(1, src->size()));
       if (!src->empty())
-        MANIPCD_CUDA_CHECK(cudaMemcpy(dst->get(), src->data(), src->size() * sizeof(float), cudaMemcpyHostToDevice));
+        MANIPCD_CUDA_CHECK(cudaMemcpy(dst->get(), src->data(), src->size() * sizeof(float),
+                                      cudaMemcpyHostToDevice));
     }
   }
   void launch(std::span<const BoxQuery> queries, PointClassification& out);
@@ -130,7 +134,8 @@ struct PointSetQuery::Impl {
 PointSetQuery::PointSetQuery() : impl_(std::make_unique<Impl>()) {
   std::string why;
   if (!gpuAvailable(&why)) {
-    impl_->status = why;  // no device is not a failure worth a warning: the caller asked gpuAvailable
+    impl_->status =
+        why;  // no device is not a failure worth a warning: the caller asked gpuAvailable
     return;
   }
 #if defined(MANIPCD_HAVE_CUDA)
@@ -162,14 +167,16 @@ bool PointSetQuery::usesGpu() const {
 const std::string& PointSetQuery::status() const { return impl_->status; }
 int PointSetQuery::numSets() const { return static_cast<int>(impl_->begin.size()) - 1; }
 std::size_t PointSetQuery::setSize(int set) const {
-  if (set < 0 || set >= numSets()) fail("PointSetQuery", "unknown point set " + std::to_string(set));
+  if (set < 0 || set >= numSets())
+    fail("PointSetQuery", "unknown point set " + std::to_string(set));
   return impl_->begin[set + 1] - impl_->begin[set];
 }
 std::uint64_t PointSetQuery::lastTests() const { return impl_->tests; }
 
 void PointSetQuery::replacePointSet(int set, const PointsSoA& points) {
   Impl& m = *impl_;
-  if (set < 0 || set >= numSets()) fail("PointSetQuery::replacePointSet", "unknown point set " + std::to_string(set));
+  if (set < 0 || set >= numSets())
+    fail("PointSetQuery::replacePointSet", "unknown point set " + std::to_string(set));
   const std::size_t n = points.size();
   requireFinite(points);
   const std::size_t s = static_cast<std::size_t>(set);
@@ -186,7 +193,8 @@ void PointSetQuery::replacePointSet(int set, const PointsSoA& points) {
     v.erase(v.begin() + static_cast<long>(b), v.begin() + static_cast<long>(end));
     v.insert(v.begin() + static_cast<long>(b), mid[j].begin(), mid[j].end());
   }
-  const std::ptrdiff_t delta = static_cast<std::ptrdiff_t>(n) - static_cast<std::ptrdiff_t>(end - b);
+  const std::ptrdiff_t delta =
+      static_cast<std::ptrdiff_t>(n) - static_cast<std::ptrdiff_t>(end - b);
   for (std::size_t k = s + 1; k < m.begin.size(); ++k)
     m.begin[k] = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(m.begin[k]) + delta);
   m.resync();
@@ -208,7 +216,8 @@ int PointSetQuery::addPointSet(const PointsSoA& points) {
 }
 
 #if defined(MANIPCD_HAVE_CUDA)
-std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last, std::size_t base) {
+std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last,
+                                             std::size_t base) {
   using T = detail::ClassifyTuning;
   DeviceSets& d = *dev;
   const int n_items = static_cast<int>(last - first);
@@ -223,7 +232,8 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
   growDevice(d.stage_dev, stage_bytes);
   std::memcpy(d.stage.get(), items.data() + first, item_bytes);
   int* first_tile = reinterpret_cast<int*>(d.stage.get() + item_bytes);
-  for (int i = 0; i < n_items; ++i) first_tile[i] = items[first + static_cast<std::size_t>(i)].first_tile;
+  for (int i = 0; i < n_items; ++i)
+    first_tile[i] = items[first + static_cast<std::size_t>(i)].first_tile;
   growDevice(d.tile_count, static_cast<std::size_t>(tiles));
   growDevice(d.tile_offset, static_cast<std::size_t>(tiles));
   growDevice(d.scan_temp, detail::classifyScanBytes(tiles));
@@ -232,7 +242,8 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
     d.header_dev = d.header.device();
   }
   cudaStream_t s = d.stream.get();
-  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.stage_dev.get(), d.stage.get(), stage_bytes, cudaMemcpyHostToDevice, s));
+  MANIPCD_CUDA_CHECK(
+      cudaMemcpyAsync(d.stage_dev.get(), d.stage.get(), stage_bytes, cudaMemcpyHostToDevice, s));
   detail::ClassifyLaunch a;
   a.items = reinterpret_cast<const detail::ClassifyItem*>(d.stage_dev.get());
   a.item_first_tile = reinterpret_cast<const int*>(d.stage_dev.get() + item_bytes);
@@ -248,7 +259,8 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
   a.header = d.header_dev;
   auto write = [&] {
     a.out = d.records_dev + base;
-    a.capacity = static_cast<std::uint32_t>(std::min<std::size_t>(d.records.size() - base, UINT32_MAX));
+    a.capacity =
+        static_cast<std::uint32_t>(std::min<std::size_t>(d.records.size() - base, UINT32_MAX));
     detail::launchClassifyWrite(a, s);
     d.stream.sync();
     return static_cast<std::size_t>(d.header.get()[0]);
@@ -276,7 +288,8 @@ void PointSetQuery::Impl::launch(std::span<const BoxQuery> queries, PointClassif
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const BoxQuery& q = queries[i];
     const std::size_t set = static_cast<std::size_t>(q.set);
-    const detail::ClassifyBox box = detail::packClassifyBox(q.c, q.axis, q.h, q.reach, frames[set], &out.slack_tol[i]);
+    const detail::ClassifyBox box =
+        detail::packClassifyBox(q.c, q.axis, q.h, q.reach, frames[set], &out.slack_tol[i]);
     const std::size_t n = begin[set + 1] - begin[set];
     if (n == 0) continue;
     detail::ClassifyItem it{};
@@ -292,7 +305,8 @@ void PointSetQuery::Impl::launch(std::span<const BoxQuery> queries, PointClassif
   for (std::size_t first = 0; first < items.size();) {
     std::size_t last = first;
     std::int64_t points = 0;
-    while (last < items.size() && (last == first || points + items[last].count <= detail::ClassifyTuning::kMaxLaunchPoints))
+    while (last < items.size() && (last == first || points + items[last].count <=
+                                                        detail::ClassifyTuning::kMaxLaunchPoints))
       points += items[last++].count;
     total += launchChunk(first, last, total);
     first = last;
@@ -301,7 +315,8 @@ void PointSetQuery::Impl::launch(std::span<const BoxQuery> queries, PointClassif
   std::size_t pos = 0, k = 0;
   for (std::size_t i = 0; i < queries.size(); ++i) {
     out.begin[i] = pos;
-    if (k < items.size() && static_cast<std::size_t>(item_query[k]) == i) pos = item_range[k++].second;
+    if (k < items.size() && static_cast<std::size_t>(item_query[k]) == i)
+      pos = item_range[k++].second;
   }
   out.begin[queries.size()] = pos;
   out.all = {reinterpret_cast<const PointRecord*>(dev->records.get()), total};
@@ -311,8 +326,10 @@ void PointSetQuery::Impl::launch(std::span<const BoxQuery> queries, PointClassif
 void PointSetQuery::classify(std::span<const BoxQuery> queries, PointClassification& out) const {
   Impl& m = *impl_;
   for (const BoxQuery& q : queries) {
-    if (q.set < 0 || q.set >= numSets()) fail("PointSetQuery::classify", "unknown point set " + std::to_string(q.set));
-    if (!(q.reach >= 0.0) || !std::isfinite(q.reach)) fail("PointSetQuery::classify", "reach must be finite and >= 0");
+    if (q.set < 0 || q.set >= numSets())
+      fail("PointSetQuery::classify", "unknown point set " + std::to_string(q.set));
+    if (!(q.reach >= 0.0) || !std::isfinite(q.reach))
+      fail("PointSetQuery::classify", "reach must be finite and >= 0");
   }
   m.tests = 0;
   for (const BoxQuery& q : queries) m.tests += setSize(q.set);

@@ -113,7 +113,8 @@ class PointSetQuery {
 
   /// out[i] = sorted indices (within query i's set) of the points classify() reports for
   /// queries[i] (sure and band). Throws as classify().
-  void candidates(std::span<const BoxQuery> queries, std::vector<std::vector<std::int64_t>>& out) const;
+  void candidates(std::span<const BoxQuery> queries,
+                  std::vector<std::vector<std::int64_t>>& out) const;
 
   /// Point tests the last classify() or candidates() call performed (sum of the queried sets'
   /// sizes).
