@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <limits>
@@ -46,7 +47,19 @@ struct DeviceSets {
   detail::RawRecord* records_dev = nullptr;
   detail::PinnedBuffer<std::uint32_t> header;
   std::uint32_t* header_dev = nullptr;
+  // The one-pass variant's tile states and counter (contact_launch.h).
+  bool one_pass = true;
+  detail::DeviceBuffer<unsigned long long> tile_state;
+  detail::DeviceBuffer<std::uint32_t> tile_counter;
+  std::uint32_t epoch = 0;
 };
+
+// MANIPCD_GPU_CLASSIFY=three-step selects the three-launch classification (count, CUB scan,
+// write) instead of the one-pass kernel: the benchmark times both, the device tests check both.
+bool onePassWanted() {
+  const char* v = std::getenv("MANIPCD_GPU_CLASSIFY");
+  return !(v && std::string(v) == "three-step");
+}
 
 template <typename T>
 void growDevice(detail::DeviceBuffer<T>& b, std::size_t n) {
@@ -145,6 +158,9 @@ PointSetQuery::PointSetQuery() : impl_(std::make_unique<Impl>()) {
     d->records_dev = d->records.device();
     d->header.resize(1024);
     d->header_dev = d->header.device();
+    d->one_pass = onePassWanted();
+    d->tile_counter.resize(1);
+    MANIPCD_CUDA_CHECK(cudaMemset(d->tile_counter.get(), 0, sizeof(std::uint32_t)));
     impl_->dev = std::move(d);
     impl_->status = gpuDescription();
   } catch (const detail::GpuError& e) {
@@ -234,9 +250,18 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
   int* first_tile = reinterpret_cast<int*>(d.stage.get() + item_bytes);
   for (int i = 0; i < n_items; ++i)
     first_tile[i] = items[first + static_cast<std::size_t>(i)].first_tile;
-  growDevice(d.tile_count, static_cast<std::size_t>(tiles));
-  growDevice(d.tile_offset, static_cast<std::size_t>(tiles));
-  growDevice(d.scan_temp, detail::classifyScanBytes(tiles));
+  if (d.one_pass) {
+    if (d.tile_state.size() < static_cast<std::size_t>(tiles) || d.epoch + 1 >= (1u << 30)) {
+      // Fresh memory may hold anything, an old epoch wraps: clear (no state is then current).
+      growDevice(d.tile_state, static_cast<std::size_t>(tiles));
+      MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.tile_state.get(), 0, d.tile_state.bytes(), d.stream.get()));
+      d.epoch = 0;
+    }
+  } else {
+    growDevice(d.tile_count, static_cast<std::size_t>(tiles));
+    growDevice(d.tile_offset, static_cast<std::size_t>(tiles));
+    growDevice(d.scan_temp, detail::classifyScanBytes(tiles));
+  }
   if (d.header.size() < static_cast<std::size_t>(n_items) + 2) {
     d.header.resize(static_cast<std::size_t>(n_items) + 2 + n_items / 2);
     d.header_dev = d.header.device();
@@ -257,19 +282,26 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
   a.scan_temp = d.scan_temp.get();
   a.scan_temp_bytes = d.scan_temp.size();
   a.header = d.header_dev;
+  a.tile_state = d.tile_state.get();
+  a.tile_counter = d.tile_counter.get();
   auto write = [&] {
     a.out = d.records_dev + base;
     a.capacity =
         static_cast<std::uint32_t>(std::min<std::size_t>(d.records.size() - base, UINT32_MAX));
-    detail::launchClassifyWrite(a, s);
+    if (d.one_pass) {
+      a.epoch = ++d.epoch;
+      detail::launchClassifyOnePass(a, s);
+    } else {
+      detail::launchClassifyWrite(a, s);
+    }
     d.stream.sync();
     return static_cast<std::size_t>(d.header.get()[0]);
   };
-  detail::launchClassifyCount(a, s);
+  if (!d.one_pass) detail::launchClassifyCount(a, s);
   std::size_t total = write();
   if (base + total > d.records.size()) {
     // Too many records for the buffer: grow it (keeping the earlier chunks' records) and write
-    // again; the counts and offsets are still on the device.
+    // again (three steps: the counts and offsets are still on the device; one pass: all again).
     std::vector<detail::RawRecord> keep(d.records.get(), d.records.get() + base);
     d.records.resize(base + total + total / 4 + 4096);
     std::copy(keep.begin(), keep.end(), d.records.get());

@@ -1122,9 +1122,10 @@ int cloudUpdateRow(bool quick) {
 
 /// Issue 15, contacts on the device: GpuChecker::check with contacts = kAll (the device classifies
 /// the samples, the CPU decides what the mode needs) against Checker::check on one host thread,
-/// scene 2's robot and one cloud of 1e5 or 1e6 points (the scale study's slab), at colliding
-/// configurations, the two interleaved; kPerPair the same way in the note. Every result is
-/// compared field by field (a difference fails the run). Goal: the GPU at least as fast.
+/// scene 2's robot and one cloud of 1e5 or 1e6 points (the scale study's slab), at random
+/// configurations whose links meet the cloud, self-collision off, the two interleaved; kPerPair
+/// and the three-step compaction in the note. Every result is compared field by field (a
+/// difference fails the run). Goal: the GPU at least as fast.
 int cloudContactsRow(const std::string& name, bool quick) {
   if (name != "scene2") return 0;  // the cloud is placed for scene 2's robot
   const Loaded sc = loadBuiltin(name);
@@ -1153,10 +1154,16 @@ int cloudContactsRow(const std::string& name, bool quick) {
     scene.obstacles.push_back(makePointCloudObstacle("scan", std::move(pts), 0.0));
     const Checker cpu(sc.robot, scene);
     const GpuChecker gpu(sc.robot, scene);
+    setenv("MANIPCD_GPU_CLASSIFY", "three-step", 1);  // the other compaction, timed beside
+    const GpuChecker gpu3(sc.robot, scene);
+    unsetenv("MANIPCD_GPU_CLASSIFY");
     const int dof = sc.robot.numDof();
+    // Self-collision off: its CPU tests are the same code on both sides, and would only add
+    // to both.
     Request all;
     all.method = Method::kPoints;
     all.contacts = ContactMode::kAll;
+    all.self_collision = false;
     Request per_pair = all, verdict = all;
     per_pair.contacts = ContactMode::kPerPair;
     verdict.contacts = ContactMode::kNone;
@@ -1167,7 +1174,7 @@ int cloudContactsRow(const std::string& name, bool quick) {
       if (cpu.check(q, verdict).colliding) qs.push_back(std::move(q));
     }
     const int reps = quick ? 3 : 11;
-    std::vector<double> tg, tc, tg_pp, tc_pp;
+    std::vector<double> tg, tc, tg_pp, tc_pp, tg3;
     std::vector<std::vector<double>> per_config_g(qs.size()), per_config_c(qs.size());
     int equal = 0, checks = 0;
     std::size_t contacts = 0;
@@ -1185,8 +1192,11 @@ int cloudContactsRow(const std::string& name, bool quick) {
         t0 = Clock::now();
         const Result b1 = cpu.check(qs[i], per_pair);
         const double uc1 = usSince(t0);
+        t0 = Clock::now();
+        const Result a3 = gpu3.check(qs[i], all);
+        const double ug3 = usSince(t0);
         if (rep == 0) {  // the first round warms up, and is the one compared
-          equal += same(a, b) && same(a1, b1);
+          equal += same(a, b) && same(a1, b1) && same(a3, b);
           ++checks;
           contacts += b.contacts.size();
           continue;
@@ -1195,20 +1205,22 @@ int cloudContactsRow(const std::string& name, bool quick) {
         tc.push_back(uc);
         tg_pp.push_back(ug1);
         tc_pp.push_back(uc1);
+        tg3.push_back(ug3);
         per_config_g[i].push_back(ug);
         per_config_c[i].push_back(uc);
       }
     int gpu_wins = 0;
     for (std::size_t i = 0; i < qs.size(); ++i) gpu_wins += median(per_config_g[i]) <= median(per_config_c[i]);
     if (equal != checks || !gpu.usesGpu() || qs.empty()) rc = 1;
-    row("scene 2 + " + std::to_string(n) + "-point cloud: check(), contacts = all, colliding configurations, GPU "
-            "classification + CPU decision",
+    row("scene 2 + " + std::to_string(n) + "-point cloud: check(), contacts = all, no self-collision, "
+            "configurations meeting the cloud, GPU classification + CPU decision",
         qs.empty() ? std::string("no colliding configuration") : fmt(median(tg), 4) + " us median",
         qs.empty() ? "" :
         "CPU Checker::check (one thread, indexed) " + fmt(median(tc), 4) + " us median: GPU " +
             fmt(median(tc) / median(tg), 3) + "x the CPU's speed, faster on " + std::to_string(gpu_wins) + "/" +
             std::to_string(qs.size()) + " configurations; per pair: GPU " + fmt(median(tg_pp), 4) + " us, CPU " +
-            fmt(median(tc_pp), 4) + " us (" + fmt(median(tc_pp) / median(tg_pp), 3) + "x); " +
+            fmt(median(tc_pp), 4) + " us (" + fmt(median(tc_pp) / median(tg_pp), 3) + "x); three-step "
+            "compaction (MANIPCD_GPU_CLASSIFY) " + fmt(median(tg3), 4) + " us; " +
             std::to_string(qs.size()) + " configurations x " + std::to_string(reps) + " rounds, " +
             fmt(static_cast<double>(contacts) / static_cast<double>(qs.size()), 4) +
             " contacts per configuration on average; results equal field by field " + std::to_string(equal) + "/" +

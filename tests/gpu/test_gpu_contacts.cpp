@@ -536,9 +536,15 @@ TEST(ContactSelection, HostEmulatedPathEqualsTheCheckerOnDenseClouds) {
 // ---------------------------------------------------------------------------------------------
 // The classification on the device: the host emulation above, bit for bit.
 
-TEST(PointSetQuery, ClassifyOnTheDeviceEqualsTheHostEmulation) {
+class ClassifyVariants : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClassifyVariants, ClassifyOnTheDeviceEqualsTheHostEmulation) {
+  // Both variants of the compaction (contact_launch.h): the one-pass kernel (the default) and
+  // the three steps, chosen by MANIPCD_GPU_CLASSIFY when the PointSetQuery is made.
   SKIP_WITHOUT_GPU();
+  ASSERT_EQ(setenv("MANIPCD_GPU_CLASSIFY", GetParam(), 1), 0);
   gpu::PointSetQuery query;
+  unsetenv("MANIPCD_GPU_CLASSIFY");
   ASSERT_TRUE(query.usesGpu()) << query.status();
   test::Random rng(test::testSeed());
   std::vector<PointsSoA> sets;
@@ -588,6 +594,11 @@ TEST(PointSetQuery, ClassifyOnTheDeviceEqualsTheHostEmulation) {
   compare("after replacePointSet");
   ASSERT_TRUE(query.usesGpu()) << "the device fell back during the test: " << query.status();
 }
+
+INSTANTIATE_TEST_SUITE_P(PointSetQuery, ClassifyVariants, ::testing::Values("one-pass", "three-step"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           return std::string(i.param[0] == 'o' ? "OnePass" : "ThreeStep");
+                         });
 
 TEST(PointSetQuery, WithoutADeviceEveryPointIsBand) {
   // The CPU answer: still a superset, the whole set, nothing trusted.
