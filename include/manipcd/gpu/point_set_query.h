@@ -1,6 +1,6 @@
-// Point sets resident on the device and one launch that tests many boxes against them: the
-// building block of the GPU contact path (GpuChecker with contacts or certified mode) and of the
-// batched Bullet dispatcher (btGpuCollisionDispatcher). CUDA-free header.
+// Point sets resident on the device and one classification of their points against many boxes
+// per call: the building block of the GPU contact path (GpuChecker with contacts, certified mode
+// or balls) and of the batched Bullet dispatcher (btGpuCollisionDispatcher). CUDA-free header.
 #pragma once
 
 #include <cstdint>
@@ -70,8 +70,8 @@ struct PointClassification {
 /// is relative to the set's extent L, not to the distance from the world origin. For a box
 /// (centre c, axes a_k, half extents h_k) the float estimate v_k of u_k = a_k . (p - c), three
 /// fmaf from rows rounded to float, differs from the CPU's double value by less than E_k / 2,
-/// E_k = 2^-22 |a_k|_1 (5L + 4|c - o|_inf) + 2^-40 (h_k + reach) (about 4e-6 m for a set of 1 m
-/// with the box inside it). Outside means |v_k| > h_k + reach + E_k on some axis: the double
+/// E_k = 2^-22 |a_k|_1 (5L + 4|c - o|_inf) + 2^-40 (h_k + reach) (about 4e-6 m for a set reaching
+/// 1 m from its origin, the box within it). Outside means |v_k| > h_k + reach + E_k on some axis: the double
 /// u_k is then beyond the box grown by reach on that face, and growing every face by reach
 /// contains the Euclidean reach-neighbourhood. Sure means |v_k| <= h_k - E_k on every axis: the
 /// double u_k is inside. Thresholds are rounded outward to float. Far from its origin (or for a
@@ -106,8 +106,10 @@ class PointSetQuery {
   std::size_t setSize(int set) const;
 
   /// Classifies every point of each query's set (see the class comment), all queries in one
-  /// ordered compaction on the device, the records copied once (written by the kernel into
-  /// page-locked host memory). Throws Error on an unknown set id or a negative or non-finite
+  /// ordered compaction on the device (one kernel launch; MANIPCD_GPU_CLASSIFY=three-step, read
+  /// at construction, selects the count / scan / write launches instead: the same records), the
+  /// records copied once (written by the kernel into page-locked host memory, grown and written
+  /// again when they overflow it). Throws Error on an unknown set id or a negative or non-finite
   /// reach.
   void classify(std::span<const BoxQuery> queries, PointClassification& out) const;
 
