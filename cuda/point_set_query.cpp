@@ -126,6 +126,8 @@ struct PointSetQuery::Impl {
     }
   }
   void launch(std::span<const BoxQuery> queries, PointClassification& out);
+  /// Items [first, last) with their first tiles, copied to the device; returns the tiles.
+  int stageChunk(std::size_t first, std::size_t last);
   /// Items [first, last) in one launch, their records from records[base]; returns the records
   /// written and sets each item's range in item_range.
   std::size_t launchChunk(std::size_t first, std::size_t last, std::size_t base);
@@ -232,8 +234,7 @@ int PointSetQuery::addPointSet(const PointsSoA& points) {
 }
 
 #if defined(MANIPCD_HAVE_CUDA)
-std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last,
-                                             std::size_t base) {
+int PointSetQuery::Impl::stageChunk(std::size_t first, std::size_t last) {
   using T = detail::ClassifyTuning;
   DeviceSets& d = *dev;
   const int n_items = static_cast<int>(last - first);
@@ -250,11 +251,23 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
   int* first_tile = reinterpret_cast<int*>(d.stage.get() + item_bytes);
   for (int i = 0; i < n_items; ++i)
     first_tile[i] = items[first + static_cast<std::size_t>(i)].first_tile;
+  MANIPCD_CUDA_CHECK(cudaMemcpyAsync(d.stage_dev.get(), d.stage.get(), stage_bytes,
+                                     cudaMemcpyHostToDevice, d.stream.get()));
+  return tiles;
+}
+
+std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last,
+                                             std::size_t base) {
+  DeviceSets& d = *dev;
+  const int n_items = static_cast<int>(last - first);
+  const int tiles = stageChunk(first, last);
+  const std::size_t item_bytes = static_cast<std::size_t>(n_items) * sizeof(detail::ClassifyItem);
   if (d.one_pass) {
     if (d.tile_state.size() < static_cast<std::size_t>(tiles) || d.epoch + 1 >= (1u << 30)) {
       // Fresh memory may hold anything, an old epoch wraps: clear (no state is then current).
       growDevice(d.tile_state, static_cast<std::size_t>(tiles));
-      MANIPCD_CUDA_CHECK(cudaMemsetAsync(d.tile_state.get(), 0, d.tile_state.bytes(), d.stream.get()));
+      MANIPCD_CUDA_CHECK(
+          cudaMemsetAsync(d.tile_state.get(), 0, d.tile_state.bytes(), d.stream.get()));
       d.epoch = 0;
     }
   } else {
@@ -267,8 +280,6 @@ std::size_t PointSetQuery::Impl::launchChunk(std::size_t first, std::size_t last
     d.header_dev = d.header.device();
   }
   cudaStream_t s = d.stream.get();
-  MANIPCD_CUDA_CHECK(
-      cudaMemcpyAsync(d.stage_dev.get(), d.stage.get(), stage_bytes, cudaMemcpyHostToDevice, s));
   detail::ClassifyLaunch a;
   a.items = reinterpret_cast<const detail::ClassifyItem*>(d.stage_dev.get());
   a.item_first_tile = reinterpret_cast<const int*>(d.stage_dev.get() + item_bytes);

@@ -1129,100 +1129,78 @@ int cloudUpdateRow(bool quick) {
 int cloudContactsRow(const std::string& name, bool quick) {
   if (name != "scene2") return 0;  // the cloud is placed for scene 2's robot
   const Loaded sc = loadBuiltin(name);
-  auto same = [](const Result& a, const Result& b) {
-    bool eq = a.colliding == b.colliding && a.pairs.size() == b.pairs.size() && a.contacts.size() == b.contacts.size();
-    for (std::size_t i = 0; eq && i < a.pairs.size(); ++i)
-      eq = a.pairs[i].link == b.pairs[i].link && a.pairs[i].obstacle == b.pairs[i].obstacle &&
-           a.pairs[i].other_link == b.pairs[i].other_link;
-    for (std::size_t i = 0; eq && i < a.contacts.size(); ++i) {
-      const Contact &x = a.contacts[i], &y = b.contacts[i];
-      eq = x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link && x.point == y.point &&
-           x.p_W == y.p_W && x.normal_W == y.normal_W && x.depth == y.depth;
-    }
-    return eq;
+  auto same = [](const Result& a, const Result& b) {  // every field of every pair and contact
+    auto pair_eq = [](const PairHit& x, const PairHit& y) { return x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link; };
+    auto contact_eq = [](const Contact& x, const Contact& y) {
+      return x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link && x.point == y.point && x.p_W == y.p_W &&
+             x.normal_W == y.normal_W && x.depth == y.depth;
+    };
+    return a.colliding == b.colliding && std::ranges::equal(a.pairs, b.pairs, pair_eq) && std::ranges::equal(a.contacts, b.contacts, contact_eq);
   };
   int rc = 0;
   for (std::size_t n : {std::size_t{100000}, std::size_t{1000000}}) {
     std::mt19937_64 rng(20);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     PointsSoA pts;
-    pts.reserve(n);
-    for (std::size_t i = 0; i < n; ++i)
-      pts.push_back(Vec3(0.2 + 0.5 * u(rng), -0.4 + 0.8 * u(rng), 0.3 * u(rng) * u(rng)));
+    for (std::size_t i = 0; i < n; ++i) pts.push_back(Vec3(0.2 + 0.5 * u(rng), -0.4 + 0.8 * u(rng), 0.3 * u(rng) * u(rng)));
     Scene scene = sc.scene;
-    scene.obstacles.clear();
-    scene.obstacles.push_back(makePointCloudObstacle("scan", std::move(pts), 0.0));
+    scene.obstacles = {makePointCloudObstacle("scan", std::move(pts), 0.0)};
     const Checker cpu(sc.robot, scene);
     const GpuChecker gpu(sc.robot, scene);
     setenv("MANIPCD_GPU_CLASSIFY", "three-step", 1);  // the other compaction, timed beside
     const GpuChecker gpu3(sc.robot, scene);
     unsetenv("MANIPCD_GPU_CLASSIFY");
-    const int dof = sc.robot.numDof();
-    // Self-collision off: its CPU tests are the same code on both sides, and would only add
-    // to both.
-    Request all;
-    all.method = Method::kPoints;
+    // Self-collision off: its CPU tests are the same code on both sides, and would only add to both.
+    Request all, per_pair, verdict;
+    all.method = per_pair.method = verdict.method = Method::kPoints;
+    all.self_collision = per_pair.self_collision = verdict.self_collision = false;
     all.contacts = ContactMode::kAll;
-    all.self_collision = false;
-    Request per_pair = all, verdict = all;
     per_pair.contacts = ContactMode::kPerPair;
-    verdict.contacts = ContactMode::kNone;
+    const std::size_t dof = static_cast<std::size_t>(sc.robot.numDof());
     const std::vector<double> pool = randomConfigurations(sc.robot, 4000, 21);
     std::vector<std::vector<double>> qs;
-    for (std::size_t i = 0; i * dof < pool.size() && qs.size() < (quick ? 16u : 48u); ++i) {
-      std::vector<double> q(pool.begin() + static_cast<long>(i) * dof, pool.begin() + static_cast<long>(i + 1) * dof);
+    for (std::size_t i = 0; (i + 1) * dof <= pool.size() && qs.size() < (quick ? 16u : 48u); ++i) {
+      std::vector<double> q(pool.begin() + static_cast<long>(i * dof), pool.begin() + static_cast<long>((i + 1) * dof));
       if (cpu.check(q, verdict).colliding) qs.push_back(std::move(q));
     }
     const int reps = quick ? 3 : 11;
-    std::vector<double> tg, tc, tg_pp, tc_pp, tg3;
+    // Times[k]: GPU all, CPU all, GPU per pair, CPU per pair, GPU all with three steps.
+    std::vector<double> t[5];
     std::vector<std::vector<double>> per_config_g(qs.size()), per_config_c(qs.size());
-    int equal = 0, checks = 0;
-    std::size_t contacts = 0;
-    for (int rep = 0; rep < reps + 1; ++rep)
+    int equal = 0, contacts = 0;
+    for (int rep = 0; rep <= reps; ++rep)
       for (std::size_t i = 0; i < qs.size(); ++i) {
-        auto t0 = Clock::now();
-        const Result a = gpu.check(qs[i], all);
-        const double ug = usSince(t0);
-        t0 = Clock::now();
-        const Result b = cpu.check(qs[i], all);
-        const double uc = usSince(t0);
-        t0 = Clock::now();
-        const Result a1 = gpu.check(qs[i], per_pair);
-        const double ug1 = usSince(t0);
-        t0 = Clock::now();
-        const Result b1 = cpu.check(qs[i], per_pair);
-        const double uc1 = usSince(t0);
-        t0 = Clock::now();
-        const Result a3 = gpu3.check(qs[i], all);
-        const double ug3 = usSince(t0);
+        double us[5];
+        auto timed = [&](const auto& checker, const Request& r, double& out) {
+          const auto t0 = Clock::now();
+          Result res = checker.check(qs[i], r);
+          out = usSince(t0);
+          return res;
+        };
+        const Result a = timed(gpu, all, us[0]), b = timed(cpu, all, us[1]), a1 = timed(gpu, per_pair, us[2]),
+                     b1 = timed(cpu, per_pair, us[3]), a3 = timed(gpu3, all, us[4]);
         if (rep == 0) {  // the first round warms up, and is the one compared
           equal += same(a, b) && same(a1, b1) && same(a3, b);
-          ++checks;
-          contacts += b.contacts.size();
+          contacts += static_cast<int>(b.contacts.size());
           continue;
         }
-        tg.push_back(ug);
-        tc.push_back(uc);
-        tg_pp.push_back(ug1);
-        tc_pp.push_back(uc1);
-        tg3.push_back(ug3);
-        per_config_g[i].push_back(ug);
-        per_config_c[i].push_back(uc);
+        for (int k = 0; k < 5; ++k) t[k].push_back(us[k]);
+        per_config_g[i].push_back(us[0]);
+        per_config_c[i].push_back(us[1]);
       }
     int gpu_wins = 0;
     for (std::size_t i = 0; i < qs.size(); ++i) gpu_wins += median(per_config_g[i]) <= median(per_config_c[i]);
+    const int checks = static_cast<int>(qs.size());
     if (equal != checks || !gpu.usesGpu() || qs.empty()) rc = 1;
-    row("scene 2 + " + std::to_string(n) + "-point cloud: check(), contacts = all, no self-collision, "
-            "configurations meeting the cloud, GPU classification + CPU decision",
-        qs.empty() ? std::string("no colliding configuration") : fmt(median(tg), 4) + " us median",
-        qs.empty() ? "" :
-        "CPU Checker::check (one thread, indexed) " + fmt(median(tc), 4) + " us median: GPU " +
-            fmt(median(tc) / median(tg), 3) + "x the CPU's speed, faster on " + std::to_string(gpu_wins) + "/" +
-            std::to_string(qs.size()) + " configurations; per pair: GPU " + fmt(median(tg_pp), 4) + " us, CPU " +
-            fmt(median(tc_pp), 4) + " us (" + fmt(median(tc_pp) / median(tg_pp), 3) + "x); three-step "
-            "compaction (MANIPCD_GPU_CLASSIFY) " + fmt(median(tg3), 4) + " us; " +
-            std::to_string(qs.size()) + " configurations x " + std::to_string(reps) + " rounds, " +
-            fmt(static_cast<double>(contacts) / static_cast<double>(qs.size()), 4) +
+    row("scene 2 + " + std::to_string(n) + "-point cloud: check(), contacts = all, no self-collision, configurations "
+            "meeting the cloud, GPU classification + CPU decision",
+        qs.empty() ? std::string("no colliding configuration") : fmt(median(t[0]), 4) + " us median",
+        qs.empty() ? "" : "CPU Checker::check (one thread, indexed) " + fmt(median(t[1]), 4) + " us median: GPU " +
+            fmt(median(t[1]) / median(t[0]), 3) + "x the CPU's speed, faster on " + std::to_string(gpu_wins) + "/" +
+            std::to_string(checks) + " configurations; per pair: GPU " + fmt(median(t[2]), 4) + " us, CPU " +
+            fmt(median(t[3]), 4) + " us (" + fmt(median(t[3]) / median(t[2]), 3) + "x); three-step compaction "
+            "(MANIPCD_GPU_CLASSIFY) " + fmt(median(t[4]), 4) + " us; " + std::to_string(checks) + " configurations x " +
+            std::to_string(reps) + " rounds, " + fmt(static_cast<double>(contacts) / checks, 4) +
             " contacts per configuration on average; results equal field by field " + std::to_string(equal) + "/" +
             std::to_string(checks) + (gpu.usesGpu() ? "" : "; GPU NOT USED: " + gpu.status()));
   }

@@ -423,6 +423,21 @@ Scene withDenseCloud(const Scene& base, std::size_t n, double radius, std::uint6
   return s;
 }
 
+/// Up to `count` random configurations whose links meet the scene's obstacles (self pairs
+/// aside), from at most `tries` draws.
+std::vector<std::vector<double>> meetingConfigurations(const RobotModel& robot, const Checker& cpu,
+                                                       test::Random& rng, int count, int tries) {
+  Request probe;
+  probe.method = Method::kPoints;
+  probe.self_collision = false;
+  std::vector<std::vector<double>> out;
+  for (int t = 0; t < tries && static_cast<int>(out.size()) < count; ++t) {
+    std::vector<double> q = test::randomConfiguration(robot, rng);
+    if (cpu.check(q, probe).colliding) out.push_back(std::move(q));
+  }
+  return out;
+}
+
 std::vector<double> obstacleBounds(const Scene& scene) {
   std::vector<double> aabb;
   for (const Obstacle& o : scene.obstacles) {
@@ -505,14 +520,11 @@ TEST(ContactSelection, HostEmulatedPathEqualsTheCheckerOnDenseClouds) {
     const Checker cpu(w.robot, scene);
     HostContactPath path(cpu);
     test::Random rng(seed + 1);
+    const std::vector<std::vector<double>> qs = meetingConfigurations(w.robot, cpu, rng, 6, 400);
+    ASSERT_EQ(qs.size(), 6u) << "too few colliding configurations";
     int found = 0;
     std::size_t per_pair_handed = 0, all_handed = 0, contacts = 0;
-    for (int tries = 0; tries < 400 && found < 6; ++tries) {
-      const std::vector<double> q = test::randomConfiguration(w.robot, rng);
-      Request probe;
-      probe.method = Method::kPoints;
-      probe.self_collision = false;
-      if (!cpu.check(q, probe).colliding) continue;
+    for (const std::vector<double>& q : qs) {
       ++found;
       for (Request req : contactRequests()) {
         req.self_collision = found % 2 == 0;
@@ -526,7 +538,6 @@ TEST(ContactSelection, HostEmulatedPathEqualsTheCheckerOnDenseClouds) {
         }
       }
     }
-    ASSERT_EQ(found, 6) << "too few colliding configurations";
     std::cout << "[ select   ] cloud r=" << radius << ": per pair " << per_pair_handed << " candidates to the CPU, all "
               << all_handed << " (for " << contacts << " contacts)\n";
     EXPECT_LT(per_pair_handed, all_handed / 4) << "the deepest contact should need few double tests";
@@ -783,14 +794,11 @@ TEST(GpuContactsCloud, DenseCloudEqualsCpuPerPairAndAll) {
     const gpu::GpuChecker g(w.robot, scene);
     ASSERT_TRUE(g.usesGpu()) << g.status();
     test::Random rng(seed + 1);
+    const std::vector<std::vector<double>> qs = meetingConfigurations(w.robot, cpu, rng, 12, 600);
+    ASSERT_EQ(qs.size(), 12u) << "too few colliding configurations";
     int found = 0;
     std::size_t contacts = 0;
-    for (int tries = 0; tries < 600 && found < 12; ++tries) {
-      const std::vector<double> q = test::randomConfiguration(w.robot, rng);
-      Request probe;
-      probe.method = Method::kPoints;
-      probe.self_collision = false;
-      if (!cpu.check(q, probe).colliding) continue;
+    for (const std::vector<double>& q : qs) {
       ++found;
       for (Request req : contactRequests()) {
         if (req.contacts == ContactMode::kNone && radius == 0.0 && !req.certified) continue;  // the float kernel
@@ -803,7 +811,6 @@ TEST(GpuContactsCloud, DenseCloudEqualsCpuPerPairAndAll) {
         contacts += b.contacts.size();
       }
     }
-    ASSERT_EQ(found, 12) << "too few colliding configurations";
     ASSERT_TRUE(g.usesGpu()) << "the GPU path fell back during the test: " << g.status();
     std::cout << "[ contacts ] cloud of " << n << " points r=" << radius << ": " << contacts << " contacts compared\n";
   }
