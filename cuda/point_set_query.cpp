@@ -117,13 +117,9 @@ struct PointSetQuery::Impl {
 
 #if defined(MANIPCD_HAVE_CUDA)
   void upload() {
-    DeviceSets& d = *dev;
-    for (auto [dst, src] : {std::pair{&d.x, &x}, std::pair{&d.y, &y}, std::pair{&d.z, &z}}) {
-      dst->resize(std::max<std::size_t>(1, src->size()));
-      if (!src->empty())
-        MANIPCD_CUDA_CHECK(cudaMemcpy(dst->get(), src->data(), src->size() * sizeof(float),
-                                      cudaMemcpyHostToDevice));
-    }
+    detail::uploadVector(dev->x, x);
+    detail::uploadVector(dev->y, y);
+    detail::uploadVector(dev->z, z);
   }
   void launch(std::span<const BoxQuery> queries, PointClassification& out);
   /// Items [first, last) with their first tiles, copied to the device; returns the tiles.
