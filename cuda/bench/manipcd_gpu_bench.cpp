@@ -1209,7 +1209,8 @@ int cloudContactsRow(const std::string& name, bool quick) {
 
 int runScene(const std::string& name, bool quick) {
   std::cout << "== " << name << " ==" << std::endl;
-  return SceneRows(name, quick).run() | cloudContactsRow(name, quick);
+  const int rc = SceneRows(name, quick).run();
+  return rc | cloudContactsRow(name, quick);  // after the scene's rows
 }
 
 }  // namespace
