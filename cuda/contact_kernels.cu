@@ -190,8 +190,13 @@ void checkArgs(const ClassifyLaunch& a, const char* what) {
     throw GpuError(cudaErrorInvalidValue, std::string(what) + ": " + why);
   };
   if (a.num_items <= 0 || a.num_tiles <= 0) bad("nothing to classify");
-  if (!a.items || !a.item_first_tile || !a.x || !a.y || !a.z || !a.tile_count || !a.tile_offset)
-    bad("null array");
+  if (!a.items || !a.item_first_tile || !a.x || !a.y || !a.z) bad("null array");
+}
+
+// The three-step path's own arrays (the one-pass path has none: its offsets come by look-back).
+void checkTileArrays(const ClassifyLaunch& a, const char* what) {
+  if (!a.tile_count || !a.tile_offset)
+    throw GpuError(cudaErrorInvalidValue, std::string(what) + ": null tile count or offset array");
 }
 
 }  // namespace
@@ -206,6 +211,7 @@ std::size_t classifyScanBytes(int num_tiles) {
 
 void launchClassifyCount(const ClassifyLaunch& a, cudaStream_t stream) {
   checkArgs(a, "launchClassifyCount");
+  checkTileArrays(a, "launchClassifyCount");
   if (!a.scan_temp || a.scan_temp_bytes < classifyScanBytes(a.num_tiles))
     throw GpuError(cudaErrorInvalidValue, "launchClassifyCount: scan scratch too small");
   classifyCountKernel<<<static_cast<unsigned>(a.num_tiles), T::kThreads, 0, stream>>>(a);
@@ -226,6 +232,7 @@ void launchClassifyOnePass(const ClassifyLaunch& a, cudaStream_t stream) {
 
 void launchClassifyWrite(const ClassifyLaunch& a, cudaStream_t stream) {
   checkArgs(a, "launchClassifyWrite");
+  checkTileArrays(a, "launchClassifyWrite");
   if (!a.header || (!a.out && a.capacity > 0))
     throw GpuError(cudaErrorInvalidValue, "launchClassifyWrite: null output");
   classifyWriteKernel<<<static_cast<unsigned>(a.num_tiles), T::kThreads, 0, stream>>>(a);
