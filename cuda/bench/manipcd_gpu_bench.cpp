@@ -1120,9 +1120,97 @@ int cloudUpdateRow(bool quick) {
   return gpu.usesGpu() ? 0 : 1;
 }
 
+/// Issue 15, contacts on the device: GpuChecker::check with contacts = kAll (the device classifies
+/// the samples, the CPU decides what the mode needs) against Checker::check on one host thread,
+/// scene 2's robot and one cloud of 1e5 or 1e6 points (the scale study's slab), at random
+/// configurations whose links meet the cloud, self-collision off, the two interleaved; kPerPair
+/// and the three-step compaction in the note. Every result is compared field by field (a
+/// difference fails the run). Goal: the GPU at least as fast.
+int cloudContactsRow(const std::string& name, bool quick) {
+  if (name != "scene2") return 0;  // the cloud is placed for scene 2's robot
+  const Loaded sc = loadBuiltin(name);
+  auto same = [](const Result& a, const Result& b) {  // every field of every pair and contact
+    auto pair_eq = [](const PairHit& x, const PairHit& y) { return x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link; };
+    auto contact_eq = [](const Contact& x, const Contact& y) {
+      return x.link == y.link && x.obstacle == y.obstacle && x.other_link == y.other_link && x.point == y.point && x.p_W == y.p_W &&
+             x.normal_W == y.normal_W && x.depth == y.depth;
+    };
+    return a.colliding == b.colliding && std::ranges::equal(a.pairs, b.pairs, pair_eq) && std::ranges::equal(a.contacts, b.contacts, contact_eq);
+  };
+  int rc = 0;
+  for (std::size_t n : {std::size_t{100000}, std::size_t{1000000}}) {
+    std::mt19937_64 rng(20);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    PointsSoA pts;
+    for (std::size_t i = 0; i < n; ++i) pts.push_back(Vec3(0.2 + 0.5 * u(rng), -0.4 + 0.8 * u(rng), 0.3 * u(rng) * u(rng)));
+    Scene scene = sc.scene;
+    scene.obstacles = {makePointCloudObstacle("scan", std::move(pts), 0.0)};
+    const Checker cpu(sc.robot, scene);
+    const GpuChecker gpu(sc.robot, scene);
+    setenv("MANIPCD_GPU_CLASSIFY", "three-step", 1);  // the other compaction, timed beside
+    const GpuChecker gpu3(sc.robot, scene);
+    unsetenv("MANIPCD_GPU_CLASSIFY");
+    // Self-collision off: its CPU tests are the same code on both sides, and would only add to both.
+    Request all, per_pair, verdict;
+    all.method = per_pair.method = verdict.method = Method::kPoints;
+    all.self_collision = per_pair.self_collision = verdict.self_collision = false;
+    all.contacts = ContactMode::kAll;
+    per_pair.contacts = ContactMode::kPerPair;
+    const std::size_t dof = static_cast<std::size_t>(sc.robot.numDof());
+    const std::vector<double> pool = randomConfigurations(sc.robot, 4000, 21);
+    std::vector<std::vector<double>> qs;
+    for (std::size_t i = 0; (i + 1) * dof <= pool.size() && qs.size() < (quick ? 16u : 48u); ++i) {
+      std::vector<double> q(pool.begin() + static_cast<long>(i * dof), pool.begin() + static_cast<long>((i + 1) * dof));
+      if (cpu.check(q, verdict).colliding) qs.push_back(std::move(q));
+    }
+    const int reps = quick ? 3 : 11;
+    // Times[k]: GPU all, CPU all, GPU per pair, CPU per pair, GPU all with three steps.
+    std::vector<double> t[5];
+    std::vector<std::vector<double>> per_config_g(qs.size()), per_config_c(qs.size());
+    int equal = 0, contacts = 0;
+    for (int rep = 0; rep <= reps; ++rep)
+      for (std::size_t i = 0; i < qs.size(); ++i) {
+        double us[5];
+        auto timed = [&](const auto& checker, const Request& r, double& out) {
+          const auto t0 = Clock::now();
+          Result res = checker.check(qs[i], r);
+          out = usSince(t0);
+          return res;
+        };
+        const Result a = timed(gpu, all, us[0]), b = timed(cpu, all, us[1]), a1 = timed(gpu, per_pair, us[2]),
+                     b1 = timed(cpu, per_pair, us[3]), a3 = timed(gpu3, all, us[4]);
+        if (rep == 0) {  // the first round warms up, and is the one compared
+          equal += same(a, b) && same(a1, b1) && same(a3, b);
+          contacts += static_cast<int>(b.contacts.size());
+          continue;
+        }
+        for (int k = 0; k < 5; ++k) t[k].push_back(us[k]);
+        per_config_g[i].push_back(us[0]);
+        per_config_c[i].push_back(us[1]);
+      }
+    int gpu_wins = 0;
+    for (std::size_t i = 0; i < qs.size(); ++i) gpu_wins += median(per_config_g[i]) <= median(per_config_c[i]);
+    const int checks = static_cast<int>(qs.size());
+    if (equal != checks || !gpu.usesGpu() || qs.empty()) rc = 1;
+    row("scene 2 + " + std::to_string(n) + "-point cloud: check(), contacts = all, no self-collision, configurations "
+            "meeting the cloud, GPU classification + CPU decision",
+        qs.empty() ? std::string("no colliding configuration") : fmt(median(t[0]), 4) + " us median",
+        qs.empty() ? "" : "CPU Checker::check (one thread, indexed) " + fmt(median(t[1]), 4) + " us median: GPU " +
+            fmt(median(t[1]) / median(t[0]), 3) + "x the CPU's speed, faster on " + std::to_string(gpu_wins) + "/" +
+            std::to_string(checks) + " configurations; per pair: GPU " + fmt(median(t[2]), 4) + " us, CPU " +
+            fmt(median(t[3]), 4) + " us (" + fmt(median(t[3]) / median(t[2]), 3) + "x); three-step compaction "
+            "(MANIPCD_GPU_CLASSIFY) " + fmt(median(t[4]), 4) + " us; " + std::to_string(checks) + " configurations x " +
+            std::to_string(reps) + " rounds, " + fmt(static_cast<double>(contacts) / checks, 4) +
+            " contacts per configuration on average; results equal field by field " + std::to_string(equal) + "/" +
+            std::to_string(checks) + (gpu.usesGpu() ? "" : "; GPU NOT USED: " + gpu.status()));
+  }
+  return rc;
+}
+
 int runScene(const std::string& name, bool quick) {
   std::cout << "== " << name << " ==" << std::endl;
-  return SceneRows(name, quick).run();
+  const int rc = SceneRows(name, quick).run();
+  return rc | cloudContactsRow(name, quick);  // after the scene's rows
 }
 
 }  // namespace
