@@ -80,6 +80,41 @@ ChainModel flattenRobot(const RobotModel& robot) {
   return m;
 }
 
+namespace {
+// lo xyz, hi xyz of the points [b, e) (inverted when empty). The points are finite (the scene's
+// checks), so `v < lo ? v : lo` is a minimum, and eight independent lanes let the compiler use
+// vector compares instead of one chain of dependent ones.
+void pointBounds(const HostPoints& h, std::size_t b, std::size_t e, float* out) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<float>* axis[3] = {&h.x, &h.y, &h.z};
+  for (int j = 0; j < 3; ++j) {
+    const float* v = axis[j]->data();
+    float lo[8], hi[8];
+    std::fill(lo, lo + 8, inf);
+    std::fill(hi, hi + 8, -inf);
+    std::size_t k = b;
+    for (; k + 8 <= e; k += 8)
+      for (int l = 0; l < 8; ++l) {
+        lo[l] = v[k + l] < lo[l] ? v[k + l] : lo[l];
+        hi[l] = v[k + l] > hi[l] ? v[k + l] : hi[l];
+      }
+    for (; k < e; ++k) {
+      lo[0] = v[k] < lo[0] ? v[k] : lo[0];
+      hi[0] = v[k] > hi[0] ? v[k] : hi[0];
+    }
+    out[j] = *std::min_element(lo, lo + 8);
+    out[3 + j] = *std::max_element(hi, hi + 8);
+  }
+}
+
+void growBounds(float* box, const float* other) {
+  for (int j = 0; j < 3; ++j) {
+    box[j] = std::min(box[j], other[j]);
+    box[3 + j] = std::max(box[3 + j], other[3 + j]);
+  }
+}
+}  // namespace
+
 HostPoints flattenScene(const Scene& scene, int tile_points, int warp_points) {
   HostPoints h;
   flattenScene(scene, tile_points, warp_points, h);
@@ -101,45 +136,39 @@ void flattenScene(const Scene& scene, int tile_points, int warp_points, HostPoin
   h.num_tiles = std::max<int>(1, static_cast<int>((n + tile_points - 1) / tile_points));
   const std::size_t padded = static_cast<std::size_t>(h.num_tiles) * tile_points;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  h.x.assign(padded, nan);
-  h.y.assign(padded, nan);
-  h.z.assign(padded, nan);
-  std::size_t i = 0;
-  for (const Obstacle& o : scene.obstacles) {
-    const PointsSoA& p = o.samples.points;
-    for (std::size_t k = 0; k < p.size(); ++k, ++i) {
-      h.x[i] = static_cast<float>(p.x[k]);
-      h.y[i] = static_cast<float>(p.y[k]);
-      h.z[i] = static_cast<float>(p.z[k]);
+  // One axis at a time (three streams, not six), NaN only in the padding.
+  for (int j = 0; j < 3; ++j) {
+    std::vector<float>& dst = j == 0 ? h.x : j == 1 ? h.y : h.z;
+    dst.resize(padded);
+    float* d = dst.data();
+    for (const Obstacle& o : scene.obstacles) {
+      const std::vector<double>& src = j == 0 ? o.samples.points.x : j == 1 ? o.samples.points.y : o.samples.points.z;
+      for (double v : src) *d++ = static_cast<float>(v);
     }
+    std::fill(d, dst.data() + padded, nan);
   }
   const std::size_t warps = padded / warp_points;
-  const float inf = std::numeric_limits<float>::infinity();
+  const std::size_t wp = static_cast<std::size_t>(warp_points);
   h.warp_bounds.resize(6 * warps);
-  for (std::size_t w = 0; w < warps; ++w) {
-    float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-    for (std::size_t k = w * warp_points; k < (w + 1) * warp_points && k < n; ++k) {
-      const float v[3] = {h.x[k], h.y[k], h.z[k]};
-      for (int j = 0; j < 3; ++j) {
-        lo[j] = std::min(lo[j], v[j]);
-        hi[j] = std::max(hi[j], v[j]);
-      }
-    }
-    for (int j = 0; j < 3; ++j) {
-      h.warp_bounds[6 * w + j] = lo[j];
-      h.warp_bounds[6 * w + 3 + j] = hi[j];
-    }
-  }
+  for (std::size_t w = 0; w < warps; ++w)
+    pointBounds(h, w * wp, std::min(n, (w + 1) * wp), &h.warp_bounds[6 * w]);
+  // An obstacle's bounds: its whole warps' bounds, and the points of the warps it shares with a
+  // neighbour (a running minimum over 300,000 points took longer than the rest of the flattening).
   for (std::size_t o = 0; o + 1 < h.obstacle_begin.size(); ++o) {
-    float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-    for (int k = h.obstacle_begin[o]; k < h.obstacle_begin[o + 1]; ++k) {
-      const float v[3] = {h.x[k], h.y[k], h.z[k]};
-      for (int j = 0; j < 3; ++j) {
-        lo[j] = std::min(lo[j], v[j]);
-        hi[j] = std::max(hi[j], v[j]);
-      }
+    const std::size_t b = static_cast<std::size_t>(h.obstacle_begin[o]);
+    const std::size_t e = static_cast<std::size_t>(h.obstacle_begin[o + 1]);
+    const std::size_t wb = (b + wp - 1) / wp, we = e / wp;  // the whole warps [wb, we)
+    float box[6];
+    if (wb >= we) {
+      pointBounds(h, b, e, box);
+    } else {
+      pointBounds(h, b, wb * wp, box);
+      float part[6];
+      pointBounds(h, we * wp, e, part);
+      growBounds(box, part);
+      for (std::size_t w = wb; w < we; ++w) growBounds(box, &h.warp_bounds[6 * w]);
     }
-    h.obstacle_bounds.insert(h.obstacle_bounds.end(), {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]});
+    h.obstacle_bounds.insert(h.obstacle_bounds.end(), box, box + 6);
   }
 }
 

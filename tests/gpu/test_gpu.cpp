@@ -321,6 +321,57 @@ TEST(GpuDeviceModel, ScenePointsArePaddedAndBounded) {
                 h.z[i] >= wb[2] && h.z[i] <= wb[5]);
   }
 }
+
+// The flattening's bounds are the exact ones (the culls skip a warp or an obstacle by them, so
+// one too small would miss points): every warp's and obstacle's against a plain loop over its
+// float points, on obstacles of random sizes around the warp size (empty, shorter than a warp,
+// sharing warps with their neighbours), the points and the padding as they should be.
+TEST(GpuDeviceModel, BoundsAreExactForObstaclesOfEverySize) {
+  test::Random rng(test::testSeed());
+  const int tile = 2048, warp = 256;
+  for (int round = 0; round < 20; ++round) {
+    Scene scene;
+    const int count = rng.uniformInt(1, 12);
+    for (int o = 0; o < count; ++o) {
+      Obstacle ob;
+      ob.name = "o" + std::to_string(o);
+      const int kind = rng.uniformInt(0, 3);
+      const int n = kind == 0 ? 0 : kind == 1 ? rng.uniformInt(1, warp + 1) : rng.uniformInt(1, 5000);
+      for (int i = 0; i < n; ++i) ob.samples.points.push_back(rng.vec3(-3.0, 3.0) + Vec3(o, -o, 0.5 * o));
+      scene.obstacles.push_back(std::move(ob));
+    }
+    const gpu::detail::HostPoints h = gpu::detail::flattenScene(scene, tile, warp);
+    const std::vector<float>* axis[3] = {&h.x, &h.y, &h.z};
+    auto exact = [&](int b, int e, int j, bool hi) {
+      float v = hi ? -INFINITY : INFINITY;
+      for (int k = b; k < e; ++k) v = hi ? std::max(v, (*axis[j])[k]) : std::min(v, (*axis[j])[k]);
+      return v;
+    };
+    int i = 0;
+    for (std::size_t o = 0; o < scene.obstacles.size(); ++o) {
+      const PointsSoA& p = scene.obstacles[o].samples.points;
+      ASSERT_EQ(h.obstacle_begin[o], i);
+      for (std::size_t k = 0; k < p.size(); ++k, ++i)
+        ASSERT_TRUE(h.x[i] == static_cast<float>(p.x[k]) && h.y[i] == static_cast<float>(p.y[k]) &&
+                    h.z[i] == static_cast<float>(p.z[k]));
+      for (int j = 0; j < 3; ++j) {
+        const int b = h.obstacle_begin[o], e = h.obstacle_begin[o + 1];
+        EXPECT_EQ(h.obstacle_bounds[6 * o + j], exact(b, e, j, false)) << "round " << round << " obstacle " << o;
+        EXPECT_EQ(h.obstacle_bounds[6 * o + 3 + j], exact(b, e, j, true)) << "round " << round << " obstacle " << o;
+      }
+    }
+    ASSERT_EQ(h.num_points, i);
+    for (std::size_t k = static_cast<std::size_t>(i); k < h.x.size(); ++k) ASSERT_TRUE(std::isnan(h.z[k]));
+    for (std::size_t w = 0; w < h.warp_bounds.size() / 6; ++w) {
+      const int b = static_cast<int>(w) * warp, e = std::min(i, b + warp);
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_EQ(h.warp_bounds[6 * w + j], exact(b, e, j, false)) << "round " << round << " warp " << w;
+        EXPECT_EQ(h.warp_bounds[6 * w + 3 + j], exact(b, e, j, true)) << "round " << round << " warp " << w;
+      }
+    }
+    if (HasFailure()) return;
+  }
+}
 #endif
 
 // ---------------------------------------------------------------------------------------------
