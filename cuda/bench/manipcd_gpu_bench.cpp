@@ -1101,6 +1101,21 @@ int cloudUpdateRow(bool quick) {
       tc.push_back(usSince(t0));
     }
   }
+  // Where the update's time goes: the host's flattening into float tiles, and the upload of
+  // those floats from pageable memory (the rest is the checks and the copy of the doubles).
+  detail::HostPoints flat;
+  std::vector<double> tf, tu;
+  detail::DeviceBuffer<float> dev_points;
+  for (int r = 0; r < 7; ++r) {
+    auto t0 = Clock::now();
+    detail::flattenScene(gpu.cpu().scene(), detail::Tuning::kTilePoints, detail::Tuning::kWarpPoints, flat);
+    tf.push_back(usSince(t0));
+    dev_points.resize(flat.x.size());
+    t0 = Clock::now();
+    for (const std::vector<float>* a : {&flat.x, &flat.y, &flat.z})
+      MANIPCD_CUDA_CHECK(cudaMemcpy(dev_points.get(), a->data(), a->size() * sizeof(float), cudaMemcpyHostToDevice));
+    tu.push_back(usSince(t0));
+  }
   Scene fresh_scene = sc.scene;
   fresh_scene.obstacles.push_back(makePointCloudObstacle("scan", frames[(reps + 1) % 2], 0.0));
   const Checker fresh(sc.robot, fresh_scene);
@@ -1113,7 +1128,8 @@ int cloudUpdateRow(bool quick) {
   int same = 0;
   for (int i = 0; i < 1000; ++i) same += v[i] == ref[i];
   row("GpuChecker::updatePointCloud, scene 2 + 300,000 points", fmt(median(tg) / 1e3, 4) + " ms median",
-      "p90 " + fmt(percentile(tg, 0.9) / 1e3, 4) + " ms; not included, paid by the first CPU-answered request "
+      "p90 " + fmt(percentile(tg, 0.9) / 1e3, 4) + " ms; of which the host's flattening " + fmt(median(tf) / 1e3, 4) +
+          " ms and the float upload from pageable memory " + fmt(median(tu) / 1e3, 4) + " ms (timed alone); not included, paid by the first CPU-answered request "
           "after it: the CPU index rebuild " + fmt(median(tl) / 1e3, 4) + " ms median (Checker::updatePointCloud " +
           fmt(median(tc) / 1e3, 4) + " ms) on one host core; points-method verdicts after it equal a fresh "
           "checker's " + std::to_string(same) + "/1000 (float kernel band); goal <= 1 ms; " + gpu.status());
