@@ -73,11 +73,11 @@ class CheckerStepEngine : public StepEngine {
 enum class Backend { kCpu, kGpu, kAuto };
 
 /// Configurations per call from which kAuto takes the GPU (when one is usable). Below it the CPU
-/// is the faster choice: one GPU check costs about 11 us against the CPU's 0.2-0.5 us, and a
-/// 1024-configuration GPU batch 28 us end to end against about 180 us on one core
-/// (docs/benchmarks.md, "--backend auto"); the crossover lies between 64 and 1024, so 1024
-/// never picks the slower one. Every CLI command checks one configuration per step, so there
-/// kAuto always means the CPU.
+/// is the faster choice: one exact GPU check costs 22-27 us end to end on an H100 against the
+/// CPU's 0.3-0.7 us, and GpuChecker::crossover() measured the batch crossover at 38-291
+/// configurations on the built-in scenes (docs/benchmarks.md, "GPU batches end to end"), so 1024
+/// does not pick the slower one there. Every CLI command checks one configuration per step, so
+/// there kAuto always means the CPU; library batches go by GpuChecker::checkBatchAuto.
 inline constexpr std::size_t kAutoGpuMinBatch = 1024;
 
 /// The backend a run actually uses: kCpu or kGpu. kGpu without a usable GPU gives kCpu and a
