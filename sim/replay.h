@@ -74,7 +74,7 @@ enum class Backend { kCpu, kGpu, kAuto };
 
 /// Configurations per call from which kAuto takes the GPU (when one is usable). Below it the CPU
 /// is the faster choice: one exact GPU check costs 22-27 us end to end on an H100 against the
-/// CPU's 0.3-0.7 us, and GpuChecker::crossover() measured the batch crossover at 38-291
+/// CPU's 0.3-0.8 us, and GpuChecker::crossover() measured the batch crossover at 141-178
 /// configurations on the built-in scenes (docs/benchmarks.md, "GPU batches end to end"), so 1024
 /// does not pick the slower one there. Every CLI command checks one configuration per step, so
 /// there kAuto always means the CPU; library batches go by GpuChecker::checkBatchAuto.
