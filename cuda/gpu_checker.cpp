@@ -898,6 +898,7 @@ const Checker& GpuChecker::cpu() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   return impl_->cpuFresh();
 }
+const RobotModel& GpuChecker::robot() const { return impl_->cpu.robot(); }
 
 Result GpuChecker::check(std::span<const double> q, const Request& request) const {
   const Impl& m = *impl_;

@@ -46,6 +46,7 @@ bool GpuChecker::resident() const { return impl_->resident; }
 bool GpuChecker::exactOnGpu() const { return false; }
 std::uint64_t GpuChecker::lastDoublePasses() const { return 0; }
 const Checker& GpuChecker::cpu() const { return impl_->cpu; }
+const RobotModel& GpuChecker::robot() const { return impl_->cpu.robot(); }
 void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   impl_->cpu.updatePointCloud(obstacle, points_W);
 }

@@ -118,6 +118,29 @@ Batch asBatch(const py::handle& obj, const RobotModel& robot, const std::string&
 
 std::uint64_t batchCopies() { return g_batch_copies.load(); }
 
+PointsSoA asPoints(const py::handle& obj, const std::string& what) {
+  if (!py::isinstance<py::array>(obj))
+    fail(what, "expected an (N, 3) array of float64 points, got a " +
+                   std::string(py::str(obj.get_type().attr("__name__"))) + " object");
+  const auto in = py::reinterpret_borrow<py::array>(obj);
+  requireFloat(in, what);
+  if (in.ndim() != 2 || in.shape(1) != 3) fail(what, "expected an (N, 3) array of points, got shape " + shapeText(in));
+  const Float64Array arr = Float64Array::ensure(in);
+  if (!arr) throw py::error_already_set();
+  const std::size_t n = static_cast<std::size_t>(arr.shape(0));
+  PointsSoA p;
+  p.x.resize(n);
+  p.y.resize(n);
+  p.z.resize(n);
+  const double* d = arr.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] = d[3 * i];
+    p.y[i] = d[3 * i + 1];
+    p.z[i] = d[3 * i + 2];
+  }
+  return p;  // the values are checked by updatePointCloud, which names a bad point
+}
+
 std::vector<double> asConfiguration(const py::handle& obj, const RobotModel& robot,
                                     const std::string& what) {
   const int dof = robot.numDof();

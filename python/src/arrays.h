@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "manipcd/core/types.h"
 #include "manipcd/robot/robot_model.h"
 
 namespace manipcd::python {
@@ -47,6 +48,11 @@ std::optional<std::span<const float>> asFloatRowsInPlace(const py::handle& obj, 
 /// How many conversion copies asBatch has made in this process (Python's manipcd._batch_copies):
 /// the tests' proof that a float64 C-contiguous batch is read in place and any other costs one.
 std::uint64_t batchCopies();
+
+/// An (N, 3) array of points (world frame, metres; any floating-point dtype and memory order,
+/// N may be 0) as the checkers' PointsSoA. Throws Error naming `what` for anything else; the
+/// values themselves (finite, within kMaxCoordinate) are checked by the checker's update.
+PointsSoA asPoints(const py::handle& obj, const std::string& what);
 
 /// One configuration `what` of size dof: a 1-D numpy array of floating-point dtype, or a sequence
 /// of numbers; validated as above. Throws Error otherwise.

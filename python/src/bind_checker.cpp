@@ -2,7 +2,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
+#include <type_traits>
 
 #include "arrays.h"
 #include "bindings.h"
@@ -139,7 +141,7 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
   if (!return_pairs) {
     std::vector<std::uint8_t> v;
     {
-      py::gil_scoped_release release;
+      const QueryScope scope(c);
       v = c.checker.checkBatch(q, req, threads, lanes);
     }
     return verdictArray(v.data(), v.size());
@@ -147,7 +149,7 @@ py::object checkBatch(const PyChecker& c, const py::handle& Q, const std::string
   std::vector<std::uint8_t> v;
   std::vector<PairHit> first(b.rows);
   {
-    py::gil_scoped_release release;
+    const QueryScope scope(c);
     v = c.checker.checkBatch(q, first, req, threads, lanes);
   }
   py::array_t<BatchPairRecord> pairs(static_cast<py::ssize_t>(b.rows));
@@ -162,7 +164,7 @@ template <bool kAuto>
 py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::string& method,
                          double margin, bool self_collision, bool certified, bool return_pairs) {
   const Request req = makeRequest(method, margin, self_collision, certified);
-  const RobotModel& robot = c.checker.cpu().robot();
+  const RobotModel& robot = c.checker.robot();
   // float32 rows go to the device as they are (half the bytes); anything else as asBatch has it.
   // (check_batch_auto: the CPU side takes float64, so float32 rows are converted there.)
   const std::optional<std::span<const float>> f32 =
@@ -173,7 +175,7 @@ py::object gpuCheckBatch(const PyGpuChecker& c, const py::handle& Q, const std::
   std::vector<std::uint8_t> v(rows, 0);
   std::vector<gpu::BatchHit> hits(return_pairs ? rows : 0);
   {
-    py::gil_scoped_release release;
+    const QueryScope scope(c);
     if (f32) c.checker.checkBatch(*f32, v, req, hits);
     else if (kAuto) c.checker.checkBatchAuto(b->values(), v, req, hits);
     else c.checker.checkBatch(b->values(), v, req, hits);
@@ -195,7 +197,7 @@ PyResult checkOne(const C& c, const RobotModel& robot, const py::handle& q_obj,
   const std::vector<double> q = asConfiguration(q_obj, robot, "q");
   PyResult out;
   out.names = c.names;
-  py::gil_scoped_release release;
+  const QueryScope scope(c);
   out.result = c.checker.check(q, req);
   return out;
 }
@@ -207,6 +209,40 @@ certified: no contact of the exact geometry is missed (method points only); cont
 (verdict and first pair only), 'per_pair' (the deepest contact of every colliding pair) or 'all'.
 Raises manipcd.Error for a bad q (wrong size, NaN, outside the joint limits) or bad options.)doc";
 
+// C.update_point_cloud(obstacle, points) for Checker and GpuChecker. The GIL is kept throughout,
+// so no query of `c` can start meanwhile; one already running on another thread (busy) makes it
+// raise instead of racing it, as the C++ update is not safe beside queries.
+template <class C>
+void updatePointCloud(C& c, const py::handle& obstacle, const py::handle& points) {
+  const std::string what = "update_point_cloud";
+  int index = -1;
+  if (py::isinstance<py::str>(obstacle)) {
+    const std::string name = obstacle.cast<std::string>();
+    const std::vector<std::string>& names = c.names->obstacles;
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) fail(what, "no obstacle named '" + name + "' in the scene");
+    index = static_cast<int>(it - names.begin());
+  } else if (py::isinstance<py::int_>(obstacle) && !py::isinstance<py::bool_>(obstacle)) {
+    index = obstacle.cast<int>();
+  } else {
+    fail(what, "obstacle must be an index (int) or a name (str)");
+  }
+  PointsSoA p = asPoints(points, "points");
+  if (c.busy.load() > 0)
+    fail(what, "a query of this checker is running on another thread; replace the cloud between queries");
+  if constexpr (std::is_same_v<C, PyChecker>)
+    c.checker.updatePointCloud(index, std::move(p));
+  else
+    c.checker.updatePointCloud(index, p);
+}
+
+constexpr const char* kUpdateCloudDoc = R"doc(Replaces the points of a point-cloud obstacle (by
+index into obstacle_names, or by name) with `points`, an (N, 3) array in the world frame (metres;
+N may be 0: the cloud then meets nothing), as a camera's new frame: every later query answers
+for the new cloud as a checker built with it would. Raises manipcd.Error, the checker unchanged,
+for an obstacle that is not a point cloud, a non-finite or out-of-range point (named by its
+row), a scene above the point limit, or while a query of this checker runs on another thread.)doc";
+
 // Checker._time_check_batch: the C++ Checker::checkBatch alone, timed in C++, for the overhead
 // benchmark (python/bench/).
 std::vector<double> timeCheckBatch(const PyChecker& c, const py::handle& Q,
@@ -214,7 +250,7 @@ std::vector<double> timeCheckBatch(const PyChecker& c, const py::handle& Q,
   const Request req = makeRequest(method, 0.0, true, false);
   const Batch b = asBatch(Q, c.checker.robot(), "Q");
   if (repeats < 1) fail("repeats", "must be >= 1");
-  py::gil_scoped_release release;
+  const QueryScope scope(c);
   std::vector<double> s;
   for (int k = 0; k < repeats; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -268,7 +304,8 @@ void bindCpuChecker(py::module_& m) {
   py::class_<PyChecker>(m, "Checker",
                         "Checks configurations of one robot against one static scene (CPU). The "
                         "scene's self_collision_pairs replace the robot's set I, as in the CLI. "
-                        "Every method is thread-safe.")
+                        "Every query is thread-safe; update_point_cloud raises while a query runs on another "
+                        "thread.")
       .def(py::init([](const RobotModel& robot, const Scene& scene) {
              py::gil_scoped_release release;
              return std::make_unique<PyChecker>(robot, scene);
@@ -284,6 +321,10 @@ void bindCpuChecker(py::module_& m) {
           py::arg("q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
           py::arg("self_collision") = true, py::arg("certified") = false,
           py::arg("contacts") = "none", py::arg("use_index") = true, kCheckDoc)
+      .def("update_point_cloud", &updatePointCloud<PyChecker>, py::arg("obstacle"), py::arg("points"),
+           kUpdateCloudDoc)
+      .def("_busy", [](const PyChecker& c) { return c.busy.load() > 0; },
+           "Whether a query of this checker runs without the GIL now (for the tests).")
       .def("check_batch", &checkBatch, py::arg("Q"), py::kw_only(),
            py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
            py::arg("self_collision") = true, py::arg("certified") = false, py::arg("threads") = 0,
@@ -331,7 +372,7 @@ void bindBackends(py::module_& m) {
 py::dict crossoverDict(const PyGpuChecker& c) {
   gpu::GpuChecker::Crossover x;
   {
-    py::gil_scoped_release release;
+    const QueryScope scope(c);
     x = c.checker.crossover();
   }
   py::dict d;
@@ -368,7 +409,7 @@ void bindGpuChecker(py::module_& m) {
           "check",
           [](const PyGpuChecker& c, const py::handle& q, const std::string& method, double margin,
              bool self_collision, bool certified, const std::string& contacts) {
-            return checkOne(c, c.checker.cpu().robot(), q, method, margin, self_collision,
+            return checkOne(c, c.checker.robot(), q, method, margin, self_collision,
                             certified, contacts, true);
           },
           py::arg("q"), py::kw_only(), py::arg("method") = kDefaultMethod, py::arg("margin") = 0.0,
@@ -386,6 +427,8 @@ void bindGpuChecker(py::module_& m) {
           "sample. A float32 C-contiguous Q is read in place and sent to the device as float "
           "(half the bytes; each value widened exactly to float64 there, so the verdicts are those "
           "of the float values); rows in pinned memory (manipcd.HostPin) skip the staging copy.")
+      .def("update_point_cloud", &updatePointCloud<PyGpuChecker>, py::arg("obstacle"), py::arg("points"),
+           kUpdateCloudDoc)
       .def(
           "check_batch_auto", &gpuCheckBatch<true>, py::arg("Q"), py::kw_only(), py::arg("method") = kDefaultMethod,
           py::arg("margin") = 0.0, py::arg("self_collision") = true, py::arg("certified") = false,
@@ -403,7 +446,7 @@ void bindGpuChecker(py::module_& m) {
       .def_property_readonly("obstacle_names",
                              [](const PyGpuChecker& c) { return c.names->obstacles; })
       .def_property_readonly(
-          "dof", [](const PyGpuChecker& c) { return c.checker.cpu().robot().numDof(); });
+          "dof", [](const PyGpuChecker& c) { return c.checker.robot().numDof(); });
 }
 
 }  // namespace

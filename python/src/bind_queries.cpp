@@ -105,7 +105,7 @@ planning::PlanResult plan(const PyChecker& c, const py::handle& start_obj,
   const int dof = c.checker.robot().numDof();
   const std::vector<double> start = planEndpoint(start_obj, dof, "start"),
                             goal = planEndpoint(goal_obj, dof, "goal");
-  py::gil_scoped_release release;
+  const QueryScope scope(c);
   return planning::planPath(c.checker, start, goal, o);
 }
 
@@ -191,7 +191,7 @@ void bindSwept(py::module_& m) {
         const SweptOptions opt = sweptOptions(delta, threads);
         const std::vector<double> qa = asConfiguration(qa_obj, c.checker.robot(), "q_a");
         const std::vector<double> qb = asConfiguration(qb_obj, c.checker.robot(), "q_b");
-        py::gil_scoped_release release;
+        const QueryScope scope(c);
         return checkMotion(c.checker, qa, qb, req, opt);
       },
       py::arg("q_a"), py::arg("q_b"), py::kw_only(), py::arg("method") = kDefaultMethod,
@@ -212,7 +212,7 @@ void bindSwept(py::module_& m) {
         if (from.rows != to.rows)
           fail("Q_to", std::to_string(to.rows) + " rows for the " + std::to_string(from.rows) +
                            " rows of Q_from");
-        py::gil_scoped_release release;
+        const QueryScope scope(c);
         return checkMotions(c.checker, from.values(), to.values(), req, opt);
       },
       py::arg("Q_from"), py::arg("Q_to"), py::kw_only(), py::arg("method") = kDefaultMethod,

@@ -4,6 +4,7 @@
 
 #include <pybind11/pybind11.h>
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct PyResult {
 struct PyChecker {
   std::shared_ptr<const Names> names;
   Checker checker;
+  /// Queries of this checker running without the GIL (QueryScope): update_point_cloud, which
+  /// keeps the GIL, refuses while one runs, as the C++ update is not safe beside queries.
+  mutable std::atomic<int> busy{0};
   PyChecker(const RobotModel& robot, const Scene& scene);
 };
 
@@ -42,8 +46,26 @@ struct PyChecker {
 struct PyGpuChecker {
   std::shared_ptr<const Names> names;
   gpu::GpuChecker checker;
+  mutable std::atomic<int> busy{0};  ///< as PyChecker::busy
   PyGpuChecker(const RobotModel& robot, const Scene& scene);
 };
+
+/// The GIL released for a query of checker `c`, the query counted in c.busy from before the
+/// release until after the GIL is taken back (members are built in order, destroyed in reverse).
+template <class C>
+class QueryScope {
+ public:
+  explicit QueryScope(const C& c) : count_(c.busy) {}
+
+ private:
+  struct Count {
+    explicit Count(std::atomic<int>& n) : n(n) { ++n; }
+    ~Count() { --n; }
+    std::atomic<int>& n;
+  } count_;
+  py::gil_scoped_release release_;
+};
+
 
 /// The C++ Request's default method: the default of every `method=` argument.
 inline const std::string kDefaultMethod = methodName(Request{}.method);

@@ -153,3 +153,77 @@ def test_gpu_checker_float32_rows_auto_and_pinning(scenarios, seed, capfd):
     np.testing.assert_array_equal(gpu.check_batch(buf), checker.check_batch(Q))
     with pytest.raises(manipcd.Error, match="C-contiguous"):
         manipcd.HostPin(Q[:, ::2])
+
+
+def _cloud_scenario(tmp_path, robot_scene, points, radius):
+    """A scene of the same robot with one point cloud `points`, written to an .xyz file (for an
+    empty frame one point 100 m away, which no link reaches: a file without points, or a scene
+    without obstacles, is refused): the checker an updated one must equal."""
+    xyz = tmp_path / "frame.xyz"
+    np.savetxt(xyz, points if len(points) else np.full((1, 3), 100.0), fmt="%.17g")
+    yaml = tmp_path / "frame.yaml"
+    srdf = f"srdf: {robot_scene.robot_srdf}\n" if robot_scene.robot_srdf else ""
+    yaml.write_text(f"name: frame\nrobot: {robot_scene.robot_urdf}\n{srdf}obstacles:\n"
+                    f"  - name: scan\n    pointcloud: {{file: {xyz}, radius: {radius}}}\n")
+    return manipcd.load_scenario(str(yaml))
+
+
+@pytest.mark.parametrize("kind", ["Checker", "GpuChecker"])
+def test_update_point_cloud_equals_a_fresh_checker(tmp_path, seed, kind, capfd):
+    robot, scene = manipcd.load_scenario("table_scan")
+    checker = getattr(manipcd, kind)(robot, scene)
+    capfd.readouterr()
+    rng = np.random.default_rng(seed)
+    Q = random_configurations(robot, 1500, rng)
+    (cloud,) = scene.obstacle_names
+    for frame, n in enumerate([3000, 0, 800]):
+        pts = np.column_stack([rng.uniform(0.2, 0.7, n), rng.uniform(-0.4, 0.4, n), rng.uniform(0.0, 0.5, n)])
+        # By name on even frames, by index on odd ones; a transposed (non-contiguous) array too.
+        checker.update_point_cloud(cloud if frame % 2 == 0 else 0, pts if frame != 2 else pts.T.copy().T)
+        _, fresh_scene = _cloud_scenario(tmp_path, scene, pts, 0.003)
+        ref = manipcd.Checker(robot, fresh_scene)
+        for method in ("exact", "points"):
+            v = checker.check_batch(Q, method=method)
+            np.testing.assert_array_equal(v, ref.check_batch(Q, method=method), err_msg=f"seed {seed} frame {frame}")
+        for q in Q[:40]:
+            a, b = checker.check(q, contacts="all"), ref.check(q, contacts="all")
+            assert bool(a) == bool(b) and len(a.contacts) == len(b.contacts), f"seed {seed} frame {frame}"
+    # Bad input: one-line errors, the checker unchanged.
+    before = checker.check_batch(Q)
+    bad = np.zeros((10, 3))
+    bad[4, 1] = np.nan
+    with pytest.raises(manipcd.Error, match=r"point 4 of the point cloud is not finite"):
+        checker.update_point_cloud(cloud, bad)
+    with pytest.raises(manipcd.Error, match=r"^points: expected an \(N, 3\) array of points, got shape \(10, 2\)"):
+        checker.update_point_cloud(cloud, np.zeros((10, 2)))
+    with pytest.raises(manipcd.Error, match=r"no obstacle named 'table'"):
+        checker.update_point_cloud("table", np.zeros((1, 3)))
+    with pytest.raises(manipcd.Error, match=r"no obstacle 3"):
+        checker.update_point_cloud(3, np.zeros((1, 3)))
+    with pytest.raises(manipcd.Error, match=r"dtype int64 is not a floating-point type"):
+        checker.update_point_cloud(cloud, np.zeros((1, 3), dtype=np.int64))
+    np.testing.assert_array_equal(checker.check_batch(Q), before)
+
+
+def test_update_point_cloud_refuses_a_box_and_a_running_query(scenarios, seed):
+    robot, scene, checker = scenarios["scene1"]
+    with pytest.raises(manipcd.Error, match=r"is not a point cloud"):
+        checker.update_point_cloud(0, np.zeros((1, 3)))
+    import threading
+    robot, scene = manipcd.load_scenario("table_scan")
+    c = manipcd.Checker(robot, scene)
+    Q = random_configurations(robot, 400000, np.random.default_rng(seed))
+    t = threading.Thread(target=lambda: c.check_batch(Q, threads=1))
+    t.start()
+    try:
+        # The batch takes about a second on one core; it must still be running here.
+        for _ in range(200):
+            if c._busy():
+                break
+            threading.Event().wait(0.005)
+        assert c._busy() and t.is_alive(), "the batch ended before the update could be tried"
+        with pytest.raises(manipcd.Error, match=r"a query of this checker is running on another thread"):
+            c.update_point_cloud(0, np.zeros((5, 3)))
+    finally:
+        t.join()
+    c.update_point_cloud(0, np.zeros((5, 3)))  # after it, fine

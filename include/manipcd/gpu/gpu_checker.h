@@ -192,8 +192,11 @@ class GpuChecker {
   /// CPU's.
   void updatePointCloud(int obstacle, const PointsSoA& points_W);
 
-  /// The CPU checker used for fallbacks.
+  /// The CPU checker used for fallbacks (its index brought up to date first after an update).
   const Checker& cpu() const;
+  /// The robot, with the scene's self-collision pairs as the checker uses them (no waiting on a
+  /// deferred rebuild, unlike cpu()).
+  const RobotModel& robot() const;
 
  private:
   struct Impl;
