@@ -94,10 +94,6 @@ void spinUntil(Done&& done, cudaStream_t stream, const char* unwritten,
 /// copy and the last one's kernel, which nothing overlaps, cost tens of microseconds.
 constexpr std::size_t kExactChunk = 65536;
 
-/// Whether [p, p + bytes) is page-locked host memory (cudaHostAlloc, cudaHostRegister), which
-/// cudaMemcpyAsync moves by DMA without a staging copy. Both ends are asked: a range that runs
-/// past a registration is staged (a wrong "no" costs only the copy; a wrong "yes" would not be
-/// wrong either, cudaMemcpyAsync copies pageable memory correctly, only synchronously).
 bool pageLockedByte(const void* x) {
   cudaPointerAttributes at{};
   if (cudaPointerGetAttributes(&at, x) != cudaSuccess) {
@@ -106,6 +102,11 @@ bool pageLockedByte(const void* x) {
   }
   return at.type == cudaMemoryTypeHost;
 }
+
+/// Whether [p, p + bytes) is page-locked host memory (cudaHostAlloc, cudaHostRegister), which
+/// cudaMemcpyAsync moves by DMA without a staging copy. Both ends are asked: a range that runs
+/// past a registration is staged (a wrong "no" costs only the copy; a wrong "yes" would not be
+/// wrong either, cudaMemcpyAsync copies pageable memory correctly, only synchronously).
 bool pageLocked(const void* p, std::size_t bytes) {
   if (!p || bytes == 0) return false;
   return pageLockedByte(p) && pageLockedByte(static_cast<const std::uint8_t*>(p) + bytes - 1);
@@ -1151,7 +1152,7 @@ HostPin::HostPin(const void* data, std::size_t bytes) {
   // Asked first, so that the usual refusal is no failed CUDA call (which compute-sanitizer and
   // CUDA error hooks report); a range that overlaps a pinned one only inside still gets the
   // driver's refusal below.
-  if (pageLocked(data, 1) || pageLocked(static_cast<const std::uint8_t*>(data) + bytes - 1, 1)) {
+  if (pageLockedByte(data) || pageLockedByte(static_cast<const std::uint8_t*>(data) + bytes - 1)) {
     why_ = "already page-locked (pinned or registered elsewhere): nothing to do";
     return;
   }
