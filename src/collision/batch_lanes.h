@@ -22,6 +22,9 @@ namespace manipcd::lanes {
 
 inline constexpr int kMaxDof = 32;
 inline constexpr int kMaxWidth = 8;  ///< the widest kernel
+/// Rows per kernel call: enough registers of configurations for their rare obstacle pairs to fill
+/// a SAT's lanes (batch_lanes_impl.h's PairQueue).
+inline constexpr std::size_t kMaxRows = 64;
 inline constexpr std::size_t kMaxSteps = 64;
 inline constexpr std::size_t kMaxBoxes = 32;
 
@@ -51,7 +54,7 @@ struct Plan {
 /// A configuration's verdict from a kernel.
 enum : std::uint8_t { kFree = 0, kColliding = 1, kUndecided = 2 };
 
-/// Decides `count` (1 .. width) configurations, row-major at q (plan.dof values each, already
+/// Decides `count` (1 .. kMaxRows) configurations, row-major at q (plan.dof values each, already
 /// validated), into out[0 .. count). When `first` is given, first[i] receives the first
 /// colliding pair of a kColliding lane in check()'s order as a code: b * num_obstacles + o for
 /// box b against obstacle o, num_boxes * num_obstacles + s for self pair s; -1 otherwise.

@@ -40,14 +40,96 @@ struct LaneState {
   return gap <= L{};
 }
 
-// Link box b (grown by the margin here) against the obstacles, group by group. kFirst: the
-// lanes it is the first to hit stay open through all its obstacles, so each gets its first pair.
+// Link box against box obstacle pairs waiting for a full register. A lane's box meets an
+// obstacle's AABB rarely (about 2 pairs per 8 configurations on scene 2), so a SAT run as soon as
+// one meets has one lane of the register busy; queued pairs of different configurations share
+// one SAT instead. Each lane still evaluates satBoxBoxSeparated's expressions on that pair's own
+// values, so its verdict is check()'s bit for bit.
+struct PairQueue {
+  static constexpr int kFields = 15;  // a BoxW: c, axis, h
+  alignas(64) double link[kFields][kW] = {};  // zeros, not indeterminate values, in idle lanes
+  alignas(64) double obstacle[kFields][kW] = {};
+  alignas(64) double tol[kW] = {};
+  std::uint32_t row[kW] = {};
+  double code[kW] = {};
+  int n = 0;
+};
+
+/// One kernel call's rows: what their lanes and the queued obstacle pairs found, and the queue.
+struct CallState {
+  std::uint8_t hit[kMaxRows] = {};
+  std::uint8_t undecided[kMaxRows] = {};
+  double code[kMaxRows];  // kFirst: the smallest colliding pair code per row
+  PairQueue queue;
+  CallState() {
+    for (double& c : code) c = 1e300;
+  }
+};
+
+template <typename F>
+[[gnu::always_inline]] inline void forFields(F&& f) {
+  int i = 0;
+  for (int k = 0; k < 3; ++k) f(i++, [k](auto& b) -> auto& { return b.c[k]; });
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) f(i++, [k, j](auto& b) -> auto& { return b.axis[k][j]; });
+  for (int k = 0; k < 3; ++k) f(i++, [k](auto& b) -> auto& { return b.h[k]; });
+}
+
+// The queued pairs' SAT, then the queue is empty. Not inlined (nor queuePairs): in the pair
+// loop's body they cost registers and code size on every pass for what runs on few of them
+// (inlined, the kernel ran 5 % slower).
+[[gnu::noinline]] inline void runQueue(CallState& cs) {
+  PairQueue& q = cs.queue;
+  if (q.n == 0) return;
+  raw::BoxW<L> a, o;
+  L tol;
+  auto load = [](const double* src) {
+    L v;
+    __builtin_memcpy(&v, src, sizeof v);
+    return v;
+  };
+  forFields([&](int i, auto field) {
+    field(a) = load(q.link[i]);
+    field(o) = load(q.obstacle[i]);
+  });
+  tol = load(q.tol);
+  M live = noLanes<L>();
+  for (int i = 0; i < kW; ++i) live[i] = i < q.n ? -1 : 0;
+  const M coll = live & ~raw::satBoxBoxSeparated<L, L>(a, o, tol, ~live);
+  for (unsigned bits = bitsOf(coll); bits; bits &= bits - 1) {
+    const int i = __builtin_ctz(bits);
+    cs.hit[q.row[i]] = 1;
+    if (q.code[i] < cs.code[q.row[i]]) cs.code[q.row[i]] = q.code[i];
+  }
+  q.n = 0;
+}
+
+// Box b of the lanes in `meet` against box obstacle o, into the queue (run when full).
+[[gnu::noinline]] inline void queuePairs(const raw::BoxW<L>& bx, const raw::BoxW<double>& ob,
+                                         double tol, M meet, std::uint32_t row0, double code,
+                                         CallState& cs) {
+  PairQueue& q = cs.queue;
+  for (unsigned bits = bitsOf(meet); bits; bits &= bits - 1) {
+    const int lane = __builtin_ctz(bits);
+    const int n = q.n;
+    forFields([&](int i, auto field) {
+      q.link[i][n] = field(bx)[lane];
+      q.obstacle[i][n] = field(ob);
+    });
+    q.tol[n] = tol;
+    q.row[n] = row0 + static_cast<std::uint32_t>(lane);
+    q.code[n] = code;
+    if (++q.n == kW) runQueue(cs);
+  }
+}
+
+// Link box b (grown by the margin) against the obstacles, group by group: box obstacles
+// into the queue. Lanes already colliding (a self pair) are skipped unless kFirst, which wants
+// every lane's first pair and an obstacle pair comes before any self pair.
 template <bool kFirst>
-[[gnu::always_inline]] inline void decideLinkBox(const Plan& p, std::size_t b, raw::BoxW<L>& bx, LaneState& st) {
-  const M open_b = st.valid & ~st.hit;
-  M hit_b = noLanes<L>();
-  const L margin = splat<L>(p.margin);
-  for (L& h : bx.h) h += margin;
+[[gnu::always_inline]] inline void decideLinkBox(const Plan& p, std::size_t b, raw::BoxW<L>& bx,
+                                                 LaneState& st, std::uint32_t row0,
+                                                 CallState& cs) {
   // Stage 1 of PointIndex::candidatesAll, lane by lane: the grown box's AABB.
   L lo[3], hi[3];
   for (int k = 0; k < 3; ++k) {
@@ -55,39 +137,27 @@ template <bool kFirst>
     lo[k] = bx.c[k] - r;
     hi[k] = bx.c[k] + r;
   }
-  auto meets = [&](const double* mn, const double* mx) {
-    return aabbMeets(lo, hi, mn, mx) & (kFirst ? open_b : st.valid & ~st.hit);
-  };
+  const M open = kFirst ? st.valid : st.valid & ~st.hit;
   for (std::size_t g = 0; g < p.num_groups; ++g) {
     // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
     // meets only where the group does.
     const double* ga = p.group_aabb + 6 * g;
-    const M near = meets(ga, ga + 3);
+    const M near = aabbMeets(lo, hi, ga, ga + 3) & open;
     if (!anyOf(near)) continue;
     for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
       const std::uint32_t o = p.group_members[k];
       const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
       const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
-      const M meet = meets(mn, mx) & near;
+      const M meet = aabbMeets(lo, hi, mn, mx) & near;
       if (!anyOf(meet)) continue;
       if (!p.box_obstacle[o]) {
         st.undecided |= meet;
         continue;
       }
-      const M sep =
-          raw::satBoxBoxSeparated<L, double>(bx, p.obstacle_box[o], splat<L>(p.obstacle_tol[o]), ~meet);
-      const M coll = meet & ~sep;
-      if constexpr (kFirst) {
-        const L mine = splat<L>(static_cast<double>(b * p.num_obstacles + o));
-        st.code = select<L>(coll & (mine < st.code), mine, st.code);
-        hit_b |= coll;
-      } else {
-        st.hit |= coll;
-      }
+      queuePairs(bx, p.obstacle_box[o], p.obstacle_tol[o], meet, row0,
+                 static_cast<double>(b * p.num_obstacles + o), cs);
     }
-    if (!kFirst && st.finished()) break;
   }
-  if constexpr (kFirst) st.hit |= hit_b;
 }
 
 // The self pairs of I: Checker's checkSelfIndexed, bounding spheres first, then the SAT as
@@ -116,11 +186,11 @@ template <bool kFirst>
   }
 }
 
-// kFirst: also the first colliding pair per lane in check()'s order (links in order, each
-// link's obstacles in scene order, then the self pairs in order).
+// One register of configurations (rows row0 .. row0 + count of the call): poses, the self
+// pairs (decided here), the obstacle pairs (queued), the findings into cs.
 template <bool kFirst>
-[[gnu::always_inline]] inline void decide(const Plan& p, const double* q, std::size_t count,
-                                          std::uint8_t* out, std::int32_t* first) {
+[[gnu::always_inline]] inline void decideLanes(const Plan& p, const double* q, std::size_t count,
+                                               std::uint32_t row0, CallState& cs) {
   const int dof = p.dof;
   L qv[kMaxDof], sv[kMaxDof], cv[kMaxDof];
   for (int j = 0; j < dof; ++j) {
@@ -134,17 +204,42 @@ template <bool kFirst>
   raw::BoxW<L> box[kMaxBoxes];
   chainBoxes(p.chain, R, t, box);
 
+  const L margin = splat<L>(p.margin);
+  for (std::size_t b = 0; b < p.chain.num_boxes; ++b)
+    for (L& h : box[b].h) h += margin;
+
   LaneState st;
   for (int i = 0; i < kW; ++i) st.valid[i] = static_cast<std::size_t>(i) < count ? -1 : 0;
-  for (std::size_t b = 0; b < p.chain.num_boxes && !st.finished(); ++b) decideLinkBox<kFirst>(p, b, box[b], st);
+  // The self pairs first, so that lanes they find colliding queue no obstacle pairs.
   if (p.self_collision) decideSelfPairs<kFirst>(p, box, st);
+  for (std::size_t b = 0; b < p.chain.num_boxes && (kFirst || !st.finished()); ++b)
+    decideLinkBox<kFirst>(p, b, box[b], st, row0, cs);
+  for (std::size_t i = 0; i < count; ++i) {
+    cs.hit[row0 + i] |= st.hit[i] ? 1 : 0;
+    cs.undecided[row0 + i] = st.undecided[i] ? 1 : 0;
+    if (kFirst && st.hit[i] && st.code[i] < cs.code[row0 + i]) cs.code[row0 + i] = st.code[i];
+  }
+}
+
+// kFirst: also the first colliding pair per row in check()'s order (links in order, each link's
+// obstacles in scene order, then the self pairs in order): the smallest colliding pair code, as
+// obstacle pairs' codes lie below self pairs'.
+template <bool kFirst>
+[[gnu::always_inline]] inline void decide(const Plan& p, const double* q, std::size_t count,
+                                          std::uint8_t* out, std::int32_t* first) {
+  CallState cs;
+  for (std::size_t r = 0; r < count; r += kW) {
+    const std::size_t n = count - r < kW ? count - r : kW;
+    decideLanes<kFirst>(p, q + r * p.dof, n, static_cast<std::uint32_t>(r), cs);
+  }
+  runQueue(cs);
   for (std::size_t i = 0; i < count; ++i) {
     // kFirst: an undecided pair may come before the first one found, so check() decides.
-    out[i] = (kFirst && st.undecided[i]) ? kUndecided
-             : st.hit[i]                 ? kColliding
-             : st.undecided[i]           ? kUndecided
+    out[i] = (kFirst && cs.undecided[i]) ? kUndecided
+             : cs.hit[i]                 ? kColliding
+             : cs.undecided[i]           ? kUndecided
                                          : kFree;
-    if constexpr (kFirst) first[i] = st.hit[i] ? static_cast<std::int32_t>(st.code[i]) : -1;
+    if constexpr (kFirst) first[i] = cs.hit[i] ? static_cast<std::int32_t>(cs.code[i]) : -1;
   }
 }
 

@@ -639,12 +639,11 @@ std::size_t Checker::Impl::batchRange(std::span<const double> q, std::size_t lo,
     for (std::size_t i = lo; i < hi; ++i) scalar(i);
     return 0;
   }
-  const std::size_t w = static_cast<std::size_t>(kernel.width);
   const std::size_t no = scene.obstacles.size(), nb = links.size();
-  std::int32_t codes[lanes::kMaxWidth];
+  std::int32_t codes[lanes::kMaxRows];
   std::size_t undecided = 0;
-  for (std::size_t i = lo; i < hi; i += w) {
-    const std::size_t count = std::min(w, hi - i);
+  for (std::size_t i = lo; i < hi; i += lanes::kMaxRows) {
+    const std::size_t count = std::min(lanes::kMaxRows, hi - i);
     kernel.run(*plan, q.data() + i * dof, count, v.data() + i, want_first ? codes : nullptr);
     for (std::size_t k = 0; k < count; ++k) {
       const std::size_t row = i + k;

@@ -74,6 +74,26 @@ template <Packed M>
   return !anyOf(~m);
 }
 
+/// Bit i set where lane i of the mask is.
+template <Packed M>
+[[gnu::always_inline]] inline unsigned bitsOf(M m) {
+#if defined(__AVX512F__)
+  if constexpr (sizeof(M) == 64) {
+    const __m512i v = reinterpret_cast<__m512i>(m);
+    return _mm512_test_epi64_mask(v, v);
+  }
+#endif
+#if defined(__AVX__)
+  if constexpr (sizeof(M) == 32) return static_cast<unsigned>(_mm256_movemask_pd(reinterpret_cast<__m256d>(m)));
+#endif
+#if defined(__SSE2__)
+  if constexpr (sizeof(M) == 16) return static_cast<unsigned>(_mm_movemask_pd(reinterpret_cast<__m128d>(m)));
+#endif
+  unsigned bits = 0;
+  for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(std::int64_t)); ++i) bits |= (m[i] != 0 ? 1u : 0u) << i;
+  return bits;
+}
+
 // sqrt is correctly rounded in IEEE 754, scalar and packed alike, so every lane equals
 // std::sqrt of its value. (A template, so that translation units without the ISA never see it.)
 template <Packed V>
