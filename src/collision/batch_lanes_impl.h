@@ -1,6 +1,8 @@
 // The body of one batch kernel, included once per ISA translation unit with MANIPCD_LANE_TYPE
 // (D2, D4, D8) and MANIPCD_LANE_ENTRY (the exported function's name) defined. Everything else
 // here has internal linkage (see batch_lanes.h on why).
+#include <utility>
+
 #include "collision/batch_lanes.h"
 #include "collision/lanes.h"
 #include "collision/link_box_chain.h"
@@ -23,6 +25,14 @@ struct LaneState {
   L code = splat<L>(1e300);
   bool finished() const { return allOf(hit | ~valid); }
 };
+
+// x[0], x[stride], ... as one register, built in registers: lane by lane stores to memory then
+// one wide load stall on store forwarding (that cost 10 % of the 8-lane kernel on scene 2).
+template <int... kI>
+[[gnu::always_inline]] inline L column(const double* x, int stride,
+                                       std::integer_sequence<int, kI...>) {
+  return L{x[kI * stride]...};
+}
 
 // Stage 1's test (min <= hi and max >= lo on every axis) as one comparison of the largest gap:
 // for finite and infinite bounds alike a - b <= 0 exactly when a <= b, and the six differences
@@ -192,11 +202,18 @@ template <bool kFirst>
 [[gnu::always_inline]] inline void decideLanes(const Plan& p, const double* q, std::size_t count,
                                                std::uint32_t row0, CallState& cs) {
   const int dof = p.dof;
+  double pad[kW * kMaxDof];
+  if (count < static_cast<std::size_t>(kW)) {
+    // Missing lanes repeat the first configuration (their answers are dropped).
+    for (int i = 0; i < kW; ++i) {
+      const std::size_t row = static_cast<std::size_t>(i) < count ? static_cast<std::size_t>(i) : 0;
+      for (int j = 0; j < dof; ++j) pad[i * dof + j] = q[row * dof + j];
+    }
+    q = pad;
+  }
   L qv[kMaxDof], sv[kMaxDof], cv[kMaxDof];
   for (int j = 0; j < dof; ++j) {
-    // Missing lanes repeat the first configuration (their answers are dropped).
-    for (int i = 0; i < kW; ++i)
-      qv[j][i] = q[(static_cast<std::size_t>(i) < count ? static_cast<std::size_t>(i) : 0) * dof + j];
+    qv[j] = column(q + j, dof, std::make_integer_sequence<int, kW>());
     sinCosKernel(qv[j], sv[j], cv[j]);
   }
   L R[kMaxSteps * 9], t[kMaxSteps * 3];
