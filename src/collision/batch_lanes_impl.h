@@ -148,24 +148,35 @@ template <bool kFirst>
     hi[k] = bx.c[k] + r;
   }
   const M open = kFirst ? st.valid : st.valid & ~st.hit;
-  for (std::size_t g = 0; g < p.num_groups; ++g) {
-    // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
-    // meets only where the group does.
-    const double* ga = p.group_aabb + 6 * g;
-    const M near = aabbMeets(lo, hi, ga, ga + 3) & open;
-    if (!anyOf(near)) continue;
-    for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
-      const std::uint32_t o = p.group_members[k];
-      const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
-      const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
-      const M meet = aabbMeets(lo, hi, mn, mx) & near;
-      if (!anyOf(meet)) continue;
-      if (!p.box_obstacle[o]) {
-        st.undecided |= meet;
-        continue;
+  // Eight groups' tests at a time before any branch on them: they pipeline, and one branch per
+  // group on what changes with every register mispredicted often (the cull took a third of the
+  // kernel's time). Then only the groups some lane is near, in order.
+  for (std::size_t g0 = 0; g0 < p.num_groups; g0 += 8) {
+    const std::size_t ng = p.num_groups - g0 < 8 ? p.num_groups - g0 : 8;
+    M near[8];
+    std::uint64_t any = 0;
+    for (std::size_t g = 0; g < ng; ++g) {
+      const double* ga = p.group_aabb + 6 * (g0 + g);
+      near[g] = aabbMeets(lo, hi, ga, ga + 3) & open;
+      any |= static_cast<std::uint64_t>(anyOf(near[g])) << g;
+    }
+    for (; any; any &= any - 1) {
+      const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(any));
+      // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
+      // meets only where the group does.
+      for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
+        const std::uint32_t o = p.group_members[k];
+        const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
+        const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
+        const M meet = aabbMeets(lo, hi, mn, mx) & near[g - g0];
+        if (!anyOf(meet)) continue;
+        if (!p.box_obstacle[o]) {
+          st.undecided |= meet;
+          continue;
+        }
+        queuePairs(bx, p.obstacle_box[o], p.obstacle_tol[o], meet, row0,
+                   static_cast<double>(b * p.num_obstacles + o), cs);
       }
-      queuePairs(bx, p.obstacle_box[o], p.obstacle_tol[o], meet, row0,
-                 static_cast<double>(b * p.num_obstacles + o), cs);
     }
   }
 }
