@@ -12,8 +12,10 @@
 // runs is chosen at run time (MANIPCD_BATCH_LANES=1, 2, 4 or 8 overrides: 1 is check() per row).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "collision/link_box_chain.h"
 #include "collision/point_box_kernel.h"
@@ -41,6 +43,11 @@ struct Plan {
   const std::uint32_t* group_first = nullptr;
   const std::uint32_t* group_members = nullptr;
   const double* group_aabb = nullptr;
+  /// The same bounds as floats rounded outward (floatDown, floatUp below), 6 per obstacle
+  /// (aabb_f) and per group (group_aabb_f) in group_aabb's order: where a kernel has float lanes
+  /// it rejects pairs on these first (batch_lanes_impl.h says why that is exact).
+  const float* aabb_f = nullptr;
+  const float* group_aabb_f = nullptr;
   const std::uint8_t* box_obstacle = nullptr;  ///< per obstacle: 1 = a box, decided in lanes
   const raw::BoxW<double>* obstacle_box = nullptr;
   const double* obstacle_tol = nullptr;  ///< ObstacleShape::tolerance()
@@ -50,6 +57,25 @@ struct Plan {
   const std::uint32_t* self_slots = nullptr;  ///< 2 per pair: box indices
   const double* self_reach2 = nullptr;        ///< per pair at `margin`, as checkSelfIndexed's
 };
+
+/// Floats with floatDown(x) <= x <= floatUp(x), the nearest such within float range: cull
+/// bounds that hold the double ones. NaN gives the bound that rejects nothing (-inf below, +inf
+/// above). Used where the plan is made, never in a kernel (so never built with a kernel's ISA).
+inline float floatDown(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (!(x >= -kMax)) return -std::numeric_limits<float>::infinity();  // NaN too
+  if (x > kMax) return std::numeric_limits<float>::max();
+  const float f = static_cast<float>(x);  // in range: one of the two neighbours of x
+  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity())
+                                    : f;
+}
+inline float floatUp(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (!(x <= kMax)) return std::numeric_limits<float>::infinity();  // NaN too
+  if (x < -kMax) return -std::numeric_limits<float>::max();
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
 
 /// A configuration's verdict from a kernel.
 enum : std::uint8_t { kFree = 0, kColliding = 1, kUndecided = 2 };

@@ -133,50 +133,131 @@ template <typename F>
   }
 }
 
-// Link box b (grown by the margin) against the obstacles, group by group: box obstacles
-// into the queue. Lanes already colliding (a self pair) are skipped unless kFirst, which wants
-// every lane's first pair and an obstacle pair comes before any self pair.
-template <bool kFirst>
-[[gnu::always_inline]] inline void decideLinkBox(const Plan& p, std::size_t b, raw::BoxW<L>& bx,
-                                                 LaneState& st, std::uint32_t row0,
-                                                 CallState& cs) {
-  // Stage 1 of PointIndex::candidatesAll, lane by lane: the grown box's AABB.
-  L lo[3], hi[3];
+// Calls member(o) for the obstacles o of every group that some lane of `open` may meet, in
+// order: a group's AABB holds its members' (min of minima, max of maxima: exact), so a member
+// meets only where the group does. Eight groups' tests run before any branch on them: they
+// pipeline, and a branch per group on what changes with every register mispredicted often.
+template <typename Member>
+[[gnu::always_inline]] inline void groupsNear(const Plan& p, const L (&lo)[3], const L (&hi)[3],
+                                              M open, Member&& member) {
+  for (std::size_t g0 = 0; g0 < p.num_groups; g0 += 8) {
+    const std::size_t ng = p.num_groups - g0 < 8 ? p.num_groups - g0 : 8;
+    std::uint64_t any = 0;
+    for (std::size_t g = 0; g < ng; ++g) {
+      const double* ga = p.group_aabb + 6 * (g0 + g);
+      any |= static_cast<std::uint64_t>(anyOf(aabbMeets(lo, hi, ga, ga + 3) & open)) << g;
+    }
+    for (; any; any &= any - 1) {
+      const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(any));
+      for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k)
+        member(p.group_members[k]);
+    }
+  }
+}
+
+// groupsNear for two link boxes at once in float lanes (FloatLanes: twice the lanes of a register
+// of double), and each member's own float test, before member(o, bits) with bit i (i < kW) for
+// lane i of box 1 and bit kW + i for box 2. Bounds are rounded outward, the boxes' here and the
+// plan's (aabb_f, group_aabb_f), so wherever the double test meets this one does: for a <= b in
+// double, down(a) <= a <= b <= up(b), and a correctly rounded difference of those floats is <= 0
+// too (no NaN: inf - inf would need a = +inf or b = -inf, which a <= b with the link's finite
+// bound on one side excludes). Float tests thus only drop pairs the double test drops, and the
+// pairs they keep are decided by the double test as before. (FL a parameter: only lane types
+// that have float lanes instantiate the body.)
+template <typename FL, typename Member>
+[[gnu::always_inline]] inline void groupsNearFloat(const Plan& p, const L (&lo1)[3],
+                                                   const L (&hi1)[3], const L (&lo2)[3],
+                                                   const L (&hi2)[3], unsigned open_bits,
+                                                   Member&& member) {
+  using F = typename FL::F;
+  F lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = FL::down(lo1[k], lo2[k]);
+    hi[k] = FL::up(hi1[k], hi2[k]);
+  }
+  auto meets = [&](const float* a) {  // a: min x, y, z, max x, y, z
+    F g[6];
+    for (int k = 0; k < 3; ++k) {
+      g[k] = a[k] - hi[k];
+      g[3 + k] = lo[k] - a[3 + k];
+    }
+    const F g01 = g[0] > g[1] ? g[0] : g[1], g23 = g[2] > g[3] ? g[2] : g[3],
+            g45 = g[4] > g[5] ? g[4] : g[5];
+    const F g03 = g01 > g23 ? g01 : g23;
+    return FL::bits((g03 > g45 ? g03 : g45) <= F{}) & open_bits;
+  };
+  for (std::size_t g0 = 0; g0 < p.num_groups; g0 += 8) {
+    const std::size_t ng = p.num_groups - g0 < 8 ? p.num_groups - g0 : 8;
+    std::uint64_t any = 0;
+    for (std::size_t g = 0; g < ng; ++g)
+      any |= static_cast<std::uint64_t>(meets(p.group_aabb_f + 6 * (g0 + g)) != 0) << g;
+    for (; any; any &= any - 1) {
+      const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(any));
+      for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
+        const std::uint32_t o = p.group_members[k];
+        if (const unsigned bits = meets(p.aabb_f + 6 * o)) member(o, bits);
+      }
+    }
+  }
+}
+
+// Stage 1 of PointIndex::candidatesAll, lane by lane: the (grown) box's AABB.
+[[gnu::always_inline]] inline void aabbOf(const raw::BoxW<L>& bx, L (&lo)[3], L (&hi)[3]) {
   for (int k = 0; k < 3; ++k) {
     const L r = absOf(bx.axis[0][k]) * bx.h[0] + absOf(bx.axis[1][k]) * bx.h[1] + absOf(bx.axis[2][k]) * bx.h[2];
     lo[k] = bx.c[k] - r;
     hi[k] = bx.c[k] + r;
   }
-  const M open = kFirst ? st.valid : st.valid & ~st.hit;
-  // Eight groups' tests at a time before any branch on them: they pipeline, and one branch per
-  // group on what changes with every register mispredicted often (the cull took a third of the
-  // kernel's time). Then only the groups some lane is near, in order.
-  for (std::size_t g0 = 0; g0 < p.num_groups; g0 += 8) {
-    const std::size_t ng = p.num_groups - g0 < 8 ? p.num_groups - g0 : 8;
-    M near[8];
-    std::uint64_t any = 0;
-    for (std::size_t g = 0; g < ng; ++g) {
-      const double* ga = p.group_aabb + 6 * (g0 + g);
-      near[g] = aabbMeets(lo, hi, ga, ga + 3) & open;
-      any |= static_cast<std::uint64_t>(anyOf(near[g])) << g;
+}
+
+// Link box b against obstacle o, the exact test as check()'s (o's group's test adds nothing:
+// a member meets only where the group does): a box obstacle into the queue.
+[[gnu::always_inline]] inline void decidePair(const Plan& p, std::size_t b, const raw::BoxW<L>& bx,
+                                              const L (&lo)[3], const L (&hi)[3], M open,
+                                              std::uint32_t o, LaneState& st, std::uint32_t row0,
+                                              CallState& cs) {
+  const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
+  const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
+  const M meet = aabbMeets(lo, hi, mn, mx) & open;
+  if (!anyOf(meet)) return;
+  if (!p.box_obstacle[o]) {
+    st.undecided |= meet;
+    return;
+  }
+  queuePairs(bx, p.obstacle_box[o], p.obstacle_tol[o], meet, row0,
+             static_cast<double>(b * p.num_obstacles + o), cs);
+}
+
+// The link boxes (grown by the margin) against the obstacles. Lanes already colliding (a self
+// pair) are skipped unless kFirst, which wants every lane's first pair and an obstacle pair comes
+// before any self pair.
+template <bool kFirst>
+[[gnu::always_inline]] inline void decideLinkBoxes(const Plan& p, const raw::BoxW<L>* box,
+                                                   LaneState& st, std::uint32_t row0,
+                                                   CallState& cs) {
+  const std::size_t nb = p.chain.num_boxes;
+  if constexpr (FloatLanes<L>::kHas) {
+    for (std::size_t b = 0; b < nb && (kFirst || !st.finished()); b += 2) {
+      const std::size_t b2 = b + 1 < nb ? b + 1 : b;  // an odd last box: its second half idle
+      L lo1[3], hi1[3], lo2[3], hi2[3];
+      aabbOf(box[b], lo1, hi1);
+      aabbOf(box[b2], lo2, hi2);
+      const M open = kFirst ? st.valid : st.valid & ~st.hit;
+      const unsigned open1 = bitsOf(open), open2 = b2 != b ? open1 : 0u;
+      auto member = [&](std::uint32_t o, unsigned bits) {
+        if (bits & ((1u << kW) - 1)) decidePair(p, b, box[b], lo1, hi1, open, o, st, row0, cs);
+        if (bits >> kW) decidePair(p, b2, box[b2], lo2, hi2, open, o, st, row0, cs);
+      };
+      groupsNearFloat<FloatLanes<L>>(p, lo1, hi1, lo2, hi2, open1 | open2 << kW, member);
     }
-    for (; any; any &= any - 1) {
-      const std::size_t g = g0 + static_cast<std::size_t>(__builtin_ctzll(any));
-      // A group's AABB holds its members' (min of minima, max of maxima: exact), so a member
-      // meets only where the group does.
-      for (std::uint32_t k = p.group_first[g]; k < p.group_first[g + 1]; ++k) {
-        const std::uint32_t o = p.group_members[k];
-        const double mn[3] = {p.aabb[0][o], p.aabb[1][o], p.aabb[2][o]};
-        const double mx[3] = {p.aabb[3][o], p.aabb[4][o], p.aabb[5][o]};
-        const M meet = aabbMeets(lo, hi, mn, mx) & near[g - g0];
-        if (!anyOf(meet)) continue;
-        if (!p.box_obstacle[o]) {
-          st.undecided |= meet;
-          continue;
-        }
-        queuePairs(bx, p.obstacle_box[o], p.obstacle_tol[o], meet, row0,
-                   static_cast<double>(b * p.num_obstacles + o), cs);
-      }
+  } else {
+    for (std::size_t b = 0; b < nb && (kFirst || !st.finished()); ++b) {
+      L lo[3], hi[3];
+      aabbOf(box[b], lo, hi);
+      const M open = kFirst ? st.valid : st.valid & ~st.hit;
+      groupsNear(p, lo, hi, open, [&](std::uint32_t o) {
+        decidePair(p, b, box[b], lo, hi, open, o, st, row0, cs);
+      });
     }
   }
 }
@@ -240,8 +321,7 @@ template <bool kFirst>
   for (int i = 0; i < kW; ++i) st.valid[i] = static_cast<std::size_t>(i) < count ? -1 : 0;
   // The self pairs first, so that lanes they find colliding queue no obstacle pairs.
   if (p.self_collision) decideSelfPairs<kFirst>(p, box, st);
-  for (std::size_t b = 0; b < p.chain.num_boxes && (kFirst || !st.finished()); ++b)
-    decideLinkBox<kFirst>(p, b, box[b], st, row0, cs);
+  decideLinkBoxes<kFirst>(p, box, st, row0, cs);
   for (std::size_t i = 0; i < count; ++i) {
     cs.hit[row0 + i] |= st.hit[i] ? 1 : 0;
     cs.undecided[row0 + i] = st.undecided[i] ? 1 : 0;

@@ -44,6 +44,10 @@ struct CandidateAccess {
                                                    std::size_t* in_lanes = nullptr,
                                                    std::span<PairHit> first = {});
 
+  /// Test hook: plans made from now on move their float cull bounds (lanes::Plan::aabb_f,
+  /// group_aabb_f) `floats` floats inward, a band too narrow by that much (0: as built).
+  static void shrinkFloatBounds(int floats);
+
   /// Certified mode's containment test (b) alone: true when some link centre lies in some
   /// obstacle's polyhedron, which no sample near the link reveals.
   static bool anyCentreContained(const Checker& c, std::span<const double> q);

@@ -102,6 +102,7 @@ struct Checker::Impl {
   /// Per-call storage of a plan: the self pairs' reach and the groups' AABBs.
   struct LaneScratch {
     std::vector<double> reach2, group_aabb;
+    std::vector<float> aabb_f, group_aabb_f;
   };
   /// The batch kernel's plan for `req` (scratch filled for req.margin and the index's current
   /// bounds), or false when the lanes cannot serve it (method, mode, sizes).
@@ -480,6 +481,10 @@ BatchLanes batchLanes() {
 }
 
 namespace {
+// Test hook (CandidateAccess::shrinkFloatBounds): the plan's float cull bounds moved this many
+// floats inward, so that a test can show that too narrow a band is caught. 0 outside tests.
+std::atomic<int> g_float_shrink{0};
+
 lanes::KernelInfo kernelNamed(int lanes) {
   if (lanes == 0) return lanes::bestKernel();
   if (lanes == 1) return {};
@@ -608,6 +613,31 @@ bool Checker::Impl::lanePlan(const Request& req, lanes::Plan& plan, LaneScratch&
       }
   }
   plan.group_aabb = scratch.group_aabb.data();
+  // Outward, so that a float test that rejects a pair rejects what the double one would.
+  const int shrink = g_float_shrink.load(std::memory_order_relaxed);
+  auto toFloat = [shrink](const double* mn, const double* mx, float* out) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      out[k] = lanes::floatDown(mn[k]);
+      out[3 + k] = lanes::floatUp(mx[k]);
+      for (int i = 0; i < shrink; ++i) {
+        out[k] = std::nextafter(out[k], kInf);
+        out[3 + k] = std::nextafter(out[3 + k], -kInf);
+      }
+    }
+  };
+  scratch.group_aabb_f.resize(6 * plan.num_groups);
+  for (std::size_t g = 0; g < plan.num_groups; ++g)
+    toFloat(scratch.group_aabb.data() + 6 * g, scratch.group_aabb.data() + 6 * g + 3,
+            scratch.group_aabb_f.data() + 6 * g);
+  scratch.aabb_f.resize(6 * plan.num_obstacles);
+  for (std::size_t o = 0; o < plan.num_obstacles; ++o) {
+    const double mn[3] = {plan.aabb[0][o], plan.aabb[1][o], plan.aabb[2][o]};
+    const double mx[3] = {plan.aabb[3][o], plan.aabb[4][o], plan.aabb[5][o]};
+    toFloat(mn, mx, scratch.aabb_f.data() + 6 * o);
+  }
+  plan.aabb_f = scratch.aabb_f.data();
+  plan.group_aabb_f = scratch.group_aabb_f.data();
   plan.box_obstacle = lane_box.data();
   plan.obstacle_box = lane_obstacle_box.data();
   plan.obstacle_tol = lane_tol.data();
@@ -697,6 +727,8 @@ std::vector<std::uint8_t> CandidateAccess::checkBatchLanes(const Checker& c,
   const lanes::KernelInfo k = kernelNamed(lanes);
   return c.impl_->batch(c, q, request, threads, k, in_lanes, first);
 }
+
+void CandidateAccess::shrinkFloatBounds(int floats) { g_float_shrink = floats; }
 
 bool CandidateAccess::anyCentreContained(const Checker& c, std::span<const double> q) {
   const Checker::Impl& m = *c.impl_;

@@ -84,13 +84,16 @@ template <Packed M>
   }
 #endif
 #if defined(__AVX__)
-  if constexpr (sizeof(M) == 32) return static_cast<unsigned>(_mm256_movemask_pd(reinterpret_cast<__m256d>(m)));
+  if constexpr (sizeof(M) == 32)
+    return static_cast<unsigned>(_mm256_movemask_pd(reinterpret_cast<__m256d>(m)));
 #endif
 #if defined(__SSE2__)
-  if constexpr (sizeof(M) == 16) return static_cast<unsigned>(_mm_movemask_pd(reinterpret_cast<__m128d>(m)));
+  if constexpr (sizeof(M) == 16)
+    return static_cast<unsigned>(_mm_movemask_pd(reinterpret_cast<__m128d>(m)));
 #endif
   unsigned bits = 0;
-  for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(std::int64_t)); ++i) bits |= (m[i] != 0 ? 1u : 0u) << i;
+  for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(std::int64_t)); ++i)
+    bits |= (m[i] != 0 ? 1u : 0u) << i;
   return bits;
 }
 
@@ -136,5 +139,39 @@ template <typename T>
 [[gnu::always_inline]] inline T absOf(T x) {
   return select<T>(x < T{}, -x, x);
 }
+
+/// Float lanes for a cull that only rejects, twice as many per register as L has doubles: two
+/// link boxes' lanes side by side (the first box in the low half). `kHas` where the ISA converts
+/// with directed rounding in one instruction (AVX-512's embedded rounding), so that each float
+/// bound holds its double one (down(a, b) <= a, b <= up(a, b) lane by lane).
+template <typename L>
+struct FloatLanes {
+  static constexpr bool kHas = false;
+};
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+using F16 = float __attribute__((vector_size(64)));
+template <>
+struct FloatLanes<D8> {
+  static constexpr bool kHas = true;
+  using F = F16;
+  template <int kRound>
+  [[gnu::always_inline]] static F16 join(D8 a, D8 b) {
+    // The masked forms: GCC 12 warns on the unmasked ones' undefined source.
+    const __m256 lo = _mm512_maskz_cvt_roundpd_ps(0xFF, reinterpret_cast<__m512d>(a), kRound);
+    const __m256 hi = _mm512_maskz_cvt_roundpd_ps(0xFF, reinterpret_cast<__m512d>(b), kRound);
+    return reinterpret_cast<F16>(_mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1));
+  }
+  [[gnu::always_inline]] static F16 down(D8 a, D8 b) {
+    return join<_MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC>(a, b);
+  }
+  [[gnu::always_inline]] static F16 up(D8 a, D8 b) {
+    return join<_MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC>(a, b);
+  }
+  /// Bit i where lane i of the comparison's mask is (16 bits).
+  [[gnu::always_inline]] static unsigned bits(decltype(F16{} < F16{}) m) {
+    return static_cast<unsigned>(_mm512_movepi32_mask(reinterpret_cast<__m512i>(m)));
+  }
+};
+#endif
 
 }  // namespace manipcd::lanes

@@ -5,7 +5,9 @@
 // round-off of a verdict change, where any difference in the lanes' arithmetic would show.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -149,36 +151,105 @@ TEST(BatchLanes, EveryBuiltinScene) {
 }
 
 // Configurations on the verdict's edge: bisect the segment from a free to a colliding row until
-// the two ends are one ulp apart, and keep both ends, so that the boxes touch within round-off.
+// the two ends are one ulp apart, and keep both ends (free, colliding, ...), so that the boxes
+// touch within round-off.
+std::vector<std::vector<double>> edgeRows(const Checker& checker, const RobotModel& robot,
+                                          test::Random& rng, std::size_t pairs) {
+  std::vector<std::vector<double>> free_q, hit_q;
+  while (free_q.size() < pairs || hit_q.size() < pairs) {
+    std::vector<double> q = test::randomConfiguration(robot, rng);
+    (checker.check(q).colliding ? hit_q : free_q).push_back(std::move(q));
+  }
+  std::vector<std::vector<double>> edge;
+  for (std::size_t i = 0; i < pairs; ++i) {
+    std::vector<double> a = free_q[i], b = hit_q[i];
+    for (int it = 0; it < 200; ++it) {
+      std::vector<double> mid(a.size());
+      bool moved = false;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        mid[k] = 0.5 * (a[k] + b[k]);
+        moved |= mid[k] != a[k] && mid[k] != b[k];
+      }
+      if (!moved) break;
+      (checker.check(mid).colliding ? b : a) = mid;
+    }
+    edge.push_back(a);
+    edge.push_back(b);
+  }
+  return edge;
+}
+
 TEST(BatchLanes, BisectedToTheContact) {
   test::Random rng(test::testSeed());
   for (const char* name : {"scene2", "scene1", "meshes"}) {
     const test::LoadedScenario& w = test::loadBuiltinScenario(name);
     const Checker checker(w.robot, w.scene);
-    std::vector<std::vector<double>> free_q, hit_q;
-    while (free_q.size() < 150 || hit_q.size() < 150) {
-      std::vector<double> q = test::randomConfiguration(w.robot, rng);
-      (checker.check(q).colliding ? hit_q : free_q).push_back(std::move(q));
-    }
-    std::vector<std::vector<double>> edge;
-    for (std::size_t i = 0; i < 150; ++i) {
-      std::vector<double> a = free_q[i], b = hit_q[i];
-      for (int it = 0; it < 200; ++it) {
-        std::vector<double> mid(a.size());
-        bool moved = false;
-        for (std::size_t k = 0; k < a.size(); ++k) {
-          mid[k] = 0.5 * (a[k] + b[k]);
-          moved |= mid[k] != a[k] && mid[k] != b[k];
-        }
-        if (!moved) break;
-        (checker.check(mid).colliding ? b : a) = mid;
-      }
-      edge.push_back(a);
-      edge.push_back(b);
-    }
+    const auto edge = edgeRows(checker, w.robot, rng, 150);
     const Tally t = compareWidths(checker, edge, Request{}, std::string(name) + " edge");
     EXPECT_EQ(t.colliding, edge.size() / 2) << name;
   }
+}
+
+// The float cull's bounds (lanes.h FloatLanes, Plan::aabb_f): outward, never nearer.
+TEST(BatchLanes, FloatBoundsHoldTheDoubles) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr float kMax = std::numeric_limits<float>::max();
+  auto holds = [](double x) {
+    const float lo = lanes::floatDown(x), hi = lanes::floatUp(x);
+    EXPECT_LE(static_cast<double>(lo), x) << x;
+    EXPECT_GE(static_cast<double>(hi), x) << x;
+    // The nearest such floats: equal when x is one, else neighbours.
+    if (std::abs(x) <= kMax) {
+      EXPECT_TRUE(lo == hi ? static_cast<double>(lo) == x : std::nextafter(lo, kInf) == hi) << x;
+    }
+  };
+  for (double x : {0.0, -0.0, 1.0, 0.1, -0.1, 0.45, 1e-40, -1e-40, 1e-50, -1e-50, 3.4e38,
+                   static_cast<double>(kMax), -static_cast<double>(kMax)})
+    holds(x);
+  test::Random rng(test::testSeed());
+  for (int i = 0; i < 100000; ++i)
+    holds(rng.uniform(-2.0, 2.0) * std::pow(10.0, rng.uniform(-6.0, 3.0)));
+  EXPECT_EQ(lanes::floatDown(1e39), kMax);
+  EXPECT_EQ(lanes::floatUp(1e39), kInf);
+  EXPECT_EQ(lanes::floatDown(-1e39), -kInf);
+  EXPECT_EQ(lanes::floatUp(-1e39), -kMax);
+  EXPECT_EQ(lanes::floatDown(-static_cast<double>(kInf)), -kInf);
+  EXPECT_EQ(lanes::floatUp(static_cast<double>(kInf)), kInf);
+  EXPECT_EQ(lanes::floatDown(std::nan("")), -kInf);  // NaN: the bound that rejects nothing
+  EXPECT_EQ(lanes::floatUp(std::nan("")), kInf);
+}
+
+// The bisected rows catch a float band too narrow: with the plan's float bounds moved 2 floats
+// inward, the float cull drops pairs that touch, and the lanes (whose float cull must only
+// reject) miss collisions that check() finds. (1 float inward is not caught, and not a miss in
+// practice: the link's bounds are still rounded outward, so a touching pair, whose two bounds lie
+// within round-off of each other and thus in one float interval, still meets unless a double
+// bound is itself a float.)
+TEST(BatchLanes, FloatCullBandTooNarrowIsCaught) {
+  // The 8-lane kernel (AVX-512) is the one with float lanes.
+  if (!lanes::kernelFor(8).run) GTEST_SKIP() << "no 8-lane kernel on this CPU";
+  test::Random rng(test::testSeed());
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  const Checker checker(w.robot, w.scene);
+  const auto edge = edgeRows(checker, w.robot, rng, 300);
+  const std::vector<double> rows = rowsOf(edge);
+  auto missed = [&](int shrink) {
+    CandidateAccess::shrinkFloatBounds(shrink);
+    const std::vector<std::uint8_t> got = CandidateAccess::checkBatchLanes(checker, rows, {}, 8);
+    CandidateAccess::shrinkFloatBounds(0);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < edge.size(); ++i) {
+      EXPECT_FALSE(got[i] && i % 2 == 0) << "row " << i << ": a free row colliding";
+      n += !got[i] && i % 2 == 1;  // odd rows collide (edgeRows)
+    }
+    return n;
+  };
+  EXPECT_EQ(missed(0), 0u);
+  const std::size_t one = missed(1), two = missed(2);
+  std::printf("colliding rows on the edge missed with the float bounds moved inward: %zu "
+              "(1 float), %zu (2 floats) of %zu\n",
+              one, two, edge.size() / 2);
+  EXPECT_GT(two, 0u);
 }
 
 TEST(BatchLanes, ErrorsAsCheck) {
