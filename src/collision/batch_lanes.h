@@ -1,8 +1,10 @@
 // The batch path: exact verdicts for several configurations at once, one per SIMD lane (the way
 // VAMP vectorises over configurations, not over points). Forward kinematics, the stage-1 AABB
 // cull of the point index and the box-box SAT run in lanes with the very templates the scalar
-// Checker::check runs (link_box_chain.h, sat_lanes.h), so every lane's values are bit for bit
-// the scalar ones and a lane's verdict is check()'s. What the lanes cannot decide (a pair whose
+// Checker::check runs (link_box_chain.h, sat_lanes.h), so every lane's values are the scalar
+// ones (bit for bit, but for the sign of a zero from lanes::absOf, which no comparison sees) and a
+// lane's verdict is check()'s. Culls in float lanes (where the ISA has them) only reject what the
+// double cull rejects (batch_lanes_impl.h). What the lanes cannot decide (a pair whose
 // AABBs meet with an obstacle that is not a box: convex hull, mesh, point cloud) is handed back
 // as undecided, and the caller asks check() for that configuration.
 //

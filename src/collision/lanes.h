@@ -1,7 +1,8 @@
 // Lane types for the batch path: one configuration per lane of a SIMD register, so that the
 // predicates written once as templates (the chain's forward kinematics, the box-box SAT) run for
 // 1 (double), 2 (SSE2), 4 (AVX2) or 8 (AVX-512) configurations with the same operations in the
-// same order, hence bit for bit the same values in every lane as the scalar code computes.
+// same order, hence the same values in every lane as the scalar code computes (bit for bit, but
+// for the sign of a zero from absOf).
 //
 // GCC/Clang vector extensions: arithmetic and comparisons act lane by lane, a comparison gives a
 // mask vector (all bits set where true), `m ? a : b` selects per lane. The helpers below give
@@ -138,6 +139,15 @@ template <typename T>
 template <typename T>
 [[gnu::always_inline]] inline T absOf(T x) {
   return select<T>(x < T{}, -x, x);
+}
+/// Lanes: the sign bit cleared, one instruction where the comparison and selection take two. The
+/// same value as the scalar form's but for -0, which comes out +0 here: -0 and +0 compare equal,
+/// and a sum or product of values equal as numbers is equal as a number, so nothing computed
+/// from |x| compares differently (the same verdicts, lane and scalar).
+template <Packed T>
+[[gnu::always_inline]] inline T absOf(T x) {
+  using I = MaskOf<T>;
+  return reinterpret_cast<T>(reinterpret_cast<I>(x) & ~reinterpret_cast<I>(splat<T>(-0.0)));
 }
 
 /// Float lanes for a cull that only rejects, twice as many per register as L has doubles: two
