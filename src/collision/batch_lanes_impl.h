@@ -184,7 +184,7 @@ template <typename FL, typename Member>
     const F g01 = g[0] > g[1] ? g[0] : g[1], g23 = g[2] > g[3] ? g[2] : g[3],
             g45 = g[4] > g[5] ? g[4] : g[5];
     const F g03 = g01 > g23 ? g01 : g23;
-    return FL::bits((g03 > g45 ? g03 : g45) <= F{}) & open_bits;
+    return FL::nonPositive(g03 > g45 ? g03 : g45) & open_bits;
   };
   for (std::size_t g0 = 0; g0 < p.num_groups; g0 += 8) {
     const std::size_t ng = p.num_groups - g0 < 8 ? p.num_groups - g0 : 8;

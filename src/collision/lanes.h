@@ -177,9 +177,9 @@ struct FloatLanes<D8> {
   [[gnu::always_inline]] static F16 up(D8 a, D8 b) {
     return join<_MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC>(a, b);
   }
-  /// Bit i where lane i of the comparison's mask is (16 bits).
-  [[gnu::always_inline]] static unsigned bits(decltype(F16{} < F16{}) m) {
-    return static_cast<unsigned>(_mm512_movepi32_mask(reinterpret_cast<__m512i>(m)));
+  /// Bit i where lane i of x is <= 0 (16 bits), compared straight into a mask register.
+  [[gnu::always_inline]] static unsigned nonPositive(F16 x) {
+    return _mm512_cmp_ps_mask(reinterpret_cast<__m512>(x), _mm512_setzero_ps(), _CMP_LE_OQ);
   }
 };
 #endif
