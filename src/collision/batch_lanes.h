@@ -27,8 +27,9 @@ namespace manipcd::lanes {
 inline constexpr int kMaxDof = 32;
 inline constexpr int kMaxWidth = 8;  ///< the widest kernel
 /// Rows per kernel call: enough registers of configurations for their rare obstacle pairs to fill
-/// a SAT's lanes (batch_lanes_impl.h's PairQueue).
-inline constexpr std::size_t kMaxRows = 64;
+/// a SAT's lanes, and for the call's last, partly filled SAT to be a small share of them
+/// (batch_lanes_impl.h's PairQueue; 256 rows ran 2 % faster than 64 on scene 2).
+inline constexpr std::size_t kMaxRows = 256;
 inline constexpr std::size_t kMaxSteps = 64;
 inline constexpr std::size_t kMaxBoxes = 32;
 
