@@ -26,8 +26,8 @@ struct LaneState {
   bool finished() const { return allOf(hit | ~valid); }
 };
 
-// x[0], x[stride], ... as one register, built in registers: lane by lane stores to memory then
-// one wide load stall on store forwarding (that cost 10 % of the 8-lane kernel on scene 2).
+// x[0], x[stride], ... as one register, built in registers: stores lane by lane to memory, then
+// one wide load of them, stall on store forwarding (that cost 10 % of the 8-lane kernel).
 template <int... kI>
 [[gnu::always_inline]] inline L column(const double* x, int stride,
                                        std::integer_sequence<int, kI...>) {
@@ -51,10 +51,10 @@ template <int... kI>
 }
 
 // Link box against box obstacle pairs waiting for a full register. A lane's box meets an
-// obstacle's AABB rarely (about 2 pairs per 8 configurations on scene 2), so a SAT run as soon as
-// one meets has one lane of the register busy; queued pairs of different configurations share
-// one SAT instead. Each lane still evaluates satBoxBoxSeparated's expressions on that pair's own
-// values, so its verdict is check()'s bit for bit.
+// obstacle's AABB rarely (2 to 4 pairs per 8 configurations on scene 2), so a SAT run as soon as
+// one meets has about one lane of the register busy; queued pairs of different configurations
+// share one SAT instead. Each lane still evaluates satBoxBoxSeparated's expressions on that
+// pair's own values, so its verdict is check()'s.
 struct PairQueue {
   static constexpr int kFields = 15;  // a BoxW: c, axis, h
   alignas(64) double link[kFields][kW] = {};  // zeros, not indeterminate values, in idle lanes
@@ -76,6 +76,7 @@ struct CallState {
   }
 };
 
+// f(i, field) for the 15 fields of a BoxW in PairQueue's order, field(box) naming one of them.
 template <typename F>
 [[gnu::always_inline]] inline void forFields(F&& f) {
   int i = 0;
