@@ -88,7 +88,7 @@ void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, 
   }
   Sorted& s = sorted_[o];
   trees_[o].buildPointGrid(pts.x.data(), pts.y.data(), pts.z.data(), n, lo, hi, kLeafSize, b.slack,
-                           s.x, s.y, s.z, s.orig, keys_, hist_);
+                           s.x, s.y, s.z, s.orig, grid_scratch_);
 }
 
 void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radius,

@@ -125,7 +125,7 @@ class PointIndex {
   std::vector<double> min_x_, min_y_, min_z_, max_x_, max_y_, max_z_;  ///< obstacle AABBs (W)
   std::vector<narrow::BoxTree> trees_;  ///< stage 3, one per obstacle (in its bound's frame)
   std::vector<Sorted> sorted_;          ///< each obstacle's samples in tree order
-  std::vector<std::uint32_t> keys_, hist_;  ///< scratch of buildPointGrid
+  narrow::PointGridScratch grid_scratch_;  ///< of buildPointGrid
 };
 
 }  // namespace manipcd

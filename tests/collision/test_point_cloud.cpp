@@ -12,10 +12,12 @@
 #include <vector>
 
 #include "collision/candidate_check.h"
+#include "collision/narrow_phase/obstacle_shape.h"
 #include "collision/point_index.h"
 #include "manipcd/collision/checker.h"
 #include "manipcd/collision/distance.h"
 #include "manipcd/core/error.h"
+#include "scene/point_cloud.h"
 #include "util/random_geometry.h"
 #include "util/scenario.h"
 
@@ -304,6 +306,103 @@ TEST(PointCloud, GridTreeLeavesHoldEveryPointNearTheBox) {
         });
       }
       ASSERT_EQ(got, expect) << "shape " << shape << " box " << n;
+    }
+  }
+}
+
+// Clouds whose cell order has long runs (raster frames, repeats) and short ones (alternation,
+// scatter), and degenerate ones: empty, one point, all equal, on a line, huge and tiny extents.
+std::vector<PointsSoA> sortCases(test::Random& rng) {
+  std::vector<PointsSoA> cases(12);
+  for (int r = 0; r < 50; ++r)  // a 60 x 50 raster of a table with a box on it
+    for (int c = 0; c < 60; ++c) {
+      const bool box = c > 20 && c < 30 && r > 10 && r < 25;
+      cases[0].push_back(Vec3(0.3 + 0.4 * c / 60 + rng.uniform(-5e-4, 5e-4),
+                              -0.4 + 0.8 * r / 50 + rng.uniform(-5e-4, 5e-4),
+                              (box ? 0.2 : 0.05) + rng.uniform(-1e-3, 1e-3)));
+    }
+  for (std::size_t i = 0; i < cases[0].size(); ++i)  // every point three times in a row
+    for (int k = 0; k < 3; ++k) cases[1].push_back(cases[0][i]);
+  for (int i = 0; i < 3000; ++i) {
+    cases[2].push_back(Vec3(0.1, 0.2, 0.3));                                  // all equal
+    cases[3].push_back(Vec3(-0.5 + 1e-3 * i, 0.0, 0.0));                      // a sorted line
+    cases[4].push_back(i % 2 ? Vec3(1.0, 1.0, 1.0) : Vec3(-1.0, -1.0, -1.0));  // alternating
+    cases[5].push_back(rng.vec3(-1e6, 1e6));                                  // huge extent
+    cases[6].push_back(rng.vec3(-0.3, 0.3));                                  // scattered
+    // Runs of 1 .. 8 equal points, some of them back in a cell seen before.
+    const int run = 1 + (i / 8) % 8;
+    cases[7].push_back(Vec3((i / run) % 5 * 0.1, 0.0, (i / run) % 3 * 0.1));
+  }
+  cases[8].push_back(Vec3(0.4, -0.2, 0.1));  // one point; cases[9] stays empty
+  for (int i = 0; i < 500; ++i) {            // a subnormal and a zero extent, then both ends
+    cases[10].push_back(Vec3(i % 2 ? 5e-324 : 0.0, 0.25, -1e6 + i));
+    cases[11].push_back(i < 250 ? Vec3(-1e6, -1e6, -1e6) : Vec3(1e6, 1e6, 1e6));
+  }
+  return cases;
+}
+
+// buildPointGrid by runs and by the permutation: the same arrays, each a permutation of the
+// input with the coordinates of the index it names, and the leaves reached hold every point
+// near a box (brute force).
+TEST(PointCloud, GridSortByRunsEqualsThePermutationAndDropsNothing) {
+  test::Random rng(test::testSeed());
+  const std::vector<PointsSoA> cases = sortCases(rng);
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    const PointsSoA& p = cases[ci];
+    const CloudBounds bounds = checkPointCloud(p, "case " + std::to_string(ci));
+    struct Built {
+      narrow::BoxTree tree;
+      std::vector<double> x, y, z;
+      std::vector<std::int64_t> orig;
+    } built[3];
+    const narrow::PointSortPath paths[3] = {narrow::PointSortPath::kRuns,
+                                            narrow::PointSortPath::kPermutation,
+                                            narrow::PointSortPath::kAuto};
+    for (int k = 0; k < 3; ++k) {
+      narrow::PointGridScratch scratch;
+      built[k].tree.buildPointGrid(p.x.data(), p.y.data(), p.z.data(), p.size(), bounds.lo,
+                                   bounds.hi, 32, 1e-9, built[k].x, built[k].y, built[k].z,
+                                   built[k].orig, scratch, paths[k]);
+    }
+    const std::string what = "case " + std::to_string(ci);
+    std::vector<int> seen(p.size(), 0);
+    ASSERT_EQ(built[0].orig.size(), p.size()) << what;
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const std::int64_t i = built[0].orig[j];
+      ASSERT_TRUE(i >= 0 && i < static_cast<std::int64_t>(p.size())) << what << " slot " << j;
+      ASSERT_EQ(seen[static_cast<std::size_t>(i)]++, 0) << what << ": point " << i << " twice";
+      const std::size_t u = static_cast<std::size_t>(i);
+      ASSERT_TRUE(built[0].x[j] == p.x[u] && built[0].y[j] == p.y[u] && built[0].z[j] == p.z[u])
+          << what << " slot " << j;
+    }
+    for (int k = 1; k < 3; ++k) {
+      EXPECT_EQ(built[k].orig, built[0].orig) << what << " path " << k;
+      EXPECT_EQ(built[k].x, built[0].x) << what << " path " << k;
+      EXPECT_EQ(built[k].y, built[0].y) << what << " path " << k;
+      EXPECT_EQ(built[k].z, built[0].z) << what << " path " << k;
+    }
+    EXPECT_EQ(built[0].tree.empty(), p.size() == 0) << what;
+    for (int n = 0; n < 300 && !p.empty(); ++n) {
+      raw::BoxW<double> b{};
+      const Mat3 R = rng.rotation().toRotationMatrix();
+      const double size = ci == 5 || ci == 11 ? 1e5 : 0.05;
+      const Vec3 c = p[static_cast<std::size_t>(rng.uniformInt(0, static_cast<int>(p.size()) - 1))] +
+                     rng.vec3(-size, size) * 0.5;
+      for (int k = 0; k < 3; ++k) {
+        b.c[k] = c[k];
+        b.h[k] = rng.uniform(0.0, size);
+        for (int j = 0; j < 3; ++j) b.axis[k][j] = R(j, k);
+      }
+      std::set<std::int64_t> expect, got;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (raw::pointInBox(b, p.x[i], p.y[i], p.z[i])) expect.insert(static_cast<std::int64_t>(i));
+      const Built& t = built[0];
+      t.tree.forLeaves(b, 0.0, [&](std::size_t first, std::size_t count) {
+        for (std::size_t i = first; i < first + count; ++i)
+          if (raw::pointInBox(b, t.x[i], t.y[i], t.z[i])) got.insert(t.orig[i]);
+        return false;
+      });
+      ASSERT_EQ(got, expect) << what << " box " << n;
     }
   }
 }

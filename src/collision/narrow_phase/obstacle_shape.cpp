@@ -141,27 +141,82 @@ PointGrid pointGrid(std::size_t n, const double lo[3], const double hi[3]) {
   return g;
 }
 
-// The counting sort of the points by Morton cell: orig[j] is the input index of sorted point j,
-// whose coordinates go to sx, sy, sz. Ties keep the input order.
-void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
-                const double lo[3], const PointGrid& g, std::vector<std::uint32_t>& keys,
-                std::vector<std::uint32_t>& hist, std::vector<std::int64_t>& orig, double* sx,
+// hist[k + 1] = the points in cell k, counted by runs of equal keys: a raster frame's neighbours
+// share a cell (about 15 in a row for the bench's table top), and ++hist[key[i]] on one cell
+// waits on the previous increment's store. Returns the number of runs. (A branch-free pass
+// recording the runs' starts instead was slower on the build VM: 2.9 against 2.1 ms shuffled.)
+std::size_t cellHistogram(const std::uint32_t* key, std::size_t n, std::uint32_t* hist) {
+  std::size_t runs = 1;
+  std::uint32_t prev = key[0], len = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (key[i] != prev) {
+      hist[prev + 1] += len;
+      prev = key[i];
+      len = 0;
+      ++runs;
+    }
+    ++len;
+  }
+  hist[prev + 1] += len;
+  return runs;
+}
+
+// The stable counting sort by cell, moving whole runs of equal keys: each run is one block copy
+// into its cell's next free slots (at[k] on entry: the first free one), so no permutation is
+// written and read back. Puts every point exactly where sortByPermutation puts it.
+void sortByRuns(const double* x, const double* y, const double* z, std::size_t n,
+                const std::uint32_t* key, std::uint32_t* at, std::int64_t* orig, double* sx,
                 double* sy, double* sz) {
-  keys.resize(n);
-  hist.assign((std::size_t{1} << (3 * g.bits)) + 1, 0u);
-  std::uint32_t* key = keys.data();
-  mortonKeys(x, y, z, n, lo, g.inv, g.cells() - 1, key);
-  for (std::size_t i = 0; i < n; ++i) ++hist[key[i] + 1];
-  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
-  // The permutation first (one small write a point), then the coordinates gathered in order:
-  // scattering all four arrays at once kept four times as many write streams open.
-  for (std::size_t i = 0; i < n; ++i) orig[hist[keys[i]]++] = static_cast<std::int64_t>(i);
+  for (std::size_t b = 0; b < n;) {
+    const std::uint32_t k = key[b];
+    std::size_t e = b + 1;
+    while (e < n && key[e] == k) ++e;
+    std::size_t d = at[k];
+    at[k] += static_cast<std::uint32_t>(e - b);
+    for (std::size_t i = b; i < e; ++i, ++d) {
+      sx[d] = x[i];
+      sy[d] = y[i];
+      sz[d] = z[i];
+      orig[d] = static_cast<std::int64_t>(i);
+    }
+    b = e;
+  }
+}
+
+// The same sort for scattered input (runs of one or two): the permutation first (one small write
+// a point), then the coordinates gathered in order; scattering all four arrays at once kept four
+// times as many write streams open.
+void sortByPermutation(const double* x, const double* y, const double* z, std::size_t n,
+                       const std::uint32_t* key, std::uint32_t* at, std::int64_t* orig,
+                       double* sx, double* sy, double* sz) {
+  for (std::size_t i = 0; i < n; ++i) orig[at[key[i]]++] = static_cast<std::int64_t>(i);
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t i = static_cast<std::size_t>(orig[j]);
     sx[j] = x[i];
     sy[j] = y[i];
     sz[j] = z[i];
   }
+}
+
+// The counting sort of the points by Morton cell: orig[j] is the input index of sorted point j,
+// whose coordinates go to sx, sy, sz. Ties keep the input order. n > 0.
+void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
+                const double lo[3], const PointGrid& g, PointGridScratch& scratch,
+                std::vector<std::int64_t>& orig, double* sx, double* sy, double* sz,
+                PointSortPath path) {
+  std::vector<std::uint32_t>& hist = scratch.hist;
+  scratch.keys.resize(n);
+  hist.assign((std::size_t{1} << (3 * g.bits)) + 1, 0u);
+  std::uint32_t* key = scratch.keys.data();
+  mortonKeys(x, y, z, n, lo, g.inv, g.cells() - 1, key);
+  const std::size_t runs = cellHistogram(key, n, hist.data());
+  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
+  // Runs of four points or more on average: block copies beat the permutation's two passes.
+  const bool by_runs = path == PointSortPath::kAuto ? 4 * runs <= n : path == PointSortPath::kRuns;
+  if (by_runs)
+    sortByRuns(x, y, z, n, key, hist.data(), orig.data(), sx, sy, sz);
+  else
+    sortByPermutation(x, y, z, n, key, hist.data(), orig.data(), sx, sy, sz);
 }
 
 // The range of v[b, e) - c (e > b): x - c exactly as toBoxFrame computes it for the identity
@@ -196,7 +251,7 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
                              const double lo[3], const double hi[3], int leaf_size, double slack,
                              std::vector<double>& sx, std::vector<double>& sy,
                              std::vector<double>& sz, std::vector<std::int64_t>& orig,
-                             std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& hist) {
+                             PointGridScratch& scratch, PointSortPath path) {
   frame_ = raw::BoxW<double>{};
   for (int k = 0; k < 3; ++k) {
     frame_.c[k] = n > 0 ? 0.5 * (lo[k] + hi[k]) : 0.0;
@@ -210,8 +265,8 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
   sz.resize(n);
   orig.resize(n);
   if (n == 0) return;
-  sortByCell(x, y, z, n, lo, pointGrid(n, lo, hi), keys, hist, orig, sx.data(), sy.data(),
-             sz.data());
+  sortByCell(x, y, z, n, lo, pointGrid(n, lo, hi), scratch, orig, sx.data(), sy.data(), sz.data(),
+             path);
   // Leaves: consecutive runs in Morton order, cells in the frame.
   const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
   thread_local std::vector<Node> leaves;

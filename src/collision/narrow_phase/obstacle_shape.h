@@ -14,6 +14,16 @@
 
 namespace manipcd::narrow {
 
+/// How buildPointGrid moves the points into cell order: chosen by how many runs of equal cells
+/// the input has (kAuto), or forced (tests: both must give the same arrays).
+enum class PointSortPath { kAuto, kRuns, kPermutation };
+
+/// buildPointGrid's scratch, kept by the caller so that a rebuild allocates nothing: a key per
+/// point and the histogram of the cells.
+struct PointGridScratch {
+  std::vector<std::uint32_t> keys, hist;
+};
+
 /// A bounding-volume hierarchy of axis-aligned cells in a frame of its own (the obstacle bound's
 /// box frame), over items that are points (samples) or triangles. Leaves hold at most `leaf_size`
 /// items in tree order; a cell is skipped only when, in exact arithmetic, it is separated from the
@@ -33,13 +43,12 @@ class BoxTree {
   /// (at most 2^15 cells), then leaves of `leaf_size` consecutive sorted points and a balanced
   /// tree over the leaves; O(n). Cells are axis-aligned, centred at the middle of [lo, hi] (the
   /// points' bounds in W). Writes the points in tree order to sx/sy/sz and their input indices
-  /// to orig; `keys` and `hist` are scratch kept by the caller so a rebuild allocates nothing.
-  /// order() stays empty.
+  /// to orig. order() stays empty. `path`: how the points are moved (the same arrays either way).
   void buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                       const double lo[3], const double hi[3], int leaf_size, double slack,
                       std::vector<double>& sx, std::vector<double>& sy, std::vector<double>& sz,
-                      std::vector<std::int64_t>& orig, std::vector<std::uint32_t>& keys,
-                      std::vector<std::uint32_t>& hist);
+                      std::vector<std::int64_t>& orig, PointGridScratch& scratch,
+                      PointSortPath path = PointSortPath::kAuto);
 
   const std::vector<int>& order() const { return order_; }
   bool empty() const { return nodes_.empty(); }
