@@ -349,16 +349,18 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
 }
 
 namespace {
-// The checks of updatePointCloud, before anything changes: the obstacle, then the points (whose
-// bounds the rebuild takes from here).
-Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, CloudBounds& bounds) {
-  const std::string what = "Checker::updatePointCloud";
+const char* const kUpdateWhat = "Checker::updatePointCloud";
+
+// The checks of updatePointCloud that read no coordinate, before anything changes: the obstacle,
+// the frame's shape and the scene's total.
+Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W) {
+  const std::string what = kUpdateWhat;
   if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= scene.obstacles.size())
     fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
                    std::to_string(scene.obstacles.size()) + ")");
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
-  bounds = checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
+  checkPointCloudShape(points_W, what + ": obstacle '" + o.name + "'");
   const std::size_t others = scene.numPoints() - o.samples.points.size();
   if (others + points_W.size() > kMaxScenePoints)
     fail(what, "obstacle '" + o.name + "' would bring the scene to " +
@@ -366,16 +368,24 @@ Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, 
                    std::to_string(kMaxScenePoints));
   return o;
 }
+
+std::string cloudWhat(const Obstacle& o) {
+  return std::string(kUpdateWhat) + ": obstacle '" + o.name + "'";
+}
 }  // namespace
 
-// Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
+// Into the buffers of the previous frame (no allocation: a fresh 7 MB costs page faults), checked
+// in the same pass as the copy. A bad frame is found only once part of it is in: the old cloud is
+// put back from the index's copy, which the rebuild has not touched yet, then the error thrown.
 CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& points_W) {
+  Obstacle& o = cloudToReplace(scene, obstacle, points_W);
+  PointsSoA& p = o.samples.points;
+  if (&p == &points_W)  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
+    return checkPointCloud(points_W, cloudWhat(o));
   CloudBounds bounds;
-  PointsSoA& p = cloudToReplace(scene, obstacle, points_W, bounds).samples.points;
-  if (&p != &points_W) {  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
-    p.x.assign(points_W.x.begin(), points_W.x.end());
-    p.y.assign(points_W.y.begin(), points_W.y.end());
-    p.z.assign(points_W.z.begin(), points_W.z.end());
+  if (!copyPointCloud(points_W, p, cloudWhat(o), bounds)) {
+    index.originalPoints(obstacle, p);
+    checkPointCloud(points_W, cloudWhat(o));
   }
   return bounds;
 }
@@ -385,8 +395,8 @@ void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
 }
 
 void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
-  CloudBounds bounds;
-  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
+  const CloudBounds bounds = checkPointCloud(points_W, cloudWhat(o));
   o.samples.points = std::move(points_W);
   impl_->rebuildCloud(obstacle, bounds);
 }

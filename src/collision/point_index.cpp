@@ -202,6 +202,20 @@ void PointIndex::buildSampleTree(std::size_t o, const PointsSoA& pts) {
   }
 }
 
+void PointIndex::originalPoints(int obstacle, PointsSoA& out) const {
+  const Sorted& s = sorted_[static_cast<std::size_t>(obstacle)];
+  const std::size_t n = s.x.size();
+  out.x.resize(n);
+  out.y.resize(n);
+  out.z.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = static_cast<std::size_t>(s.orig[j]);
+    out.x[i] = s.x[j];
+    out.y[i] = s.y[j];
+    out.z[i] = s.z[j];
+  }
+}
+
 narrow::Samples PointIndex::samples(const Scene& scene, int obstacle) const {
   const std::size_t o = static_cast<std::size_t>(obstacle);
   const SurfaceSamples& ss = scene.obstacles[o].samples;

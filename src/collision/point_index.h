@@ -90,6 +90,10 @@ class PointIndex {
     return sorted_[static_cast<std::size_t>(obstacle)].orig[i];
   }
 
+  /// Obstacle o's samples in their own order (Obstacle::samples), from the sorted copy: how
+  /// updatePointCloud puts back a cloud it began to overwrite with a frame that failed its checks.
+  void originalPoints(int obstacle, PointsSoA& out) const;
+
   /// Obstacle o's samples as the narrow phase reads them (its tree over the sorted copy).
   narrow::Samples samples(const Scene& scene, int obstacle) const;
 

@@ -21,8 +21,10 @@ namespace {
 
 // Bounds of v[0, n) and whether every |v_i| <= limit (false for NaN and infinities too), in one
 // branch-free pass: four independent pairs of lanes, as a single running minimum would wait on
-// each comparison (2.5 ms for 300,000 points against 0.2 ms).
-bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, double& hi) {
+// each comparison (2.5 ms for 300,000 points against 0.2 ms). kCopy: v is also copied to out.
+template <bool kCopy>
+bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, double& hi,
+                  double* out = nullptr) {
   lo = std::numeric_limits<double>::infinity();
   hi = -lo;
   if (n == 0) return true;
@@ -37,6 +39,7 @@ bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, doub
   for (; i + 8 <= n; i += 8)
     for (int a = 0; a < 4; ++a) {
       const __m128d x = _mm_loadu_pd(v + i + 2 * a);
+      if constexpr (kCopy) _mm_storeu_pd(out + i + 2 * a, x);
       ok[a] = _mm_and_pd(ok[a], _mm_cmple_pd(_mm_andnot_pd(sign, x), lim));
       mn[a] = _mm_min_pd(mn[a], x);
       mx[a] = _mm_max_pd(mx[a], x);
@@ -48,6 +51,7 @@ bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, doub
   lo = std::min(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
   hi = std::max(_mm_cvtsd_f64(M), _mm_cvtsd_f64(_mm_unpackhi_pd(M, M)));
   for (; i < n; ++i) {
+    if constexpr (kCopy) out[i] = v[i];
     good = good && std::fabs(v[i]) <= limit;
     lo = std::min(lo, v[i]);
     hi = std::max(hi, v[i]);
@@ -57,17 +61,34 @@ bool boundsWithin(const double* v, std::size_t n, double limit, double& lo, doub
 
 }  // namespace
 
-CloudBounds checkPointCloud(const PointsSoA& p, const std::string& what) {
+void checkPointCloudShape(const PointsSoA& p, const std::string& what) {
   if (p.y.size() != p.size() || p.z.size() != p.size())
     fail(what, "point cloud arrays x, y, z differ in length");
   if (p.size() > kMaxScenePoints)
     fail(what, "point cloud has " + std::to_string(p.size()) + " points, above the limit of " +
                    std::to_string(kMaxScenePoints));
+}
+
+bool copyPointCloud(const PointsSoA& p, PointsSoA& to, const std::string& what,
+                    CloudBounds& b) {
+  checkPointCloudShape(p, what);
+  to.x.resize(p.size());
+  to.y.resize(p.size());
+  to.z.resize(p.size());
+  bool ok = true;
+  ok &= boundsWithin<true>(p.x.data(), p.size(), kMaxCoordinate, b.lo[0], b.hi[0], to.x.data());
+  ok &= boundsWithin<true>(p.y.data(), p.size(), kMaxCoordinate, b.lo[1], b.hi[1], to.y.data());
+  ok &= boundsWithin<true>(p.z.data(), p.size(), kMaxCoordinate, b.lo[2], b.hi[2], to.z.data());
+  return ok;
+}
+
+CloudBounds checkPointCloud(const PointsSoA& p, const std::string& what) {
+  checkPointCloudShape(p, what);
   CloudBounds b;
   bool ok = true;
-  ok &= boundsWithin(p.x.data(), p.size(), kMaxCoordinate, b.lo[0], b.hi[0]);
-  ok &= boundsWithin(p.y.data(), p.size(), kMaxCoordinate, b.lo[1], b.hi[1]);
-  ok &= boundsWithin(p.z.data(), p.size(), kMaxCoordinate, b.lo[2], b.hi[2]);
+  ok &= boundsWithin<false>(p.x.data(), p.size(), kMaxCoordinate, b.lo[0], b.hi[0]);
+  ok &= boundsWithin<false>(p.y.data(), p.size(), kMaxCoordinate, b.lo[1], b.hi[1]);
+  ok &= boundsWithin<false>(p.z.data(), p.size(), kMaxCoordinate, b.lo[2], b.hi[2]);
   if (ok) return b;
   // A bad cloud only: name its first bad point.
   for (std::size_t i = 0; i < p.size(); ++i) {

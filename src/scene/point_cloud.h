@@ -18,6 +18,15 @@ struct CloudBounds {
 /// more than kMaxScenePoints points (empty is allowed: a frame may see nothing). Returns the
 /// bounds, found in the same pass (the index rebuild of a frame needs them: one pass fewer).
 CloudBounds checkPointCloud(const PointsSoA& points, const std::string& what);
+/// The checks of checkPointCloud that read no coordinate: x, y, z of one length, at most
+/// kMaxScenePoints points. Throws as it does.
+void checkPointCloudShape(const PointsSoA& points, const std::string& what);
+/// checkPointCloud while copying `points` into `to` (resized to their size), in the same pass: the
+/// frame is read once, not twice. The shape is checked (and thrown on) before `to` changes.
+/// Returns false when a coordinate fails, leaving part of the new cloud in `to`: the caller
+/// restores `to`, then checkPointCloud(points) throws the error naming the bad point.
+bool copyPointCloud(const PointsSoA& points, PointsSoA& to, const std::string& what,
+                    CloudBounds& bounds);
 
 /// One point per occupied cell of the grid of edge `voxel` (metres, > 0) anchored at the origin:
 /// the first of the cell's points in input order, so every kept point is a measured one (a

@@ -260,6 +260,31 @@ TEST(PointCloud, UpdateRejectsBadInputAndKeepsTheOldCloud) {
   huge.y = huge.x;
   huge.z = huge.x;
   expectError(cloud, huge, "above the limit");
+  // Copied in (const&), a bad frame is found while it overwrites the old cloud, which must then
+  // come back exactly: frames longer and shorter than it, bad at the end, the start and between.
+  auto expectErrorCopied = [&](const PointsSoA& p, const std::string& needle) {
+    try {
+      checker.updatePointCloud(cloud, p);
+      ADD_FAILURE() << "accepted: " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+    const PointsSoA& kept = checker.scene().obstacles[static_cast<std::size_t>(cloud)].samples.points;
+    EXPECT_TRUE(kept.x == first.x && kept.y == first.y && kept.z == first.z) << needle;
+  };
+  PointsSoA longer = randomCloud(rng, 3001);
+  longer.z[3000] = std::nan("");
+  expectErrorCopied(longer, "point 3000 of the point cloud is not finite");
+  PointsSoA shorter = randomCloud(rng, 500);
+  shorter.x[0] = -INFINITY;
+  expectErrorCopied(shorter, "point 0 of the point cloud is not finite");
+  PointsSoA beyond = randomCloud(rng, 2000);
+  beyond.y[1234] = -1.5e6;
+  expectErrorCopied(beyond, "point 1234 of the point cloud lies beyond");
+  expectErrorCopied(nan, "point 17 of the point cloud is not finite");
+  for (std::size_t k = 0; k < qs.size(); ++k) ASSERT_EQ(checker.check(qs[k]).colliding, before[k]);
+  // And the index still answers as before for the restored cloud when it is passed back.
+  checker.updatePointCloud(cloud, checker.scene().obstacles[static_cast<std::size_t>(cloud)].samples.points);
   for (std::size_t k = 0; k < qs.size(); ++k) ASSERT_EQ(checker.check(qs[k]).colliding, before[k]);
 }
 
