@@ -397,7 +397,13 @@ void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
 void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
   Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
   const CloudBounds bounds = checkPointCloud(points_W, cloudWhat(o));
-  o.samples.points = std::move(points_W);
+  // The previous frame's buffers go back to the caller, emptied: freeing 7 MB here cost about a
+  // quarter of the update (the munmaps), and a caller filling the same PointsSoA again reuses them.
+  PointsSoA& p = o.samples.points;
+  std::swap(p, points_W);
+  points_W.x.clear();
+  points_W.y.clear();
+  points_W.z.clear();
   impl_->rebuildCloud(obstacle, bounds);
 }
 

@@ -166,7 +166,13 @@ TEST(PointCloud, UpdateEqualsFreshCheckerAndBruteForce) {
       PointsSoA pts = randomCloud(rng, n);
       if (frame == 4)  // moved far from the first frame's bounds: the slack must follow
         for (double& x : pts.x) x += 50.0;
-      updated.updatePointCloud(cloud, pts);
+      if (frame % 2) {  // moved in: the caller gets back an empty PointsSoA
+        PointsSoA moved = pts;
+        updated.updatePointCloud(cloud, std::move(moved));
+        EXPECT_TRUE(moved.x.empty() && moved.y.empty() && moved.z.empty()) << "frame " << frame;
+      } else {
+        updated.updatePointCloud(cloud, pts);
+      }
       const Checker fresh(w.robot, withCloud(w.scene, pts, radius, true));
       ASSERT_EQ(updated.scene().obstacles.back().samples.points.size(), pts.size());
       int hits = 0;
@@ -269,7 +275,7 @@ TEST(PointCloud, UpdateRejectsBadInputAndKeepsTheOldCloud) {
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
-    const PointsSoA& kept = checker.scene().obstacles[static_cast<std::size_t>(cloud)].samples.points;
+    const PointsSoA& kept = checker.scene().obstacles.back().samples.points;
     EXPECT_TRUE(kept.x == first.x && kept.y == first.y && kept.z == first.z) << needle;
   };
   PointsSoA longer = randomCloud(rng, 3001);
@@ -284,7 +290,7 @@ TEST(PointCloud, UpdateRejectsBadInputAndKeepsTheOldCloud) {
   expectErrorCopied(nan, "point 17 of the point cloud is not finite");
   for (std::size_t k = 0; k < qs.size(); ++k) ASSERT_EQ(checker.check(qs[k]).colliding, before[k]);
   // And the index still answers as before for the restored cloud when it is passed back.
-  checker.updatePointCloud(cloud, checker.scene().obstacles[static_cast<std::size_t>(cloud)].samples.points);
+  checker.updatePointCloud(cloud, checker.scene().obstacles.back().samples.points);
   for (std::size_t k = 0; k < qs.size(); ++k) ASSERT_EQ(checker.check(qs[k]).colliding, before[k]);
 }
 
@@ -411,8 +417,8 @@ TEST(PointCloud, GridSortByRunsEqualsThePermutationAndDropsNothing) {
       raw::BoxW<double> b{};
       const Mat3 R = rng.rotation().toRotationMatrix();
       const double size = ci == 5 || ci == 11 ? 1e5 : 0.05;
-      const Vec3 c = p[static_cast<std::size_t>(rng.uniformInt(0, static_cast<int>(p.size()) - 1))] +
-                     rng.vec3(-size, size) * 0.5;
+      const int pick = rng.uniformInt(0, static_cast<int>(p.size()) - 1);
+      const Vec3 c = p[static_cast<std::size_t>(pick)] + rng.vec3(-size, size) * 0.5;
       for (int k = 0; k < 3; ++k) {
         b.c[k] = c[k];
         b.h[k] = rng.uniform(0.0, size);

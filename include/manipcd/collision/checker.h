@@ -169,7 +169,9 @@ class Checker {
   /// name points by their index in points_W). For a camera's cloud each frame: the goal is 2 ms
   /// for 300,000 points on one core (`manipcd bench` times it; docs/benchmarks.md). The const&
   /// overload copies into the previous frame's buffers (no allocation once they are large
-  /// enough); the && one takes the caller's. Not safe concurrently with check() or checkBatch()
+  /// enough); the && one takes the caller's and leaves points_W empty but holding the previous
+  /// frame's buffers (freed by the caller, or reused without page faults when it fills them
+  /// again). Not safe concurrently with check() or checkBatch()
   /// on this Checker. An empty cloud meets nothing. Throws Error, leaving the checker unchanged,
   /// for an obstacle that is not a cloud, a non-finite coordinate, one beyond kMaxCoordinate, or
   /// a scene total above kMaxScenePoints.
