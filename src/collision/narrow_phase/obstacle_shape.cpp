@@ -1,6 +1,6 @@
 #include "collision/narrow_phase/obstacle_shape.h"
 
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <array>
@@ -245,6 +245,38 @@ void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double&
   hi = mx;
 }
 
+// rangeAbout four lanes wide (eight values an iteration), for the leaves of the rebuild that
+// updatePointCloud times: the same bounds, as min and max do not depend on the order.
+__attribute__((target("avx2"))) void rangeAboutAvx2(const double* v, std::size_t b,
+                                                    std::size_t e, double c, double& lo,
+                                                    double& hi) {
+  const __m256d cc = _mm256_set1_pd(c);
+  __m256d lo0 = _mm256_set1_pd(v[b] - c), hi0 = lo0, lo1 = lo0, hi1 = lo0;
+  std::size_t i = b;
+  for (; i + 8 <= e; i += 8) {
+    const __m256d u0 = _mm256_sub_pd(_mm256_loadu_pd(v + i), cc);
+    const __m256d u1 = _mm256_sub_pd(_mm256_loadu_pd(v + i + 4), cc);
+    lo0 = _mm256_min_pd(lo0, u0);
+    hi0 = _mm256_max_pd(hi0, u0);
+    lo1 = _mm256_min_pd(lo1, u1);
+    hi1 = _mm256_max_pd(hi1, u1);
+  }
+  const __m256d lo01 = _mm256_min_pd(lo0, lo1), hi01 = _mm256_max_pd(hi0, hi1);
+  const __m128d l = _mm_min_pd(_mm256_castpd256_pd128(lo01), _mm256_extractf128_pd(lo01, 1));
+  const __m128d h = _mm_max_pd(_mm256_castpd256_pd128(hi01), _mm256_extractf128_pd(hi01, 1));
+  double mn = std::min(_mm_cvtsd_f64(l), _mm_cvtsd_f64(_mm_unpackhi_pd(l, l)));
+  double mx = std::max(_mm_cvtsd_f64(h), _mm_cvtsd_f64(_mm_unpackhi_pd(h, h)));
+  for (; i < e; ++i) {
+    const double u = v[i] - c;
+    mn = std::min(mn, u);
+    mx = std::max(mx, u);
+  }
+  lo = mn;
+  hi = mx;
+}
+
+const bool kRangeAvx2 = __builtin_cpu_supports("avx2");
+
 }  // namespace
 
 void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
@@ -272,11 +304,12 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
   thread_local std::vector<Node> leaves;
   leaves.resize(num_leaves);
   const double* s3[3] = {sx.data(), sy.data(), sz.data()};
+  const auto range = kRangeAvx2 ? rangeAboutAvx2 : rangeAbout;
   for (std::size_t l = 0; l < num_leaves; ++l) {
     const std::size_t b = l * static_cast<std::size_t>(leaf_size);
     const std::size_t e = std::min(n, b + static_cast<std::size_t>(leaf_size));
     Node& node = leaves[l];
-    for (int k = 0; k < 3; ++k) rangeAbout(s3[k], b, e, frame_.c[k], node.lo[k], node.hi[k]);
+    for (int k = 0; k < 3; ++k) range(s3[k], b, e, frame_.c[k], node.lo[k], node.hi[k]);
     node.first = static_cast<int>(b);
     node.count = static_cast<int>(e - b);
   }
