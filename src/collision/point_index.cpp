@@ -11,6 +11,9 @@
 
 namespace manipcd {
 
+// Sorted::orig and the trees' leaves index samples by int32.
+static_assert(kMaxScenePoints < (std::size_t{1} << 31), "sample indices must fit int32");
+
 bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, double grow) {
   double R[3][3], AR[3][3], t[3];
   raw::toBoxFrame(a, b.c[0], b.c[1], b.c[2], t);

@@ -116,7 +116,7 @@ class PointIndex {
   };
   struct Sorted {
     std::vector<double> x, y, z;
-    std::vector<std::int64_t> orig;
+    std::vector<std::int32_t> orig;  ///< kMaxScenePoints < 2^31
   };
   void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack,
                   const CloudBounds& bounds);

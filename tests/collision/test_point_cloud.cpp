@@ -384,7 +384,7 @@ TEST(PointCloud, GridSortByRunsEqualsThePermutationAndDropsNothing) {
     struct Built {
       narrow::BoxTree tree;
       std::vector<double> x, y, z;
-      std::vector<std::int64_t> orig;
+      std::vector<std::int32_t> orig;
     } built[3];
     const narrow::PointSortPath paths[3] = {narrow::PointSortPath::kRuns,
                                             narrow::PointSortPath::kPermutation,

@@ -60,7 +60,8 @@ Contact containmentContact(int link, int obstacle, const Vec3& centre_F, double 
 }
 
 // Runs of samples that may lie within `grow` of the box: visit(x, y, z, orig, n) with orig
-// null when run position i is sample i itself. Stops when visit returns true.
+// null when run position i is sample i itself (orig: the tree's int32 indices, or the
+// candidates' int64 ones, so visit takes either). Stops when visit returns true.
 template <typename Visit>
 bool forSampleRuns(const Samples& s, const raw::BoxW<double>& b, double grow, Visit&& visit) {
   if (s.use_candidates) {
@@ -78,17 +79,19 @@ bool forSampleRuns(const Samples& s, const raw::BoxW<double>& b, double grow, Vi
       return visit(s.x + first, s.y + first, s.z + first, s.orig + first, n);
     });
   const PointsSoA& p = *s.points;
-  return visit(p.x.data(), p.y.data(), p.z.data(), nullptr, p.size());
+  return visit(p.x.data(), p.y.data(), p.z.data(), static_cast<const std::int32_t*>(nullptr),
+               p.size());
 }
 
-inline std::int64_t originalOf(const std::int64_t* orig, std::size_t i) {
-  return orig ? orig[i] : static_cast<std::int64_t>(i);
+template <typename Index>
+std::int64_t originalOf(const Index* orig, std::size_t i) {
+  return orig ? static_cast<std::int64_t>(orig[i]) : static_cast<std::int64_t>(i);
 }
 
 // Is some sample inside the box? (verdict only, stops at the first).
 bool anySampleInside(const Samples& s, const raw::BoxW<double>& b, Result& out) {
   return forSampleRuns(s, b, 0.0, [&](const double* x, const double* y, const double* z,
-                                      const std::int64_t*, std::size_t n) {
+                                      const auto*, std::size_t n) {
     const std::size_t k = raw::firstPointInBox(b, x, y, z, n);
     out.tests += (k < n) ? k + 1 : n;
     return k < n;
@@ -102,7 +105,7 @@ void samplesMeeting(const Samples& s, const raw::BoxW<double>& b, double reach,
   hits.clear();
   const double reach2 = reach * reach;
   forSampleRuns(s, b, reach, [&](const double* x, const double* y, const double* z,
-                                 const std::int64_t* orig, std::size_t n) {
+                                 const auto* orig, std::size_t n) {
     out.tests += n;
     for (std::size_t i = 0; i < n; ++i) {
       const bool meets = reach > 0.0 ? distanceSqToBox(b, x[i], y[i], z[i]) <= reach2
@@ -125,7 +128,7 @@ Vec3 centreOf(const raw::BoxW<double>& b) { return {b.c[0], b.c[1], b.c[2]}; }
 bool anySampleWithin(const raw::BoxW<double>& b, const Samples& s, double reach, Result& out) {
   const double reach2 = reach * reach;
   return forSampleRuns(s, b, reach, [&](const double* x, const double* y, const double* z,
-                                        const std::int64_t*, std::size_t n) {
+                                        const auto*, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
       ++out.tests;
       if (distanceSqToBox(b, x[i], y[i], z[i]) <= reach2) return true;
@@ -316,7 +319,7 @@ bool decideExactMesh(const raw::BoxW<double>& b, const ObstacleShape& shape, con
   } else {
     const double reach2 = reach * reach;
     forSampleRuns(s, b, reach, [&](const double* x, const double* y, const double* z,
-                                   const std::int64_t*, std::size_t n) {
+                                   const auto*, std::size_t n) {
       out.tests += n;
       for (std::size_t i = 0; i < n; ++i) {
         if (raw::pointInBox(b, x[i], y[i], z[i])) return inside = true;

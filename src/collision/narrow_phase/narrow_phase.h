@@ -55,7 +55,7 @@ struct Samples {
   const double* x = nullptr;
   const double* y = nullptr;
   const double* z = nullptr;
-  const std::int64_t* orig = nullptr;
+  const std::int32_t* orig = nullptr;  ///< int32: kMaxScenePoints < 2^31, and half the writes
   /// A device filter's candidates (sorted original indices, a superset of every sample that
   /// meets the predicate); used when `use_candidates`. With neither, every sample is read
   /// (Algorithm 1 as written).

@@ -165,7 +165,7 @@ std::size_t cellHistogram(const std::uint32_t* key, std::size_t n, std::uint32_t
 // into its cell's next free slots (at[k] on entry: the first free one), so no permutation is
 // written and read back. Puts every point exactly where sortByPermutation puts it.
 void sortByRuns(const double* x, const double* y, const double* z, std::size_t n,
-                const std::uint32_t* key, std::uint32_t* at, std::int64_t* orig, double* sx,
+                const std::uint32_t* key, std::uint32_t* at, std::int32_t* orig, double* sx,
                 double* sy, double* sz) {
   for (std::size_t b = 0; b < n;) {
     const std::uint32_t k = key[b];
@@ -177,7 +177,7 @@ void sortByRuns(const double* x, const double* y, const double* z, std::size_t n
       sx[d] = x[i];
       sy[d] = y[i];
       sz[d] = z[i];
-      orig[d] = static_cast<std::int64_t>(i);
+      orig[d] = static_cast<std::int32_t>(i);
     }
     b = e;
   }
@@ -187,9 +187,9 @@ void sortByRuns(const double* x, const double* y, const double* z, std::size_t n
 // a point), then the coordinates gathered in order; scattering all four arrays at once kept four
 // times as many write streams open.
 void sortByPermutation(const double* x, const double* y, const double* z, std::size_t n,
-                       const std::uint32_t* key, std::uint32_t* at, std::int64_t* orig,
+                       const std::uint32_t* key, std::uint32_t* at, std::int32_t* orig,
                        double* sx, double* sy, double* sz) {
-  for (std::size_t i = 0; i < n; ++i) orig[at[key[i]]++] = static_cast<std::int64_t>(i);
+  for (std::size_t i = 0; i < n; ++i) orig[at[key[i]]++] = static_cast<std::int32_t>(i);
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t i = static_cast<std::size_t>(orig[j]);
     sx[j] = x[i];
@@ -202,7 +202,7 @@ void sortByPermutation(const double* x, const double* y, const double* z, std::s
 // whose coordinates go to sx, sy, sz. Ties keep the input order. n > 0.
 void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
                 const double lo[3], const PointGrid& g, PointGridScratch& scratch,
-                std::vector<std::int64_t>& orig, double* sx, double* sy, double* sz,
+                std::vector<std::int32_t>& orig, double* sx, double* sy, double* sz,
                 PointSortPath path) {
   std::vector<std::uint32_t>& hist = scratch.hist;
   scratch.keys.resize(n);
@@ -282,7 +282,7 @@ const bool kRangeAvx2 = __builtin_cpu_supports("avx2");
 void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                              const double lo[3], const double hi[3], int leaf_size, double slack,
                              std::vector<double>& sx, std::vector<double>& sy,
-                             std::vector<double>& sz, std::vector<std::int64_t>& orig,
+                             std::vector<double>& sz, std::vector<std::int32_t>& orig,
                              PointGridScratch& scratch, PointSortPath path) {
   frame_ = raw::BoxW<double>{};
   for (int k = 0; k < 3; ++k) {

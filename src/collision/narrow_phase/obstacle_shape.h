@@ -47,7 +47,7 @@ class BoxTree {
   void buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                       const double lo[3], const double hi[3], int leaf_size, double slack,
                       std::vector<double>& sx, std::vector<double>& sy, std::vector<double>& sz,
-                      std::vector<std::int64_t>& orig, PointGridScratch& scratch,
+                      std::vector<std::int32_t>& orig, PointGridScratch& scratch,
                       PointSortPath path = PointSortPath::kAuto);
 
   const std::vector<int>& order() const { return order_; }
