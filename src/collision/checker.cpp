@@ -123,6 +123,9 @@ struct Checker::Impl {
   /// then the cloud's part of the index and its AABB.
   CloudBounds replaceCloudPoints(int obstacle, const PointsSoA& points_W);
   void rebuildCloud(int obstacle, const CloudBounds& bounds);
+  /// Clouds replaced but not yet rebuilt (GpuChecker defers the rebuild): their index still
+  /// holds an older frame, so a bad frame must not be copied over them before it is checked.
+  std::vector<std::uint8_t> cloud_unindexed;
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -382,11 +385,19 @@ CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& poi
   PointsSoA& p = o.samples.points;
   if (&p == &points_W)  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
     return checkPointCloud(points_W, cloudWhat(o));
+  cloud_unindexed.resize(scene.obstacles.size(), 0);
+  std::uint8_t& unindexed = cloud_unindexed[static_cast<std::size_t>(obstacle)];
   CloudBounds bounds;
-  if (!copyPointCloud(points_W, p, cloudWhat(o), bounds)) {
+  if (unindexed) {  // the index cannot give the current cloud back: check, then copy
+    bounds = checkPointCloud(points_W, cloudWhat(o));
+    p.x.assign(points_W.x.begin(), points_W.x.end());
+    p.y.assign(points_W.y.begin(), points_W.y.end());
+    p.z.assign(points_W.z.begin(), points_W.z.end());
+  } else if (!copyPointCloud(points_W, p, cloudWhat(o), bounds)) {
     index.originalPoints(obstacle, p);
     checkPointCloud(points_W, cloudWhat(o));
   }
+  unindexed = 1;
   return bounds;
 }
 
@@ -411,6 +422,8 @@ void Checker::Impl::rebuildCloud(int obstacle, const CloudBounds& bounds) {
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   const PointsSoA& p = o.samples.points;
   index.updateCloud(obstacle, p, *o.cloud_radius, bounds);
+  if (static_cast<std::size_t>(obstacle) < cloud_unindexed.size())
+    cloud_unindexed[static_cast<std::size_t>(obstacle)] = 0;
   // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
   if (p.empty()) {
     o.aabb_min_W = o.aabb_max_W = Vec3::Zero();

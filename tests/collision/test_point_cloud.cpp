@@ -294,6 +294,32 @@ TEST(PointCloud, UpdateRejectsBadInputAndKeepsTheOldCloud) {
   for (std::size_t k = 0; k < qs.size(); ++k) ASSERT_EQ(checker.check(qs[k]).colliding, before[k]);
 }
 
+// GpuChecker replaces a cloud and defers its rebuild (CandidateAccess): a bad frame copied in
+// after that must leave the replaced cloud, which the index does not hold yet, and the later
+// rebuild must then equal a fresh checker of it.
+TEST(PointCloud, BadFrameAfterADeferredRebuildKeepsTheReplacedCloud) {
+  const test::LoadedScenario& w = test::loadBuiltinScenario("scene2");
+  test::Random rng(test::testSeed());
+  Checker checker(w.robot, withCloud(w.scene, randomCloud(rng, 2000), 0.0, true));
+  const int cloud = static_cast<int>(checker.scene().obstacles.size()) - 1;
+  const PointsSoA replaced = randomCloud(rng, 3000);
+  const CloudBounds b = detail::CandidateAccess::replaceCloudPoints(checker, cloud, replaced);
+  PointsSoA bad = randomCloud(rng, 2500);
+  bad.x[2499] = std::nan("");
+  EXPECT_THROW(checker.updatePointCloud(cloud, bad), Error);
+  const PointsSoA& kept = checker.scene().obstacles.back().samples.points;
+  ASSERT_TRUE(kept.x == replaced.x && kept.y == replaced.y && kept.z == replaced.z);
+  detail::CandidateAccess::rebuildCloud(checker, cloud, b);
+  const Checker fresh(w.robot, withCloud(w.scene, replaced, 0.0, true));
+  for (int k = 0; k < 300; ++k) {
+    const std::vector<double> q = test::randomConfiguration(w.robot, rng);
+    ASSERT_EQ(checker.check(q).colliding, fresh.check(q).colliding) << "config " << k;
+  }
+  // Rebuilt, the index gives the cloud back again after a bad frame.
+  EXPECT_THROW(checker.updatePointCloud(cloud, bad), Error);
+  ASSERT_TRUE(kept.x == replaced.x && kept.y == replaced.y && kept.z == replaced.z);
+}
+
 // The grid-built tree on degenerate clouds (one point repeated, flat, on a line) and random
 // ones: the leaves reached hold every point within the grown box.
 TEST(PointCloud, GridTreeLeavesHoldEveryPointNearTheBox) {
