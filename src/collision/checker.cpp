@@ -124,6 +124,9 @@ struct Checker::Impl {
   /// then the cloud's part of the index and its AABB.
   CloudBounds replaceCloudPoints(int obstacle, const PointsSoA& points_W);
   void rebuildCloud(int obstacle, const CloudBounds& bounds);
+  /// Clouds replaced but not yet rebuilt (GpuChecker defers the rebuild): their index still
+  /// holds an older frame, so a bad frame must not be copied over them before it is checked.
+  std::vector<std::uint8_t> cloud_unindexed;
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -350,16 +353,18 @@ Checker::Checker(const RobotModel& robot, const Scene& scene) : impl_(std::make_
 }
 
 namespace {
-// The checks of updatePointCloud, before anything changes: the obstacle, then the points (whose
-// bounds the rebuild takes from here).
-Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, CloudBounds& bounds) {
-  const std::string what = "Checker::updatePointCloud";
+const char* const kUpdateWhat = "Checker::updatePointCloud";
+
+// The checks of updatePointCloud that read no coordinate, before anything changes: the obstacle,
+// the frame's shape and the scene's total.
+Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W) {
+  const std::string what = kUpdateWhat;
   if (obstacle < 0 || static_cast<std::size_t>(obstacle) >= scene.obstacles.size())
     fail(what, "no obstacle " + std::to_string(obstacle) + " (the scene has " +
                    std::to_string(scene.obstacles.size()) + ")");
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   if (!o.cloud_radius) fail(what, "obstacle '" + o.name + "' is not a point cloud");
-  bounds = checkPointCloud(points_W, what + ": obstacle '" + o.name + "'");
+  checkPointCloudShape(points_W, what + ": obstacle '" + o.name + "'");
   const std::size_t others = scene.numPoints() - o.samples.points.size();
   if (others + points_W.size() > kMaxScenePoints)
     fail(what, "obstacle '" + o.name + "' would bring the scene to " +
@@ -367,17 +372,33 @@ Obstacle& cloudToReplace(Scene& scene, int obstacle, const PointsSoA& points_W, 
                    std::to_string(kMaxScenePoints));
   return o;
 }
+
+std::string cloudWhat(const Obstacle& o) {
+  return std::string(kUpdateWhat) + ": obstacle '" + o.name + "'";
+}
 }  // namespace
 
-// Into the buffers of the previous frame: no allocation (a fresh 7 MB costs page faults).
+// Into the buffers of the previous frame (no allocation: a fresh 7 MB costs page faults), checked
+// in the same pass as the copy. A bad frame is found only once part of it is in: the old cloud is
+// put back from the index's copy, which the rebuild has not touched yet, then the error thrown.
 CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& points_W) {
+  Obstacle& o = cloudToReplace(scene, obstacle, points_W);
+  PointsSoA& p = o.samples.points;
+  if (&p == &points_W)  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
+    return checkPointCloud(points_W, cloudWhat(o));
+  cloud_unindexed.resize(scene.obstacles.size(), 0);
+  std::uint8_t& unindexed = cloud_unindexed[static_cast<std::size_t>(obstacle)];
   CloudBounds bounds;
-  PointsSoA& p = cloudToReplace(scene, obstacle, points_W, bounds).samples.points;
-  if (&p != &points_W) {  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
+  if (unindexed) {  // the index cannot give the current cloud back: check, then copy
+    bounds = checkPointCloud(points_W, cloudWhat(o));
     p.x.assign(points_W.x.begin(), points_W.x.end());
     p.y.assign(points_W.y.begin(), points_W.y.end());
     p.z.assign(points_W.z.begin(), points_W.z.end());
+  } else if (!copyPointCloud(points_W, p, cloudWhat(o), bounds)) {
+    index.originalPoints(obstacle, p);
+    checkPointCloud(points_W, cloudWhat(o));
   }
+  unindexed = 1;
   return bounds;
 }
 
@@ -386,9 +407,15 @@ void Checker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
 }
 
 void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
-  CloudBounds bounds;
-  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W, bounds);
-  o.samples.points = std::move(points_W);
+  Obstacle& o = cloudToReplace(impl_->scene, obstacle, points_W);
+  const CloudBounds bounds = checkPointCloud(points_W, cloudWhat(o));
+  // The previous frame's buffers go back to the caller, emptied: freeing 7 MB here cost about a
+  // quarter of the update (the munmaps), and a caller filling the same PointsSoA again reuses them.
+  PointsSoA& p = o.samples.points;
+  std::swap(p, points_W);
+  points_W.x.clear();
+  points_W.y.clear();
+  points_W.z.clear();
   impl_->rebuildCloud(obstacle, bounds);
 }
 
@@ -396,6 +423,8 @@ void Checker::Impl::rebuildCloud(int obstacle, const CloudBounds& bounds) {
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   const PointsSoA& p = o.samples.points;
   index.updateCloud(obstacle, p, *o.cloud_radius, bounds);
+  if (static_cast<std::size_t>(obstacle) < cloud_unindexed.size())
+    cloud_unindexed[static_cast<std::size_t>(obstacle)] = 0;
   // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
   if (p.empty()) {
     o.aabb_min_W = o.aabb_max_W = Vec3::Zero();

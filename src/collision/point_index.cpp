@@ -11,6 +11,9 @@
 
 namespace manipcd {
 
+// Sorted::orig and the trees' leaves index samples by int32.
+static_assert(kMaxScenePoints < (std::size_t{1} << 31), "sample indices must fit int32");
+
 bool boxesMayOverlap(const raw::BoxW<double>& a, const raw::BoxW<double>& b, double grow) {
   double R[3][3], AR[3][3], t[3];
   raw::toBoxFrame(a, b.c[0], b.c[1], b.c[2], t);
@@ -88,7 +91,7 @@ void PointIndex::buildCloud(std::size_t o, const PointsSoA& pts, double radius, 
   }
   Sorted& s = sorted_[o];
   trees_[o].buildPointGrid(pts.x.data(), pts.y.data(), pts.z.data(), n, lo, hi, kLeafSize, b.slack,
-                           s.x, s.y, s.z, s.orig, keys_, hist_);
+                           s.x, s.y, s.z, s.orig, grid_scratch_);
 }
 
 void PointIndex::updateCloud(int obstacle, const PointsSoA& points, double radius,
@@ -199,6 +202,20 @@ void PointIndex::buildSampleTree(std::size_t o, const PointsSoA& pts) {
     s.y.push_back(pts.y[i]);
     s.z.push_back(pts.z[i]);
     s.orig.push_back(i);
+  }
+}
+
+void PointIndex::originalPoints(int obstacle, PointsSoA& out) const {
+  const Sorted& s = sorted_[static_cast<std::size_t>(obstacle)];
+  const std::size_t n = s.x.size();
+  out.x.resize(n);
+  out.y.resize(n);
+  out.z.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = static_cast<std::size_t>(s.orig[j]);
+    out.x[i] = s.x[j];
+    out.y[i] = s.y[j];
+    out.z[i] = s.z[j];
   }
 }
 

@@ -90,6 +90,10 @@ class PointIndex {
     return sorted_[static_cast<std::size_t>(obstacle)].orig[i];
   }
 
+  /// Obstacle o's samples in their own order (Obstacle::samples), from the sorted copy: how
+  /// updatePointCloud puts back a cloud it began to overwrite with a frame that failed its checks.
+  void originalPoints(int obstacle, PointsSoA& out) const;
+
   /// Obstacle o's samples as the narrow phase reads them (its tree over the sorted copy).
   narrow::Samples samples(const Scene& scene, int obstacle) const;
 
@@ -112,7 +116,7 @@ class PointIndex {
   };
   struct Sorted {
     std::vector<double> x, y, z;
-    std::vector<std::int64_t> orig;
+    std::vector<std::int32_t> orig;  ///< kMaxScenePoints < 2^31
   };
   void buildCloud(std::size_t o, const PointsSoA& points, double radius, double slack,
                   const CloudBounds& bounds);
@@ -125,7 +129,7 @@ class PointIndex {
   std::vector<double> min_x_, min_y_, min_z_, max_x_, max_y_, max_z_;  ///< obstacle AABBs (W)
   std::vector<narrow::BoxTree> trees_;  ///< stage 3, one per obstacle (in its bound's frame)
   std::vector<Sorted> sorted_;          ///< each obstacle's samples in tree order
-  std::vector<std::uint32_t> keys_, hist_;  ///< scratch of buildPointGrid
+  narrow::PointGridScratch grid_scratch_;  ///< of buildPointGrid
 };
 
 }  // namespace manipcd

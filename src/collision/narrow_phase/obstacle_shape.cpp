@@ -1,6 +1,6 @@
 #include "collision/narrow_phase/obstacle_shape.h"
 
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <array>
@@ -141,27 +141,82 @@ PointGrid pointGrid(std::size_t n, const double lo[3], const double hi[3]) {
   return g;
 }
 
-// The counting sort of the points by Morton cell: orig[j] is the input index of sorted point j,
-// whose coordinates go to sx, sy, sz. Ties keep the input order.
-void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
-                const double lo[3], const PointGrid& g, std::vector<std::uint32_t>& keys,
-                std::vector<std::uint32_t>& hist, std::vector<std::int64_t>& orig, double* sx,
+// hist[k + 1] = the points in cell k, counted by runs of equal keys: a raster frame's neighbours
+// share a cell (about 15 in a row for the bench's table top), and ++hist[key[i]] on one cell
+// waits on the previous increment's store. Returns the number of runs. (A branch-free pass
+// recording the runs' starts instead was slower on the build VM: 2.9 against 2.1 ms shuffled.)
+std::size_t cellHistogram(const std::uint32_t* key, std::size_t n, std::uint32_t* hist) {
+  std::size_t runs = 1;
+  std::uint32_t prev = key[0], len = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (key[i] != prev) {
+      hist[prev + 1] += len;
+      prev = key[i];
+      len = 0;
+      ++runs;
+    }
+    ++len;
+  }
+  hist[prev + 1] += len;
+  return runs;
+}
+
+// The stable counting sort by cell, moving whole runs of equal keys: each run is one block copy
+// into its cell's next free slots (at[k] on entry: the first free one), so no permutation is
+// written and read back. Puts every point exactly where sortByPermutation puts it.
+void sortByRuns(const double* x, const double* y, const double* z, std::size_t n,
+                const std::uint32_t* key, std::uint32_t* at, std::int32_t* orig, double* sx,
                 double* sy, double* sz) {
-  keys.resize(n);
-  hist.assign((std::size_t{1} << (3 * g.bits)) + 1, 0u);
-  std::uint32_t* key = keys.data();
-  mortonKeys(x, y, z, n, lo, g.inv, g.cells() - 1, key);
-  for (std::size_t i = 0; i < n; ++i) ++hist[key[i] + 1];
-  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
-  // The permutation first (one small write a point), then the coordinates gathered in order:
-  // scattering all four arrays at once kept four times as many write streams open.
-  for (std::size_t i = 0; i < n; ++i) orig[hist[keys[i]]++] = static_cast<std::int64_t>(i);
+  for (std::size_t b = 0; b < n;) {
+    const std::uint32_t k = key[b];
+    std::size_t e = b + 1;
+    while (e < n && key[e] == k) ++e;
+    std::size_t d = at[k];
+    at[k] += static_cast<std::uint32_t>(e - b);
+    for (std::size_t i = b; i < e; ++i, ++d) {
+      sx[d] = x[i];
+      sy[d] = y[i];
+      sz[d] = z[i];
+      orig[d] = static_cast<std::int32_t>(i);
+    }
+    b = e;
+  }
+}
+
+// The same sort for scattered input (runs of one or two): the permutation first (one small write
+// a point), then the coordinates gathered in order; scattering all four arrays at once kept four
+// times as many write streams open.
+void sortByPermutation(const double* x, const double* y, const double* z, std::size_t n,
+                       const std::uint32_t* key, std::uint32_t* at, std::int32_t* orig,
+                       double* sx, double* sy, double* sz) {
+  for (std::size_t i = 0; i < n; ++i) orig[at[key[i]]++] = static_cast<std::int32_t>(i);
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t i = static_cast<std::size_t>(orig[j]);
     sx[j] = x[i];
     sy[j] = y[i];
     sz[j] = z[i];
   }
+}
+
+// The counting sort of the points by Morton cell: orig[j] is the input index of sorted point j,
+// whose coordinates go to sx, sy, sz. Ties keep the input order. n > 0.
+void sortByCell(const double* x, const double* y, const double* z, std::size_t n,
+                const double lo[3], const PointGrid& g, PointGridScratch& scratch,
+                std::vector<std::int32_t>& orig, double* sx, double* sy, double* sz,
+                PointSortPath path) {
+  std::vector<std::uint32_t>& hist = scratch.hist;
+  scratch.keys.resize(n);
+  hist.assign((std::size_t{1} << (3 * g.bits)) + 1, 0u);
+  std::uint32_t* key = scratch.keys.data();
+  mortonKeys(x, y, z, n, lo, g.inv, g.cells() - 1, key);
+  const std::size_t runs = cellHistogram(key, n, hist.data());
+  for (std::size_t c = 1; c < hist.size(); ++c) hist[c] += hist[c - 1];
+  // Runs of four points or more on average: block copies beat the permutation's two passes.
+  const bool by_runs = path == PointSortPath::kAuto ? 4 * runs <= n : path == PointSortPath::kRuns;
+  if (by_runs)
+    sortByRuns(x, y, z, n, key, hist.data(), orig.data(), sx, sy, sz);
+  else
+    sortByPermutation(x, y, z, n, key, hist.data(), orig.data(), sx, sy, sz);
 }
 
 // The range of v[b, e) - c (e > b): x - c exactly as toBoxFrame computes it for the identity
@@ -190,13 +245,45 @@ void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double&
   hi = mx;
 }
 
+// rangeAbout four lanes wide (eight values an iteration), for the leaves of the rebuild that
+// updatePointCloud times: the same bounds, as min and max do not depend on the order.
+__attribute__((target("avx2"))) void rangeAboutAvx2(const double* v, std::size_t b,
+                                                    std::size_t e, double c, double& lo,
+                                                    double& hi) {
+  const __m256d cc = _mm256_set1_pd(c);
+  __m256d lo0 = _mm256_set1_pd(v[b] - c), hi0 = lo0, lo1 = lo0, hi1 = lo0;
+  std::size_t i = b;
+  for (; i + 8 <= e; i += 8) {
+    const __m256d u0 = _mm256_sub_pd(_mm256_loadu_pd(v + i), cc);
+    const __m256d u1 = _mm256_sub_pd(_mm256_loadu_pd(v + i + 4), cc);
+    lo0 = _mm256_min_pd(lo0, u0);
+    hi0 = _mm256_max_pd(hi0, u0);
+    lo1 = _mm256_min_pd(lo1, u1);
+    hi1 = _mm256_max_pd(hi1, u1);
+  }
+  const __m256d lo01 = _mm256_min_pd(lo0, lo1), hi01 = _mm256_max_pd(hi0, hi1);
+  const __m128d l = _mm_min_pd(_mm256_castpd256_pd128(lo01), _mm256_extractf128_pd(lo01, 1));
+  const __m128d h = _mm_max_pd(_mm256_castpd256_pd128(hi01), _mm256_extractf128_pd(hi01, 1));
+  double mn = std::min(_mm_cvtsd_f64(l), _mm_cvtsd_f64(_mm_unpackhi_pd(l, l)));
+  double mx = std::max(_mm_cvtsd_f64(h), _mm_cvtsd_f64(_mm_unpackhi_pd(h, h)));
+  for (; i < e; ++i) {
+    const double u = v[i] - c;
+    mn = std::min(mn, u);
+    mx = std::max(mx, u);
+  }
+  lo = mn;
+  hi = mx;
+}
+
+const bool kRangeAvx2 = __builtin_cpu_supports("avx2");
+
 }  // namespace
 
 void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, std::size_t n,
                              const double lo[3], const double hi[3], int leaf_size, double slack,
                              std::vector<double>& sx, std::vector<double>& sy,
-                             std::vector<double>& sz, std::vector<std::int64_t>& orig,
-                             std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& hist) {
+                             std::vector<double>& sz, std::vector<std::int32_t>& orig,
+                             PointGridScratch& scratch, PointSortPath path) {
   frame_ = raw::BoxW<double>{};
   for (int k = 0; k < 3; ++k) {
     frame_.c[k] = n > 0 ? 0.5 * (lo[k] + hi[k]) : 0.0;
@@ -210,18 +297,19 @@ void BoxTree::buildPointGrid(const double* x, const double* y, const double* z, 
   sz.resize(n);
   orig.resize(n);
   if (n == 0) return;
-  sortByCell(x, y, z, n, lo, pointGrid(n, lo, hi), keys, hist, orig, sx.data(), sy.data(),
-             sz.data());
+  sortByCell(x, y, z, n, lo, pointGrid(n, lo, hi), scratch, orig, sx.data(), sy.data(), sz.data(),
+             path);
   // Leaves: consecutive runs in Morton order, cells in the frame.
   const std::size_t num_leaves = (n + static_cast<std::size_t>(leaf_size) - 1) / leaf_size;
   thread_local std::vector<Node> leaves;
   leaves.resize(num_leaves);
   const double* s3[3] = {sx.data(), sy.data(), sz.data()};
+  const auto range = kRangeAvx2 ? rangeAboutAvx2 : rangeAbout;
   for (std::size_t l = 0; l < num_leaves; ++l) {
     const std::size_t b = l * static_cast<std::size_t>(leaf_size);
     const std::size_t e = std::min(n, b + static_cast<std::size_t>(leaf_size));
     Node& node = leaves[l];
-    for (int k = 0; k < 3; ++k) rangeAbout(s3[k], b, e, frame_.c[k], node.lo[k], node.hi[k]);
+    for (int k = 0; k < 3; ++k) range(s3[k], b, e, frame_.c[k], node.lo[k], node.hi[k]);
     node.first = static_cast<int>(b);
     node.count = static_cast<int>(e - b);
   }
