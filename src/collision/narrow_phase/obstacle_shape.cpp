@@ -1,10 +1,9 @@
 #include "collision/narrow_phase/obstacle_shape.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -220,22 +219,32 @@ void sortByCell(const double* x, const double* y, const double* z, std::size_t n
 }
 
 // The range of v[b, e) - c (e > b): x - c exactly as toBoxFrame computes it for the identity
-// axes, in two lanes and two chains.
-void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double& lo, double& hi) {
-  const __m128d cc = _mm_set1_pd(c);
-  __m128d lo0 = _mm_set1_pd(v[b] - c), hi0 = lo0, lo1 = lo0, hi1 = lo0;
+// axes, in lanes of V and two chains (a running minimum waits on the one before). Written once for
+// the SSE2 and AVX2 widths: min and max do not depend on the order, so both give the same bounds.
+// Inlined into each caller, so that the vectors never cross a call (their ABI differs by target).
+template <typename V>
+[[gnu::always_inline]] inline void rangeAboutLanes(const double* v, std::size_t b, std::size_t e, double c,
+                                                   double& lo, double& hi) {
+  constexpr std::size_t kW = sizeof(V) / sizeof(double);
+  const V cc = c - V{};  // c in every lane (c - 0 is c, -0 included)
+  V lo0 = (v[b] - c) - V{}, hi0 = lo0, lo1 = lo0, hi1 = lo0;
   std::size_t i = b;
-  for (; i + 4 <= e; i += 4) {
-    const __m128d u0 = _mm_sub_pd(_mm_loadu_pd(v + i), cc);
-    const __m128d u1 = _mm_sub_pd(_mm_loadu_pd(v + i + 2), cc);
-    lo0 = _mm_min_pd(lo0, u0);
-    hi0 = _mm_max_pd(hi0, u0);
-    lo1 = _mm_min_pd(lo1, u1);
-    hi1 = _mm_max_pd(hi1, u1);
+  for (; i + 2 * kW <= e; i += 2 * kW) {
+    V u0, u1;
+    std::memcpy(&u0, v + i, sizeof(V));
+    std::memcpy(&u1, v + i + kW, sizeof(V));
+    u0 -= cc;
+    u1 -= cc;
+    lo0 = u0 < lo0 ? u0 : lo0;
+    hi0 = u0 > hi0 ? u0 : hi0;
+    lo1 = u1 < lo1 ? u1 : lo1;
+    hi1 = u1 > hi1 ? u1 : hi1;
   }
-  const __m128d lo01 = _mm_min_pd(lo0, lo1), hi01 = _mm_max_pd(hi0, hi1);
-  double mn = std::min(_mm_cvtsd_f64(lo01), _mm_cvtsd_f64(_mm_unpackhi_pd(lo01, lo01)));
-  double mx = std::max(_mm_cvtsd_f64(hi01), _mm_cvtsd_f64(_mm_unpackhi_pd(hi01, hi01)));
+  double mn = lo0[0], mx = hi0[0];
+  for (std::size_t k = 0; k < kW; ++k) {
+    mn = std::min({mn, lo0[k], lo1[k]});
+    mx = std::max({mx, hi0[k], hi1[k]});
+  }
   for (; i < e; ++i) {
     const double u = v[i] - c;
     mn = std::min(mn, u);
@@ -245,34 +254,17 @@ void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double&
   hi = mx;
 }
 
-// rangeAbout four lanes wide (eight values an iteration), for the leaves of the rebuild that
-// updatePointCloud times: the same bounds, as min and max do not depend on the order.
-__attribute__((target("avx2"))) void rangeAboutAvx2(const double* v, std::size_t b,
-                                                    std::size_t e, double c, double& lo,
-                                                    double& hi) {
-  const __m256d cc = _mm256_set1_pd(c);
-  __m256d lo0 = _mm256_set1_pd(v[b] - c), hi0 = lo0, lo1 = lo0, hi1 = lo0;
-  std::size_t i = b;
-  for (; i + 8 <= e; i += 8) {
-    const __m256d u0 = _mm256_sub_pd(_mm256_loadu_pd(v + i), cc);
-    const __m256d u1 = _mm256_sub_pd(_mm256_loadu_pd(v + i + 4), cc);
-    lo0 = _mm256_min_pd(lo0, u0);
-    hi0 = _mm256_max_pd(hi0, u0);
-    lo1 = _mm256_min_pd(lo1, u1);
-    hi1 = _mm256_max_pd(hi1, u1);
-  }
-  const __m256d lo01 = _mm256_min_pd(lo0, lo1), hi01 = _mm256_max_pd(hi0, hi1);
-  const __m128d l = _mm_min_pd(_mm256_castpd256_pd128(lo01), _mm256_extractf128_pd(lo01, 1));
-  const __m128d h = _mm_max_pd(_mm256_castpd256_pd128(hi01), _mm256_extractf128_pd(hi01, 1));
-  double mn = std::min(_mm_cvtsd_f64(l), _mm_cvtsd_f64(_mm_unpackhi_pd(l, l)));
-  double mx = std::max(_mm_cvtsd_f64(h), _mm_cvtsd_f64(_mm_unpackhi_pd(h, h)));
-  for (; i < e; ++i) {
-    const double u = v[i] - c;
-    mn = std::min(mn, u);
-    mx = std::max(mx, u);
-  }
-  lo = mn;
-  hi = mx;
+using V2 = double __attribute__((vector_size(16)));
+using V4 = double __attribute__((vector_size(32)));
+
+void rangeAbout(const double* v, std::size_t b, std::size_t e, double c, double& lo, double& hi) {
+  rangeAboutLanes<V2>(v, b, e, c, lo, hi);
+}
+
+// Four lanes wide, for the leaves of the rebuild that updatePointCloud times.
+__attribute__((target("avx2"))) void rangeAboutAvx2(const double* v, std::size_t b, std::size_t e,
+                                                    double c, double& lo, double& hi) {
+  rangeAboutLanes<V4>(v, b, e, c, lo, hi);
 }
 
 const bool kRangeAvx2 = __builtin_cpu_supports("avx2");
