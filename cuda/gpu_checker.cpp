@@ -352,43 +352,22 @@ struct GpuChecker::Impl {
   std::vector<double> obstacle_aabb;  // per obstacle: lo xyz, hi xyz of its samples (double)
   double max_radius = 0.0;            // largest point-cloud ball radius (0: none or bare points)
   detail::HostPoints host_points;     // updatePointCloud's staging, kept between frames
-  // Clouds replaced by updatePointCloud whose CPU index (index) or point-set copy (sets) is not
-  // rebuilt yet. The fused kernels read the device's points, uploaded at once; the CPU
-  // checker's index (about 2 ms for 300,000 points) and the contact path's point sets are
-  // brought up to date by the first request that needs them, so a camera loop that the device
-  // answers never waits for them. The scene's points themselves are always current.
-  struct StaleCloud {
-    int obstacle;
-    CloudBounds bounds;
-    bool index, sets;
-  };
-  mutable std::vector<StaleCloud> stale_clouds;
-  void markStale(int obstacle, const CloudBounds& b) {
-    for (StaleCloud& s : stale_clouds)
-      if (s.obstacle == obstacle) {
-        s = {obstacle, b, true, true};
-        return;
-      }
-    stale_clouds.push_back({obstacle, b, true, true});
-  }
+  // Clouds replaced by updatePointCloud. The fused kernels read the device's points, uploaded at
+  // once; the CPU checker's index (about 2 ms for 300,000 points; the Checker keeps which clouds
+  // await it) and the contact path's point sets (stale_sets) are brought up to date by the first
+  // request that needs them, so a camera loop that the device answers never waits for them. The
+  // scene's points themselves are always current.
+  mutable std::vector<int> stale_sets;
   /// The CPU checker, its index current (mu held: every CPU-answered request goes through here).
   const Checker& cpuFresh() const {
-    for (StaleCloud& s : stale_clouds)
-      if (s.index) {
-        manipcd::detail::CandidateAccess::rebuildCloud(cpu, s.obstacle, s.bounds);
-        s.index = false;
-      }
-    std::erase_if(stale_clouds, [](const StaleCloud& s) { return !s.sets; });
+    manipcd::detail::CandidateAccess::rebuildPendingClouds(cpu);
     return cpu;
   }
   /// The contact path's point sets, current (mu held; throws GpuError as PointSetQuery does).
   void setsFresh() const {
-    for (StaleCloud& s : stale_clouds)
-      if (s.sets) {
-        sets->replacePointSet(s.obstacle, cpu.scene().obstacles[static_cast<std::size_t>(s.obstacle)].samples.points);
-        s.sets = false;
-      }
-    std::erase_if(stale_clouds, [](const StaleCloud& s) { return !s.index; });
+    for (int o : stale_sets)
+      sets->replacePointSet(o, cpu.scene().obstacles[static_cast<std::size_t>(o)].samples.points);
+    stale_sets.clear();
   }
   void setObstacleAabb(std::size_t o, const CloudBounds& b) {
     std::copy(b.lo, b.lo + 3, obstacle_aabb.begin() + static_cast<long>(6 * o));
@@ -823,7 +802,8 @@ void GpuChecker::updatePointCloud(int obstacle, const PointsSoA& points_W) {
   std::lock_guard<std::mutex> lock(m.mu);
   // Checks and copies (throws before any change); the CPU index waits for its first use.
   const CloudBounds b = manipcd::detail::CandidateAccess::replaceCloudPoints(m.cpu, obstacle, points_W);
-  m.markStale(obstacle, b);
+  if (std::find(m.stale_sets.begin(), m.stale_sets.end(), obstacle) == m.stale_sets.end())
+    m.stale_sets.push_back(obstacle);
   m.setObstacleAabb(static_cast<std::size_t>(obstacle), b);
   if (!m.dev) return;
   try {

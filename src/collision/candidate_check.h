@@ -47,11 +47,11 @@ struct CandidateAccess {
 
   /// Checker::updatePointCloud in its two steps, for a caller that answers from the points
   /// alone until the index is needed (the GPU checker): replaceCloudPoints checks and copies
-  /// the points (throwing, the checker unchanged, for what updatePointCloud rejects); until
-  /// rebuildCloud(c, obstacle, the bounds it returned) runs, only rawBoxes, reach,
-  /// completePoints and validate may be called on c (they read the points, not the index).
+  /// the points (throwing, the checker unchanged, for what updatePointCloud rejects) and returns
+  /// their bounds; until rebuildPendingClouds(c) rebuilds every cloud so replaced, only rawBoxes,
+  /// reach, completePoints and validate may be called on c (they read the points, not the index).
   static CloudBounds replaceCloudPoints(Checker& c, int obstacle, const PointsSoA& points_W);
-  static void rebuildCloud(Checker& c, int obstacle, const CloudBounds& bounds);
+  static void rebuildPendingClouds(Checker& c);
 
   /// Test hook: plans made from now on move their float cull bounds (lanes::Plan::aabb_f,
   /// group_aabb_f) `floats` floats inward, a band too narrow by that much (0: as built).

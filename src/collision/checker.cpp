@@ -6,6 +6,7 @@
 #include <limits>
 #include <exception>
 #include <mutex>
+#include <optional>
 
 #include "collision/batch_lanes.h"
 #include "collision/candidate_check.h"
@@ -122,11 +123,14 @@ struct Checker::Impl {
   void checkLp(const std::vector<Obb>& box_W, const Request& req, Result& out) const;
   /// updatePointCloud's two steps: the checks and the copy (nothing changes when they throw),
   /// then the cloud's part of the index and its AABB.
+  /// replaceCloudPoints leaves the cloud's bounds in cloud_pending until rebuildCloud (or
+  /// rebuildPendingClouds, for GpuChecker, which defers the rebuild) consumes them.
   CloudBounds replaceCloudPoints(int obstacle, const PointsSoA& points_W);
   void rebuildCloud(int obstacle, const CloudBounds& bounds);
-  /// Clouds replaced but not yet rebuilt (GpuChecker defers the rebuild): their index still
-  /// holds an older frame, so a bad frame must not be copied over them before it is checked.
-  std::vector<std::uint8_t> cloud_unindexed;
+  void rebuildPendingClouds();
+  /// Per obstacle, the bounds of a cloud replaced but not yet rebuilt: its index still holds an
+  /// older frame (so a bad frame must not be copied over it before it is checked).
+  std::vector<std::optional<CloudBounds>> cloud_pending;
 };
 
 void Checker::Impl::checkObstacles(const RawBoxes& box_W, const Request& req, bool use_index,
@@ -386,10 +390,10 @@ CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& poi
   PointsSoA& p = o.samples.points;
   if (&p == &points_W)  // scene()'s own cloud passed back: nothing to copy (and no self-assign)
     return checkPointCloud(points_W, cloudWhat(o));
-  cloud_unindexed.resize(scene.obstacles.size(), 0);
-  std::uint8_t& unindexed = cloud_unindexed[static_cast<std::size_t>(obstacle)];
+  cloud_pending.resize(scene.obstacles.size());
+  std::optional<CloudBounds>& pending = cloud_pending[static_cast<std::size_t>(obstacle)];
   CloudBounds bounds;
-  if (unindexed) {  // the index cannot give the current cloud back: check, then copy
+  if (pending) {  // the index cannot give the current cloud back: check, then copy
     bounds = checkPointCloud(points_W, cloudWhat(o));
     p.x.assign(points_W.x.begin(), points_W.x.end());
     p.y.assign(points_W.y.begin(), points_W.y.end());
@@ -398,7 +402,7 @@ CloudBounds Checker::Impl::replaceCloudPoints(int obstacle, const PointsSoA& poi
     index.originalPoints(obstacle, p);
     checkPointCloud(points_W, cloudWhat(o));
   }
-  unindexed = 1;
+  pending = bounds;
   return bounds;
 }
 
@@ -419,12 +423,20 @@ void Checker::updatePointCloud(int obstacle, PointsSoA&& points_W) {
   impl_->rebuildCloud(obstacle, bounds);
 }
 
+void Checker::Impl::rebuildPendingClouds() {
+  for (std::size_t o = 0; o < cloud_pending.size(); ++o)
+    if (cloud_pending[o]) {
+      const CloudBounds bounds = *cloud_pending[o];  // rebuildCloud clears the slot
+      rebuildCloud(static_cast<int>(o), bounds);
+    }
+}
+
 void Checker::Impl::rebuildCloud(int obstacle, const CloudBounds& bounds) {
   Obstacle& o = scene.obstacles[static_cast<std::size_t>(obstacle)];
   const PointsSoA& p = o.samples.points;
   index.updateCloud(obstacle, p, *o.cloud_radius, bounds);
-  if (static_cast<std::size_t>(obstacle) < cloud_unindexed.size())
-    cloud_unindexed[static_cast<std::size_t>(obstacle)] = 0;
+  if (static_cast<std::size_t>(obstacle) < cloud_pending.size())
+    cloud_pending[static_cast<std::size_t>(obstacle)].reset();
   // Obstacle's AABB is public: keep it true (the index's bound is the balls' AABB).
   if (p.empty()) {
     o.aabb_min_W = o.aabb_max_W = Vec3::Zero();
@@ -788,9 +800,7 @@ CloudBounds CandidateAccess::replaceCloudPoints(Checker& c, int obstacle, const 
   return c.impl_->replaceCloudPoints(obstacle, points_W);
 }
 
-void CandidateAccess::rebuildCloud(Checker& c, int obstacle, const CloudBounds& bounds) {
-  c.impl_->rebuildCloud(obstacle, bounds);
-}
+void CandidateAccess::rebuildPendingClouds(Checker& c) { c.impl_->rebuildPendingClouds(); }
 
 Result CandidateAccess::completePoints(const Checker& c, std::span<const double> q,
                                        const Request& req, const Candidates& candidates) {

@@ -303,13 +303,13 @@ TEST(PointCloud, BadFrameAfterADeferredRebuildKeepsTheReplacedCloud) {
   Checker checker(w.robot, withCloud(w.scene, randomCloud(rng, 2000), 0.0, true));
   const int cloud = static_cast<int>(checker.scene().obstacles.size()) - 1;
   const PointsSoA replaced = randomCloud(rng, 3000);
-  const CloudBounds b = detail::CandidateAccess::replaceCloudPoints(checker, cloud, replaced);
+  (void)detail::CandidateAccess::replaceCloudPoints(checker, cloud, replaced);
   PointsSoA bad = randomCloud(rng, 2500);
   bad.x[2499] = std::nan("");
   EXPECT_THROW(checker.updatePointCloud(cloud, bad), Error);
   const PointsSoA& kept = checker.scene().obstacles.back().samples.points;
   ASSERT_TRUE(kept.x == replaced.x && kept.y == replaced.y && kept.z == replaced.z);
-  detail::CandidateAccess::rebuildCloud(checker, cloud, b);
+  detail::CandidateAccess::rebuildPendingClouds(checker);
   const Checker fresh(w.robot, withCloud(w.scene, replaced, 0.0, true));
   for (int k = 0; k < 300; ++k) {
     const std::vector<double> q = test::randomConfiguration(w.robot, rng);
